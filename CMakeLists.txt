@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.22)
+project(mpapic VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MPAPIC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MPAPIC_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(VTK REQUIRED COMPONENTS
+  CommonCore CommonDataModel IOXML IOLegacy FiltersCore FiltersGeneral
+  ImagingCore IOImage RenderingCore InteractionStyle)
+
+# Version and git revision for provenance in run.json / metrics.json.
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE MPAPIC_GIT_REVISION
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT MPAPIC_GIT_REVISION)
+  set(MPAPIC_GIT_REVISION "unknown")
+endif()
+configure_file(data_formats/version.hpp.in ${CMAKE_BINARY_DIR}/generated/mpapic_version.hpp @ONLY)
+
+# Libraries depend downward only: apps -> compare, solver, openfoam_cases -> data_formats.
+add_subdirectory(data_formats)
+add_subdirectory(solver)
+add_subdirectory(openfoam_cases)
+add_subdirectory(compare)
+add_subdirectory(apps)
+
+if(MPAPIC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MPAPIC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

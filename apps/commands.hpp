@@ -1,0 +1,7 @@
+#pragma once
+// Each subcommand lives in its own apps/NAME_command.cpp and registers itself here.
+#include <CLI/CLI.hpp>
+
+namespace mpapic::apps {
+void add_case_command(CLI::App& app);  // mpapic case CASE.toml [--set k=v]: validate and print
+}  // namespace mpapic::apps

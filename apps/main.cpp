@@ -1,0 +1,18 @@
+#include <cstdlib>
+#include <iostream>
+
+#include "apps/commands.hpp"
+#include "mpapic_version.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"mpapic: micropolar APIC against OpenFOAM, measured"};
+  app.set_version_flag("--version", std::string(mpapic::version) + " (" + mpapic::git_revision + ")");
+  app.require_subcommand(1);
+  mpapic::apps::add_case_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  return EXIT_SUCCESS;
+}

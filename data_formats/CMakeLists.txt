@@ -1,0 +1,11 @@
+# Case files, field files and metrics: every format that crosses a library boundary.
+add_library(mpapic_data_formats
+  case_file.cpp
+  case_geometry.cpp
+  grid_frame_vtk.cpp
+)
+target_include_directories(mpapic_data_formats PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(mpapic_data_formats
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE PkgConfig::TOMLPP ${VTK_LIBRARIES})
+vtk_module_autoinit(TARGETS mpapic_data_formats MODULES ${VTK_LIBRARIES})

@@ -1,0 +1,547 @@
+#include "data_formats/case_file.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+namespace mpapic {
+
+const char* to_string(SideType t) {
+  switch (t) {
+    case SideType::periodic: return "periodic";
+    case SideType::no_slip: return "no-slip";
+    case SideType::free_slip: return "free-slip";
+    case SideType::inflow: return "inflow";
+    case SideType::outflow: return "outflow";
+  }
+  return "?";
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+namespace {
+
+std::string where(const toml::source_region& src, const std::string& fallback) {
+  std::string file = src.path ? *src.path : fallback;
+  if (src.begin.line == 0) return file;
+  return file + ":" + std::to_string(src.begin.line);
+}
+
+std::string describe(const toml::node& n) {
+  std::ostringstream s;
+  switch (n.type()) {
+    case toml::node_type::string: s << "the string \"" << *n.value<std::string>() << "\""; break;
+    case toml::node_type::integer: s << "the integer " << *n.value<std::int64_t>(); break;
+    case toml::node_type::floating_point: s << "the number " << *n.value<double>(); break;
+    case toml::node_type::boolean: s << (*n.value<bool>() ? "true" : "false"); break;
+    case toml::node_type::array: s << "an array of " << n.as_array()->size(); break;
+    case toml::node_type::table: s << "a table"; break;
+    default: s << "a date/time"; break;
+  }
+  return s.str();
+}
+
+// Where each overridden key came from ("--set micropolar.nu_t=-1"), by dotted path;
+// toml++ does not keep source positions on copied nodes. Set for the duration of parse_case.
+thread_local const std::map<std::string, std::string>* override_origin = nullptr;
+
+// Reads one table: every access names the key; finish() rejects keys nobody asked for.
+class TableReader {
+ public:
+  TableReader(const toml::table& t, std::string prefix, std::string file)
+      : t_(t), prefix_(std::move(prefix)), file_(std::move(file)) {}
+
+  bool has(const std::string& key) { known_.insert(key); return t_.contains(key); }
+  std::string path(const std::string& key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& expected) const {
+    const toml::node* n = t_.get(key);
+    std::string loc = n ? where(n->source(), file_) : where(t_.source(), file_);
+    if (override_origin && override_origin->count(path(key))) loc = override_origin->at(path(key));
+    std::string got = n ? ", got " + describe(*n) : " (missing)";
+    throw CaseError(loc + ": " + path(key) + ": expected " + expected + got);
+  }
+
+  double number(const std::string& key, std::optional<double> def, const std::string& expected = "a number",
+                std::function<bool(double)> ok = {}) {
+    known_.insert(key);
+    const toml::node* n = t_.get(key);
+    if (!n) {
+      if (def) return *def;
+      fail(key, expected);
+    }
+    auto v = n->value<double>();  // integers convert
+    if (!v || !n->is_number() || !std::isfinite(*v) || (ok && !ok(*v))) fail(key, expected);
+    return *v;
+  }
+  double positive(const std::string& key, std::optional<double> def) {
+    return number(key, def, "a number > 0", [](double x) { return x > 0; });
+  }
+  double non_negative(const std::string& key, std::optional<double> def) {
+    return number(key, def, "a number >= 0", [](double x) { return x >= 0; });
+  }
+  std::int64_t integer(const std::string& key, std::optional<std::int64_t> def, const std::string& expected,
+                       std::function<bool(std::int64_t)> ok = {}) {
+    known_.insert(key);
+    const toml::node* n = t_.get(key);
+    if (!n) {
+      if (def) return *def;
+      fail(key, expected);
+    }
+    auto v = n->value_exact<std::int64_t>();
+    if (!v || (ok && !ok(*v))) fail(key, expected);
+    return *v;
+  }
+  std::string string(const std::string& key, std::optional<std::string> def) {
+    known_.insert(key);
+    const toml::node* n = t_.get(key);
+    if (!n) {
+      if (def) return *def;
+      fail(key, "a string");
+    }
+    auto v = n->value_exact<std::string>();
+    if (!v) fail(key, "a string");
+    return *v;
+  }
+  template <class E>
+  E choice(const std::string& key, std::optional<E> def, const std::vector<std::pair<const char*, E>>& options) {
+    std::string expected = "one of";
+    for (std::size_t i = 0; i < options.size(); ++i) expected += (i ? ", \"" : " \"") + std::string(options[i].first) + "\"";
+    known_.insert(key);
+    const toml::node* n = t_.get(key);
+    if (!n) {
+      if (def) return *def;
+      fail(key, expected);
+    }
+    auto v = n->value_exact<std::string>();
+    if (v)
+      for (auto& [name, e] : options)
+        if (*v == name) return e;
+    fail(key, expected);
+  }
+  std::vector<double> numbers(const std::string& key, std::optional<std::vector<double>> def, std::size_t count,
+                              const std::string& expected) {
+    known_.insert(key);
+    const toml::node* n = t_.get(key);
+    if (!n) {
+      if (def) return *def;
+      fail(key, expected);
+    }
+    const toml::array* a = n->as_array();
+    if (!a || (count && a->size() != count)) fail(key, expected);
+    std::vector<double> out;
+    for (auto& e : *a) {
+      auto v = e.value<double>();
+      if (!v || !e.is_number() || !std::isfinite(*v)) fail(key, expected);
+      out.push_back(*v);
+    }
+    return out;
+  }
+  Vec3d vec(const std::string& key, std::optional<Vec3d> def, int dim) {
+    std::optional<std::vector<double>> d;
+    if (def) d = std::vector<double>(def->begin(), def->begin() + dim);
+    auto v = numbers(key, d, dim, "an array of " + std::to_string(dim) + " numbers");
+    Vec3d out{0, 0, 0};
+    std::copy(v.begin(), v.end(), out.begin());
+    return out;
+  }
+  const toml::table* table(const std::string& key) {
+    known_.insert(key);
+    const toml::node* n = t_.get(key);
+    if (!n) return nullptr;
+    if (!n->as_table()) fail(key, "a table");
+    return n->as_table();
+  }
+  const toml::table& raw() const { return t_; }
+  const std::string& file() const { return file_; }
+
+  void finish() const {
+    for (auto&& [k, v] : t_) {
+      std::string key(k.str());
+      if (known_.count(key)) continue;
+      std::string best;
+      std::size_t best_d = 1000;
+      for (auto& cand : known_) {
+        std::size_t d = edit_distance(key, cand);
+        if (d < best_d) best_d = d, best = cand;
+      }
+      std::string msg = where(v.source(), file_) + ": unknown key " + path(key);
+      if (!best.empty() && best_d <= std::max<std::size_t>(3, key.size() / 2)) msg += " (did you mean " + path(best) + "?)";
+      else if (!known_.empty()) {
+        msg += " (known keys:";
+        for (auto& c : known_) msg += " " + c;
+        msg += ")";
+      }
+      throw CaseError(msg);
+    }
+  }
+
+ private:
+  const toml::table& t_;
+  std::string prefix_, file_;
+  std::set<std::string> known_;
+};
+
+// Applies "a.b.c=value" to the document. Array-of-tables elements are addressed by index.
+void apply_override(toml::table& root, const std::string& spec, std::map<std::string, std::string>& origins) {
+  auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw CaseError("--set " + spec + ": expected key=value, e.g. micropolar.nu_t=0.02");
+  std::string key = spec.substr(0, eq), value = spec.substr(eq + 1);
+  std::vector<std::string> parts;
+  std::stringstream ks(key);
+  for (std::string p; std::getline(ks, p, '.');) parts.push_back(p);
+  std::string origin = "--set " + spec;
+  std::string dotted;  // the path as TableReader names it: obstacle[0].radius
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + value, origin);
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{{"v", value}};  // a bare word is a string: --set initial.type=rest
+  }
+  toml::table* t = &root;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    toml::node* n = t->get(parts[i]);
+    if (n && n->is_array()) {
+      char* end = nullptr;
+      long idx = std::strtol(parts[i + 1].c_str(), &end, 10);
+      toml::array* a = n->as_array();
+      if (*end || idx < 0 || static_cast<std::size_t>(idx) >= a->size() || !a->get(idx)->is_table())
+        throw CaseError(origin + ": " + parts[i] + " has " + std::to_string(a->size()) +
+                        " entries; expected an index from 0 to " + std::to_string(a->size() ? a->size() - 1 : 0));
+      t = a->get(idx)->as_table();
+      dotted += (dotted.empty() ? "" : ".") + parts[i] + "[" + std::to_string(idx) + "]";
+      ++i;
+      if (i + 1 >= parts.size()) throw CaseError(origin + ": expected a key after the index");
+      continue;
+    }
+    if (!n) n = &t->insert_or_assign(parts[i], toml::table{}).first->second;
+    if (!n->is_table()) throw CaseError(origin + ": " + parts[i] + " is not a table");
+    t = n->as_table();
+    dotted += (dotted.empty() ? "" : ".") + parts[i];
+  }
+  origins[(dotted.empty() ? "" : dotted + ".") + parts.back()] = origin;
+  parsed.get("v")->visit([&](auto& node) { t->insert_or_assign(parts.back(), node); });
+}
+
+SideType parse_side(TableReader& r, const std::string& key) {
+  return r.choice<SideType>(key, std::nullopt,
+                            {{"periodic", SideType::periodic}, {"no-slip", SideType::no_slip},
+                             {"free-slip", SideType::free_slip}, {"inflow", SideType::inflow},
+                             {"outflow", SideType::outflow}});
+}
+
+void read_domain(TableReader& root, Case& c) {
+  const toml::table* t = root.table("domain");
+  if (!t) root.fail("domain", "a [domain] table with dim, size, cells and boundary");
+  TableReader r(*t, "domain", root.file());
+  auto& d = c.domain;
+  d.dim = static_cast<int>(r.integer("dim", std::nullopt, "2 or 3", [](auto v) { return v == 2 || v == 3; }));
+  d.origin = r.vec("origin", Vec3d{0, 0, 0}, d.dim);
+  d.size = r.vec("size", std::nullopt, d.dim);
+  for (int a = 0; a < d.dim; ++a)
+    if (d.size[a] <= 0) r.fail("size", "positive lengths");
+  auto cells = r.numbers("cells", std::nullopt, d.dim, "an array of " + std::to_string(d.dim) + " integers >= 4");
+  for (int a = 0; a < d.dim; ++a) {
+    if (cells[a] != std::floor(cells[a]) || cells[a] < 4) r.fail("cells", "an array of " + std::to_string(d.dim) + " integers >= 4");
+    d.cells[a] = static_cast<int>(cells[a]);
+  }
+  double h = d.size[0] / d.cells[0];
+  for (int a = 1; a < d.dim; ++a)
+    if (std::abs(d.size[a] / d.cells[a] - h) > 1e-9 * h)
+      r.fail("cells", "square cells: size/cells equal on every axis (h = " + std::to_string(h) + " along x)");
+  const toml::table* b = r.table("boundary");
+  if (!b) r.fail("boundary", "a table of sides, e.g. { x_min = \"periodic\", ... }");
+  TableReader br(*b, "domain.boundary", root.file());
+  d.boundary.fill(SideType::periodic);
+  for (int s = 0; s < 2 * d.dim; ++s) d.boundary[s] = parse_side(br, side_names[s]);
+  br.finish();
+  if (const toml::table* wv = r.table("wall_velocity")) {
+    TableReader wr(*wv, "domain.wall_velocity", root.file());
+    for (int s = 0; s < 2 * d.dim; ++s) {
+      if (!wv->contains(side_names[s])) { wr.has(side_names[s]); continue; }
+      if (d.boundary[s] != SideType::no_slip) wr.fail(side_names[s], "a velocity only on a \"no-slip\" side");
+      d.wall_velocity[s] = wr.vec(side_names[s], std::nullopt, d.dim);
+      if (d.wall_velocity[s][s / 2] != 0) wr.fail(side_names[s], "a velocity tangential to the wall (normal component 0)");
+    }
+    wr.finish();
+  }
+  for (int a = 0; a < d.dim; ++a)
+    if ((d.boundary[2 * a] == SideType::periodic) != (d.boundary[2 * a + 1] == SideType::periodic))
+      br.fail(side_names[2 * a], std::string("periodic on both ") + side_names[2 * a] + " and " + side_names[2 * a + 1] +
+                                     " or on neither");
+  r.finish();
+}
+
+void read_sections(TableReader& root, Case& c) {
+  const int dim = c.domain.dim;
+  if (const toml::table* t = root.table("case")) {
+    TableReader r(*t, "case", root.file());
+    c.name = r.string("name", c.name);
+    c.description = r.string("description", "");
+    r.finish();
+  }
+  if (const toml::table* t = root.table("fluid")) {
+    TableReader r(*t, "fluid", root.file());
+    c.fluid.nu = r.non_negative("nu", 0.0);
+    c.fluid.density = r.positive("density", 1.0);
+    c.fluid.gravity = r.vec("gravity", Vec3d{0, 0, 0}, dim);
+    r.finish();
+  }
+  if (const toml::table* t = root.table("micropolar")) {
+    TableReader r(*t, "micropolar", root.file());
+    auto& m = c.micropolar;
+    m.model = r.choice<MicropolarModel>("model", m.model, {{"graphics", MicropolarModel::graphics}, {"eringen", MicropolarModel::eringen}});
+    m.nu_t = r.non_negative("nu_t", m.nu_t);
+    m.theta = r.positive("theta", m.theta);
+    m.gamma = r.non_negative("gamma", m.gamma);
+    m.scheme = r.choice<ExchangeScheme>("scheme", m.scheme,
+                                        {{"explicit", ExchangeScheme::explicit_euler},
+                                         {"semi-implicit", ExchangeScheme::semi_implicit},
+                                         {"implicit", ExchangeScheme::implicit_euler}});
+    m.exchange_on = r.choice<ExchangeOn>("exchange_on", m.exchange_on, {{"grid", ExchangeOn::grid}, {"particle", ExchangeOn::particle}});
+    m.wall = r.choice<WallMicrorotation>("wall_microrotation", m.wall,
+                                         {{"no-spin", WallMicrorotation::no_spin},
+                                          {"half-vorticity", WallMicrorotation::half_vorticity},
+                                          {"rigid", WallMicrorotation::rigid}});
+    r.finish();
+  }
+  c.apic.particles_per_cell = dim == 2 ? 4 : 8;
+  if (const toml::table* t = root.table("apic")) {
+    TableReader r(*t, "apic", root.file());
+    auto& a = c.apic;
+    a.kernel = r.choice<Kernel>("kernel", a.kernel, {{"linear", Kernel::linear}, {"quadratic", Kernel::quadratic}});
+    a.particles_per_cell = static_cast<int>(r.integer("particles_per_cell", a.particles_per_cell, "an integer from 1 to 64",
+                                                      [](auto v) { return v >= 1 && v <= 64; }));
+    a.seed = static_cast<std::uint64_t>(r.integer("seed", 1, "an integer >= 0", [](auto v) { return v >= 0; }));
+    a.advection = r.choice<Advection>("advection", a.advection, {{"rk2", Advection::rk2}, {"rk3", Advection::rk3}});
+    r.finish();
+  }
+  if (const toml::table* t = root.table("pressure")) {
+    TableReader r(*t, "pressure", root.file());
+    auto& p = c.pressure;
+    p.tolerance = r.number("tolerance", p.tolerance, "a number in (0, 0.1]", [](double x) { return x > 0 && x <= 0.1; });
+    p.max_iterations = static_cast<int>(r.integer("max_iterations", p.max_iterations, "an integer >= 1", [](auto v) { return v >= 1; }));
+    p.solids = r.choice<SolidMethod>("solids", p.solids, {{"fractions", SolidMethod::fractions}, {"voxels", SolidMethod::voxels}});
+    r.finish();
+  }
+  {
+    const toml::table* t = root.table("time");
+    if (!t) root.fail("time", "a [time] table with end and output_interval");
+    TableReader r(*t, "time", root.file());
+    auto& tm = c.time;
+    tm.end = r.positive("end", std::nullopt);
+    tm.cfl = r.number("cfl", tm.cfl, "a number in (0, 10]", [](double x) { return x > 0 && x <= 10; });
+    tm.output_interval = r.positive("output_interval", std::nullopt);
+    tm.max_dt = r.non_negative("max_dt", 0.0);
+    tm.blowup_cfl = r.number("blowup_cfl", std::max(5.0, 5 * tm.cfl), "a number > time.cfl", [&](double x) { return x > tm.cfl; });
+    r.finish();
+  }
+  if (const toml::table* t = root.table("initial")) {
+    TableReader r(*t, "initial", root.file());
+    auto& in = c.initial;
+    in.type = r.choice<InitialType>("type", std::nullopt,
+                                    {{"rest", InitialType::rest}, {"uniform", InitialType::uniform},
+                                     {"taylor_green", InitialType::taylor_green}, {"shear_layer", InitialType::shear_layer},
+                                     {"abc", InitialType::abc}});
+    in.velocity = r.number("velocity", 1.0);
+    in.microrotation = r.number("microrotation", 0.0);
+    in.direction = r.vec("direction", Vec3d{1, 0, 0}, dim);
+    double len = std::sqrt(in.direction[0] * in.direction[0] + in.direction[1] * in.direction[1] + in.direction[2] * in.direction[2]);
+    if (len == 0) r.fail("direction", "a non-zero vector");
+    for (double& x : in.direction) x /= len;
+    in.plane = r.choice<std::string>("plane", std::string("xy"), {{"xy", "xy"}, {"yz", "yz"}, {"zx", "zx"}});
+    if (dim == 2 && in.plane != "xy") r.fail("plane", "\"xy\" in 2D");
+    in.abc = r.vec("abc", Vec3d{1, 1, 1}, 3);
+    in.thickness = r.positive("thickness", in.thickness);
+    in.perturbation = r.non_negative("perturbation", in.perturbation);
+    in.modes = static_cast<int>(r.integer("modes", 1, "an integer >= 1", [](auto v) { return v >= 1; }));
+    if (in.type == InitialType::abc && dim != 3) r.fail("type", "\"abc\" only in 3D (domain.dim = 3)");
+    r.finish();
+  }
+  if (const toml::table* t = root.table("inflow")) {
+    TableReader r(*t, "inflow", root.file());
+    c.inflow.given = true;
+    c.inflow.profile = r.choice<InflowProfile>("profile", std::nullopt, {{"uniform", InflowProfile::uniform}, {"parabolic", InflowProfile::parabolic}});
+    c.inflow.max_velocity = r.positive("max_velocity", std::nullopt);
+    r.finish();
+  }
+  for (int s = 0; s < 2 * dim; ++s)
+    if (c.domain.boundary[s] == SideType::inflow && !c.inflow.given)
+      root.fail("inflow", std::string("an [inflow] table (profile, max_velocity) because domain.boundary.") + side_names[s] +
+                              " is \"inflow\"");
+}
+
+bool inside_domain(const DomainSpec& d, const Vec3d& x, double margin) {
+  for (int a = 0; a < d.dim; ++a)
+    if (x[a] - margin <= d.origin[a] || x[a] + margin >= d.origin[a] + d.size[a]) return false;
+  return true;
+}
+
+void read_obstacles(TableReader& root, Case& c) {
+  const int dim = c.domain.dim;
+  root.has("obstacle");
+  const toml::node* n = root.raw().get("obstacle");
+  if (!n) return;
+  const toml::array* arr = n->as_array();
+  if (!arr) root.fail("obstacle", "an array of tables ([[obstacle]])");
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    const toml::table* t = arr->get(i)->as_table();
+    std::string prefix = "obstacle[" + std::to_string(i) + "]";
+    if (!t) throw CaseError(where(arr->get(i)->source(), root.file()) + ": " + prefix + ": expected a table");
+    TableReader r(*t, prefix, root.file());
+    ObstacleSpec o;
+    o.name = r.string("name", "obstacle" + std::to_string(i));
+    o.shape = r.choice<ObstacleShape>("shape", std::nullopt,
+                                      {{"disc", ObstacleShape::disc}, {"sphere", ObstacleShape::sphere},
+                                       {"cylinder", ObstacleShape::cylinder}, {"box", ObstacleShape::box}});
+    if (dim == 2 && o.shape != ObstacleShape::disc && o.shape != ObstacleShape::box) r.fail("shape", "\"disc\" or \"box\" in 2D");
+    if (dim == 3 && o.shape == ObstacleShape::disc) r.fail("shape", "\"sphere\", \"cylinder\" or \"box\" in 3D");
+    o.center = r.vec("center", std::nullopt, dim);
+    double extent = 0;
+    if (o.shape == ObstacleShape::box) {
+      o.size = r.vec("size", std::nullopt, dim);
+      for (int a = 0; a < dim; ++a) {
+        if (o.size[a] <= 0) r.fail("size", "positive edge lengths");
+        extent = std::max(extent, 0.5 * o.size[a]);
+      }
+    } else {
+      o.radius = r.positive("radius", std::nullopt);
+      extent = o.radius;
+    }
+    o.axis = dim == 3 ? r.vec("axis", Vec3d{0, 0, 1}, 3) : Vec3d{0, 0, 1};
+    double len = std::sqrt(o.axis[0] * o.axis[0] + o.axis[1] * o.axis[1] + o.axis[2] * o.axis[2]);
+    if (len == 0) r.fail("axis", "a non-zero vector");
+    for (double& x : o.axis) x /= len;
+    o.angular_velocity = r.number("angular_velocity", 0.0);
+    o.reference_length = o.shape == ObstacleShape::box ? o.size[1] : 2 * o.radius;
+    if (const toml::table* ref = r.table("reference")) {
+      TableReader rr(*ref, prefix + ".reference", root.file());
+      o.reference_velocity = rr.positive("velocity", 1.0);
+      o.reference_length = rr.positive("length", o.reference_length);
+      rr.finish();
+    }
+    // A cylinder spans the domain along its axis; only its cross-section must fit.
+    DomainSpec cross = c.domain;
+    if (o.shape == ObstacleShape::cylinder)
+      for (int a = 0; a < 3; ++a)
+        if (std::abs(o.axis[a]) > 0.999) cross.size[a] = 1e300, cross.origin[a] = -5e299;
+    if (!inside_domain(cross, o.center, extent))
+      r.fail("center", "an obstacle that lies inside the domain with fluid around it (centre " + std::to_string(extent) +
+                           " or more from every side)");
+    r.finish();
+    c.obstacles.push_back(o);
+  }
+}
+
+void read_probes(TableReader& root, Case& c) {
+  root.has("probe");
+  const toml::node* n = root.raw().get("probe");
+  if (!n) return;
+  const toml::array* arr = n->as_array();
+  if (!arr) root.fail("probe", "an array of tables ([[probe]])");
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    const toml::table* t = arr->get(i)->as_table();
+    std::string prefix = "probe[" + std::to_string(i) + "]";
+    if (!t) throw CaseError(where(arr->get(i)->source(), root.file()) + ": " + prefix + ": expected a table");
+    TableReader r(*t, prefix, root.file());
+    ProbeSpec p;
+    p.name = r.string("name", "probe" + std::to_string(i));
+    p.position = r.vec("position", std::nullopt, c.domain.dim);
+    if (!inside_domain(c.domain, p.position, 0)) r.fail("position", "a point inside the domain");
+    r.finish();
+    c.probes.push_back(p);
+  }
+}
+
+void read_tools(TableReader& root, Case& c) {
+  if (const toml::table* t = root.table("openfoam")) {
+    TableReader r(*t, "openfoam", root.file());
+    auto& f = c.openfoam;
+    f.mesh = r.choice<FoamMesh>("mesh", f.mesh, {{"matched", FoamMesh::matched}, {"bodyfitted", FoamMesh::bodyfitted}});
+    f.solver = r.choice<std::string>("solver", f.solver, {{"pimpleFoam", "pimpleFoam"}, {"icoFoam", "icoFoam"}});
+    f.max_courant = r.number("max_courant", f.max_courant, "a number in (0, 5]", [](double x) { return x > 0 && x <= 5; });
+    f.np = static_cast<int>(r.integer("np", 1, "an integer >= 1", [](auto v) { return v >= 1; }));
+    r.finish();
+  }
+  if (const toml::table* t = root.table("compare")) {
+    TableReader r(*t, "compare", root.file());
+    auto& cm = c.compare;
+    cm.high_k_fraction = r.number("high_k_fraction", cm.high_k_fraction, "a number in (0, 1)", [](double x) { return x > 0 && x < 1; });
+    cm.average_from = r.non_negative("average_from", 0.0);
+    cm.window = r.numbers("window", std::vector<double>{}, 0, "an array [x0, x1, y0, y1(, z0, z1)]");
+    if (!cm.window.empty() && cm.window.size() != static_cast<std::size_t>(2 * c.domain.dim))
+      r.fail("window", "an array of " + std::to_string(2 * c.domain.dim) + " numbers [lo, hi] per axis");
+    r.finish();
+  }
+  if (const toml::table* t = root.table("benchmark")) {
+    TableReader r(*t, "benchmark", root.file());
+    for (const char* key : {"strouhal", "cd_max", "cl_max", "cd_mean", "cl_amplitude"}) {
+      if (!t->contains(key)) { r.has(key); continue; }
+      auto v = r.numbers(key, std::nullopt, 2, "an interval [low, high]");
+      if (v[0] > v[1]) r.fail(key, "an interval [low, high] with low <= high");
+      c.benchmark[key] = {v[0], v[1]};
+    }
+    r.finish();
+  }
+}
+
+}  // namespace
+
+Case parse_case(const std::string& toml_text, const std::string& source_name, const std::vector<std::string>& overrides) {
+  toml::table doc;
+  try {
+    doc = toml::parse(toml_text, source_name);
+  } catch (const toml::parse_error& e) {
+    throw CaseError(where(e.source(), source_name) + ": " + std::string(e.description()));
+  }
+  std::map<std::string, std::string> origins;
+  for (auto& o : overrides) apply_override(doc, o, origins);
+  override_origin = &origins;
+  struct Reset { ~Reset() { override_origin = nullptr; } } reset;
+
+  Case c;
+  c.source = source_name;
+  c.name = std::filesystem::path(source_name).stem().string();
+  c.overrides = overrides;
+  TableReader root(doc, "", source_name);
+  read_domain(root, c);
+  read_sections(root, c);
+  read_obstacles(root, c);
+  read_probes(root, c);
+  read_tools(root, c);
+  root.finish();
+  for (double t : {c.time.output_interval})
+    if (t > c.time.end) throw CaseError(source_name + ": time.output_interval: expected at most time.end");
+  std::ostringstream s;
+  s << doc;
+  c.resolved_toml = s.str();
+  return c;
+}
+
+Case load_case(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  std::ifstream in(file);
+  if (!in) throw CaseError(file.string() + ": cannot open the case file");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  Case c = parse_case(buf.str(), file.string(), overrides);
+  c.source = file;
+  return c;
+}
+
+}  // namespace mpapic

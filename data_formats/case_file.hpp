@@ -1,0 +1,178 @@
+#pragma once
+// The case file: one TOML file is the single source of truth for both solvers.
+// Every key is documented in data_formats/case_file.md; load_case validates them all
+// and throws CaseError with "file:line: key: expected ..., got ..." on bad input.
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace mpapic {
+
+class CaseError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+using Vec3d = std::array<double, 3>;
+
+enum class SideType { periodic, no_slip, free_slip, inflow, outflow };
+// Sides in the order x_min, x_max, y_min, y_max, z_min, z_max: index 2*axis + (max ? 1 : 0).
+inline constexpr std::array<const char*, 6> side_names = {"x_min", "x_max", "y_min",
+                                                          "y_max", "z_min", "z_max"};
+const char* to_string(SideType t);
+
+struct DomainSpec {
+  int dim = 2;
+  Vec3d origin{0, 0, 0};
+  Vec3d size{1, 1, 1};
+  std::array<int, 3> cells{1, 1, 1};   // unused axes hold 1
+  std::array<SideType, 6> boundary{};  // unused axes hold periodic
+  std::array<Vec3d, 6> wall_velocity{};  // tangential velocity of no-slip walls (a lid)
+  double h() const { return size[0] / cells[0]; }  // cells are cubes (validated)
+  SideType side(int axis, bool max_side) const { return boundary[2 * axis + (max_side ? 1 : 0)]; }
+  bool periodic(int axis) const { return axis < dim && boundary[2 * axis] == SideType::periodic; }
+};
+
+struct FluidSpec {
+  double nu = 0.0;       // kinematic viscosity
+  double density = 1.0;  // only scales forces
+  Vec3d gravity{0, 0, 0};
+};
+
+enum class MicropolarModel { graphics, eringen };
+enum class ExchangeScheme { explicit_euler, semi_implicit, implicit_euler };
+enum class ExchangeOn { grid, particle };
+enum class WallMicrorotation { no_spin, half_vorticity, rigid };
+
+struct MicropolarSpec {
+  MicropolarModel model = MicropolarModel::graphics;
+  double nu_t = 0.01;  // kinematic transfer coefficient (the seed's nu_t)
+  double theta = 2.0;  // microinertia (the seed's Theta)
+  double gamma = 0.0;  // angular viscosity
+  ExchangeScheme scheme = ExchangeScheme::semi_implicit;
+  ExchangeOn exchange_on = ExchangeOn::grid;
+  WallMicrorotation wall = WallMicrorotation::no_spin;
+  // Viscosity acting on v: nu for the graphics model, nu + nu_t for Eringen's.
+  double nu_v(double nu) const { return model == MicropolarModel::eringen ? nu + nu_t : nu; }
+};
+
+enum class Kernel { linear, quadratic };
+enum class Advection { rk2, rk3 };
+
+struct ApicSpec {
+  Kernel kernel = Kernel::quadratic;
+  int particles_per_cell = 4;
+  std::uint64_t seed = 1;
+  Advection advection = Advection::rk2;
+};
+
+enum class SolidMethod { fractions, voxels };
+
+struct PressureSpec {
+  double tolerance = 1e-8;  // relative residual of the pressure Poisson solve
+  int max_iterations = 500;
+  SolidMethod solids = SolidMethod::fractions;
+};
+
+struct TimeSpec {
+  double end = 1.0;
+  double cfl = 1.0;
+  double output_interval = 0.1;
+  double max_dt = 0.0;       // 0: no cap besides CFL and output times
+  double blowup_cfl = 5.0;   // measured CFL above this stops the run
+};
+
+enum class InitialType { rest, uniform, taylor_green, shear_layer, abc };
+
+struct InitialSpec {
+  InitialType type = InitialType::rest;
+  double velocity = 1.0;       // amplitude: TG A(0), shear-layer U, uniform speed
+  double microrotation = 0.0;  // TG B(0)
+  Vec3d direction{1, 0, 0};    // uniform flow direction (normalised)
+  std::string plane = "xy";    // TG plane in 3D: xy | yz | zx
+  Vec3d abc{1, 1, 1};          // ABC flow coefficients A, B, C
+  double thickness = 0.02;     // shear layer tanh thickness
+  double perturbation = 0.01;  // shear layer: normal velocity amplitude / U
+  int modes = 1;               // shear layer: perturbation wavenumber (periods per x length)
+};
+
+enum class InflowProfile { uniform, parabolic };
+
+struct InflowSpec {
+  bool given = false;
+  InflowProfile profile = InflowProfile::parabolic;
+  double max_velocity = 1.0;
+};
+
+enum class ObstacleShape { disc, sphere, cylinder, box };
+
+struct ObstacleSpec {
+  std::string name;
+  ObstacleShape shape = ObstacleShape::disc;
+  Vec3d center{0, 0, 0};
+  double radius = 0.1;       // disc, sphere, cylinder
+  Vec3d size{0, 0, 0};       // box edge lengths
+  Vec3d axis{0, 0, 1};       // cylinder axis and rotation axis (3D); z in 2D
+  double angular_velocity = 0.0;  // rad/s about axis
+  double reference_velocity = 1.0;  // for c_D = 2 F / (rho U^2 L [* span])
+  double reference_length = 0.2;
+};
+
+struct ProbeSpec {
+  std::string name;
+  Vec3d position{0, 0, 0};
+};
+
+enum class FoamMesh { matched, bodyfitted };
+
+struct OpenFoamSpec {
+  FoamMesh mesh = FoamMesh::matched;
+  std::string solver = "pimpleFoam";
+  double max_courant = 0.5;
+  int np = 1;
+};
+
+struct CompareSpec {
+  double high_k_fraction = 0.25;   // energy above this fraction of the Nyquist wavenumber
+  double average_from = 0.0;       // time averages start here
+  std::vector<double> window;      // [x0, x1, y0, y1(, z0, z1)] for windowed spectra; empty: none
+};
+
+struct Case {
+  std::filesystem::path source;  // the file it was read from
+  std::string name;
+  std::string description;
+  DomainSpec domain;
+  FluidSpec fluid;
+  MicropolarSpec micropolar;
+  ApicSpec apic;
+  PressureSpec pressure;
+  TimeSpec time;
+  InitialSpec initial;
+  InflowSpec inflow;
+  std::vector<ObstacleSpec> obstacles;
+  std::vector<ProbeSpec> probes;
+  OpenFoamSpec openfoam;
+  CompareSpec compare;
+  std::map<std::string, std::pair<double, double>> benchmark;  // published intervals
+  std::vector<std::string> overrides;  // the --set strings applied, in order
+  std::string resolved_toml;           // the case after overrides, as TOML (for provenance)
+};
+
+// Reads, applies `overrides` ("key=value", value in TOML syntax or a bare word for a
+// string; "obstacle.0.radius=0.2" indexes arrays of tables), validates. Throws CaseError.
+Case load_case(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+Case parse_case(const std::string& toml_text, const std::string& source_name,
+                const std::vector<std::string>& overrides = {});
+
+// Levenshtein distance, for "did you mean" suggestions.
+std::size_t edit_distance(const std::string& a, const std::string& b);
+
+}  // namespace mpapic
