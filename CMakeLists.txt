@@ -40,6 +40,7 @@ add_subdirectory(data_formats)
 add_subdirectory(solver)
 add_subdirectory(openfoam_cases)
 add_subdirectory(compare)
+add_subdirectory(compare/report)
 add_subdirectory(apps)
 
 if(MPAPIC_BUILD_TESTS)

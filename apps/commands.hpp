@@ -4,4 +4,7 @@
 
 namespace mpapic::apps {
 void add_case_command(CLI::App& app);  // mpapic case CASE.toml [--set k=v]: validate and print
+void add_check_command(CLI::App& app);   // mpapic check METRICS.json --reference REF.json [--update]
+void add_report_command(CLI::App& app);  // mpapic report RUN: RUN/report/index.html
+void add_pair_command(CLI::App& app);    // mpapic pair CASE.toml --nu-t ... --out RUN
 }  // namespace mpapic::apps

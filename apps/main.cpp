@@ -9,10 +9,15 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string(mpapic::version) + " (" + mpapic::git_revision + ")");
   app.require_subcommand(1);
   mpapic::apps::add_case_command(app);
+  mpapic::apps::add_check_command(app);
+  mpapic::apps::add_report_command(app);
+  mpapic::apps::add_pair_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int code = app.exit(e);
+    // Usage errors are bad input: exit 2 like every other bad input (CLI11 would use 100+).
+    return (code == 0 || e.get_name() == "RuntimeError") ? code : 2;
   }
   return EXIT_SUCCESS;
 }

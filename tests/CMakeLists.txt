@@ -18,6 +18,9 @@ mpapic_unit_tests(data_formats mpapic_data_formats)
 mpapic_unit_tests(solver mpapic_solver)
 mpapic_unit_tests(openfoam_cases mpapic_openfoam_cases)
 mpapic_unit_tests(compare mpapic_compare)
+if(TARGET test_compare)
+  target_link_libraries(test_compare PRIVATE mpapic_report)  # check, reference files
+endif()
 
 # Integration tests (CTest, running the mpapic command) live in tests/integration/.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)

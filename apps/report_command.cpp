@@ -1,0 +1,65 @@
+// mpapic report RUN: RUN/report/index.html from RUN/compare (and RUN/pair.json).
+// The page and its plots are written by compare/report/report.py: matplotlib is the
+// plotting library, and keeping the page's tables next to the figures that illustrate
+// them, in one script, is simpler than splitting one page across C++ and Python.
+// This command finds the script and Python, checks RUN, and passes the exit code on.
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "apps/commands.hpp"
+#include "compare/report/child_process.hpp"
+
+namespace mpapic::apps {
+
+namespace fs = std::filesystem;
+
+namespace {
+// Installed: <prefix>/bin/mpapic next to <prefix>/share/mpapic/report.py. Build tree: the
+// source path configured by CMake (the script is not copied, so edits take effect).
+fs::path report_script() {
+  std::error_code ec;
+  const fs::path installed = self_executable().parent_path() / "../share/mpapic/report.py";
+  if (fs::exists(installed, ec)) return installed.lexically_normal();
+  return MPAPIC_REPORT_SCRIPT;
+}
+}  // namespace
+
+void add_report_command(CLI::App& app) {
+  struct Options {
+    std::string run;
+    std::vector<double> times;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "report", "Write RUN/report/index.html: spectra, energy, vorticity, budget and benchmark tables");
+  cmd->add_option("RUN", opt->run, "run directory holding compare/ (from mpapic compare or pair)")->required();
+  cmd->add_option("--times", opt->times,
+                  "field images to show, by time (default: every time in RUN/compare/images)")
+      ->delimiter(',');
+  cmd->callback([opt] {
+    const fs::path run = opt->run;
+    std::error_code ec;
+    if (!fs::is_directory(run, ec)) {
+      std::cerr << "error: " << run.string() << ": not a directory (expected a run directory)\n";
+      throw CLI::RuntimeError(2);
+    }
+    const fs::path script = report_script();
+    if (!fs::exists(script, ec)) {
+      std::cerr << "error: report script not found at " << script.string() << "\n";
+      throw CLI::RuntimeError(2);
+    }
+    std::vector<std::string> argv{"python3", script.string(), run.string()};
+    if (!opt->times.empty()) {
+      std::string t;
+      for (double x : opt->times) t += (t.empty() ? "" : ",") + std::to_string(x);
+      argv.insert(argv.end(), {"--times", t});
+    }
+    const ChildResult r = run_child(argv, {}, [](const std::string& line) { std::cout << line << "\n" << std::flush; });
+    if (r.exit_code == 127) std::cerr << "error: cannot run python3 (install python3-matplotlib)\n";
+    if (!r.ok()) throw CLI::RuntimeError(r.exit_code == 2 ? 2 : (r.exit_code == 127 ? 2 : 1));
+  });
+}
+
+}  // namespace mpapic::apps

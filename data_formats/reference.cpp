@@ -1,0 +1,174 @@
+// Reference-metrics files: parsing with errors that name the file and the key.
+#include "data_formats/reference.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace mpapic {
+
+const char* to_string(ToleranceKind k) {
+  switch (k) {
+    case ToleranceKind::absolute: return "absolute";
+    case ToleranceKind::relative: return "relative";
+    case ToleranceKind::interval: return "interval";
+  }
+  return "?";
+}
+
+bool Tolerance::admits(double v, std::optional<double> ref) const {
+  if (!std::isfinite(v)) return false;
+  switch (kind) {
+    case ToleranceKind::interval: return v >= min && v <= max;
+    case ToleranceKind::absolute: return ref && std::abs(v - *ref) <= amount;
+    case ToleranceKind::relative: return ref && std::abs(v - *ref) <= amount * std::abs(*ref);
+  }
+  return false;
+}
+
+std::string Tolerance::describe() const {
+  std::ostringstream s;
+  s.precision(4);
+  switch (kind) {
+    case ToleranceKind::absolute: s << "abs " << amount; break;
+    case ToleranceKind::relative: s << "rel " << amount * 100 << "%"; break;
+    case ToleranceKind::interval: s << "[" << min << ", " << max << "]"; break;
+  }
+  return s.str();
+}
+
+namespace {
+
+[[noreturn]] void fail(const std::string& where, const std::string& what) {
+  throw ReferenceError(where + ": " + what);
+}
+
+std::string json_kind(const nlohmann::json& j) { return j.type_name(); }
+
+double number_at(const nlohmann::json& e, const char* field, const std::string& where) {
+  if (!e.contains(field)) fail(where, std::string("missing \"") + field + "\" (a number)");
+  const auto& v = e.at(field);
+  if (!v.is_number()) fail(where + "." + field, "expected a number, got " + json_kind(v));
+  return v.get<double>();
+}
+
+Tolerance tolerance_from(const nlohmann::json& e, const std::string& where) {
+  if (!e.contains("tolerance") || !e.at("tolerance").is_string())
+    fail(where + ".tolerance", "expected \"absolute\", \"relative\" or \"interval\"");
+  const std::string kind = e.at("tolerance").get<std::string>();
+  Tolerance t;
+  if (kind == "absolute" || kind == "relative") {
+    t.kind = kind == "absolute" ? ToleranceKind::absolute : ToleranceKind::relative;
+    t.amount = number_at(e, "amount", where);
+    if (!(t.amount >= 0)) fail(where + ".amount", "expected a number >= 0");
+  } else if (kind == "interval") {
+    t.kind = ToleranceKind::interval;
+    t.min = number_at(e, "min", where);
+    t.max = number_at(e, "max", where);
+    if (!(t.min <= t.max)) fail(where, "interval min > max");
+  } else {
+    fail(where + ".tolerance",
+         "expected \"absolute\", \"relative\" or \"interval\", got \"" + kind + "\"");
+  }
+  return t;
+}
+
+}  // namespace
+
+Tolerance parse_tolerance(const std::string& text) {
+  std::vector<std::string> parts;
+  std::stringstream ss(text);
+  for (std::string p; std::getline(ss, p, ':');) parts.push_back(p);
+  auto num = [&](const std::string& s) {
+    try {
+      std::size_t used = 0;
+      double v = std::stod(s, &used);
+      if (used != s.size()) throw std::invalid_argument(s);
+      return v;
+    } catch (const std::exception&) {
+      throw ReferenceError("tolerance \"" + text + "\": \"" + s + "\" is not a number");
+    }
+  };
+  nlohmann::json e;
+  if (parts.size() == 2 && (parts[0] == "absolute" || parts[0] == "relative")) {
+    e = {{"tolerance", parts[0]}, {"amount", num(parts[1])}};
+  } else if (parts.size() == 3 && parts[0] == "interval") {
+    e = {{"tolerance", parts[0]}, {"min", num(parts[1])}, {"max", num(parts[2])}};
+  } else {
+    throw ReferenceError("tolerance \"" + text +
+                         "\": expected absolute:A, relative:R or interval:MIN:MAX");
+  }
+  return tolerance_from(e, "tolerance \"" + text + "\"");
+}
+
+ReferenceMetrics parse_reference(const nlohmann::json& doc, const std::string& source) {
+  if (!doc.is_object()) fail(source, "expected a JSON object at the top level");
+  ReferenceMetrics ref;
+  if (doc.contains("description") && doc.at("description").is_string())
+    ref.description = doc.at("description").get<std::string>();
+  if (doc.contains("provenance")) ref.provenance = doc.at("provenance");
+  if (!doc.contains("metrics") || !doc.at("metrics").is_object())
+    fail(source + ": metrics", "expected an object mapping metric names to entries");
+  for (const auto& [key, e] : doc.at("metrics").items()) {
+    const std::string where = source + ": metrics." + key;
+    if (!e.is_object()) fail(where, "expected an object {value, tolerance, ...}, got " + json_kind(e));
+    ReferenceEntry entry;
+    if (e.contains("value") && !e.at("value").is_null()) {
+      if (!e.at("value").is_number())
+        fail(where + ".value", "expected a number or null, got " + json_kind(e.at("value")));
+      entry.value = e.at("value").get<double>();
+    }
+    entry.tolerance = tolerance_from(e, where);
+    if (e.contains("note") && e.at("note").is_string()) entry.note = e.at("note").get<std::string>();
+    ref.metrics.emplace(key, entry);
+  }
+  return ref;
+}
+
+ReferenceMetrics read_reference(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw ReferenceError(file.string() + ": cannot open the reference file");
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw ReferenceError(file.string() + ": not valid JSON: " + e.what());
+  }
+  return parse_reference(doc, file.string());
+}
+
+nlohmann::json to_json(const ReferenceMetrics& ref) {
+  nlohmann::json doc = nlohmann::json::object();
+  doc["format"] = "mpapic-reference-metrics/1";
+  if (!ref.description.empty()) doc["description"] = ref.description;
+  doc["provenance"] = ref.provenance;
+  nlohmann::json& m = doc["metrics"] = nlohmann::json::object();
+  for (const auto& [key, e] : ref.metrics) {
+    nlohmann::json j;
+    j["value"] = e.value ? nlohmann::json(*e.value) : nlohmann::json(nullptr);
+    j["tolerance"] = to_string(e.tolerance.kind);
+    if (e.tolerance.kind == ToleranceKind::interval) {
+      j["min"] = e.tolerance.min;
+      j["max"] = e.tolerance.max;
+    } else {
+      j["amount"] = e.tolerance.amount;
+    }
+    if (!e.note.empty()) j["note"] = e.note;
+    m[key] = j;
+  }
+  return doc;
+}
+
+void write_reference(const std::filesystem::path& file, const ReferenceMetrics& ref) {
+  // Write next to the target and rename, so an interrupted --update leaves the old file.
+  const auto tmp = std::filesystem::path(file.string() + ".tmp");
+  {
+    std::ofstream out(tmp);
+    if (!out) throw ReferenceError(file.string() + ": cannot write the reference file");
+    out << to_json(ref).dump(2) << "\n";
+    if (!out) throw ReferenceError(file.string() + ": write failed");
+  }
+  std::filesystem::rename(tmp, file);
+}
+
+}  // namespace mpapic

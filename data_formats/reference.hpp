@@ -1,0 +1,54 @@
+#pragma once
+// Stored reference metrics (tests/reference/NAME.json): per metric a reference value and
+// a tolerance. The format is documented in data_formats/reference_metrics.md.
+// read_reference throws ReferenceError("FILE: metrics.KEY: expected ..., got ...").
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace mpapic {
+
+class ReferenceError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class ToleranceKind { absolute, relative, interval };
+const char* to_string(ToleranceKind k);
+
+struct Tolerance {
+  ToleranceKind kind = ToleranceKind::relative;
+  double amount = 0.0;  // absolute: |v - ref| <= amount; relative: |v - ref| <= amount |ref|
+  double min = 0.0;     // interval: min <= v <= max (fixed bounds, e.g. a published range)
+  double max = 0.0;
+  // Does `value` pass against `reference` (ignored for interval)? NaN never passes.
+  bool admits(double value, std::optional<double> reference) const;
+  std::string describe() const;  // "abs 0.05", "rel 10%", "[0.29, 0.31]"
+};
+
+struct ReferenceEntry {
+  std::optional<double> value;  // empty: a template entry not yet filled by --update
+  Tolerance tolerance;
+  std::string note;             // why this tolerance (the physics), kept by --update
+};
+
+struct ReferenceMetrics {
+  std::string description;
+  nlohmann::json provenance = nlohmann::json::object();
+  std::map<std::string, ReferenceEntry> metrics;
+};
+
+// Parses "absolute:0.05", "relative:0.1", "interval:0.29:0.31" (the --default-tolerance form).
+Tolerance parse_tolerance(const std::string& text);
+
+ReferenceMetrics read_reference(const std::filesystem::path& file);
+ReferenceMetrics parse_reference(const nlohmann::json& doc, const std::string& source_name);
+nlohmann::json to_json(const ReferenceMetrics& ref);
+void write_reference(const std::filesystem::path& file, const ReferenceMetrics& ref);
+
+}  // namespace mpapic

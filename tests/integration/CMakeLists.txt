@@ -1,0 +1,4 @@
+# Integration tests: the mpapic command run end to end (CTest).
+
+# [pair] check, report, pair (tests/integration/*_cli.sh, tests/integration/pair_ci/).
+add_test(NAME check_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.sh $<TARGET_FILE:mpapic>)

@@ -1,0 +1,192 @@
+// mpapic check: the gate CI relies on. Each test writes hand-made metrics and reference
+// files and asserts the verdict, so a check that passes a value outside its tolerance,
+// fails one inside, or silently skips a missing metric makes a test fail.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include "compare/report/check.hpp"
+
+namespace fs = std::filesystem;
+using namespace mpapic;
+
+namespace {
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    path = fs::temp_directory_path() / ("mpapic_check_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+  fs::path write(const std::string& name, const std::string& text) const {
+    std::ofstream(path / name) << text;
+    return path / name;
+  }
+};
+
+const char* metrics_text = R"({
+  "schema": "mpapic.metrics", "schema_version": 1,
+  "case": {"name": "vortex_sheet_2d"},
+  "provenance": {"version": "0.1.0", "git_revision": "abc"},
+  "metrics": {
+    "openfoam.enstrophy": 100.0,
+    "apic_nut0.01.ratio_enstrophy": 1.30,
+    "apic_nut0.01.high_k_energy": 0.0021,
+    "openfoam.strouhal": 0.300,
+    "apic_nut0.ratio_vortex_count": 1.0
+  }
+})";
+
+const char* reference_text = R"({
+  "metrics": {
+    "openfoam.enstrophy": {"value": 104.0, "tolerance": "relative", "amount": 0.05},
+    "apic_nut0.01.ratio_enstrophy": {"value": 1.25, "tolerance": "absolute", "amount": 0.1},
+    "openfoam.strouhal": {"value": 0.3, "tolerance": "interval", "min": 0.295, "max": 0.305,
+                          "note": "Schaefer-Turek 2D-2"}
+  }
+})";
+
+CheckStatus status_of(const std::vector<CheckRow>& rows, const std::string& key) {
+  for (const auto& r : rows)
+    if (r.metric == key) return r.status;
+  ADD_FAILURE() << "no row for " << key;
+  return CheckStatus::fail;
+}
+
+}  // namespace
+
+// The three tolerance kinds at and across their edges; NaN is never a pass.
+TEST(CheckTolerance, KindsAtTheirEdges) {
+  Tolerance abs{ToleranceKind::absolute, 0.1, 0, 0};
+  EXPECT_TRUE(abs.admits(1.1, 1.0 + 1e-12));
+  EXPECT_TRUE(abs.admits(0.9, 1.0));
+  EXPECT_FALSE(abs.admits(1.1001, 1.0));
+  Tolerance rel{ToleranceKind::relative, 0.05, 0, 0};
+  EXPECT_TRUE(rel.admits(-104.9, -100.0));  // relative to |ref|, sign kept
+  EXPECT_FALSE(rel.admits(-105.1, -100.0));
+  EXPECT_FALSE(rel.admits(100.0, -100.0));
+  EXPECT_FALSE(rel.admits(1e-300, 0.0));    // zero reference: only an exact match
+  EXPECT_TRUE(rel.admits(0.0, 0.0));
+  Tolerance iv{ToleranceKind::interval, 0, 0.295, 0.305};
+  EXPECT_TRUE(iv.admits(0.295, std::nullopt));
+  EXPECT_TRUE(iv.admits(0.305, 99.0));      // the reference value does not matter
+  EXPECT_FALSE(iv.admits(0.3051, 0.3));
+  EXPECT_FALSE(abs.admits(std::numeric_limits<double>::quiet_NaN(), 1.0));
+  EXPECT_FALSE(iv.admits(std::numeric_limits<double>::infinity(), 0.3));
+}
+
+TEST(Check, AllInsideTolerancePass) {
+  TempDir d;
+  const auto m = read_metrics_file(d.write("metrics.json", metrics_text));
+  const auto ref = read_reference(d.write("ref.json", reference_text));
+  const auto rows = check_metrics(m, ref);
+  ASSERT_EQ(rows.size(), 3u);  // one row per reference entry; extra metrics are not checked
+  for (const auto& r : rows) EXPECT_TRUE(r.passed()) << r.metric;
+  const std::string table = format_check_table(rows);
+  EXPECT_NE(table.find("openfoam.enstrophy"), std::string::npos);
+  EXPECT_NE(table.find("rel 5%"), std::string::npos);
+  EXPECT_NE(table.find("[0.295, 0.305]"), std::string::npos);
+}
+
+TEST(Check, OutsideToleranceFailsOnlyThatMetric) {
+  TempDir d;
+  std::string text = metrics_text;
+  text.replace(text.find("1.30"), 4, "1.36");     // 0.11 from 1.25: outside absolute 0.1
+  text.replace(text.find("0.300"), 5, "0.3060");  // above the published interval
+  const auto rows = check_metrics(read_metrics_file(d.write("m.json", text)),
+                                  read_reference(d.write("ref.json", reference_text)));
+  EXPECT_EQ(status_of(rows, "apic_nut0.01.ratio_enstrophy"), CheckStatus::fail);
+  EXPECT_EQ(status_of(rows, "openfoam.strouhal"), CheckStatus::fail);
+  EXPECT_EQ(status_of(rows, "openfoam.enstrophy"), CheckStatus::pass);
+}
+
+TEST(Check, MissingAndNullMetricsAreBadInputNotPass) {
+  TempDir d;
+  std::string text = metrics_text;
+  text.replace(text.find("\"openfoam.enstrophy\": 100.0"), 27, "\"openfoam.enstrophy\": null");
+  text.replace(text.find("\"openfoam.strouhal\""), 19, "\"openfoam.st\"");
+  const auto rows = check_metrics(read_metrics_file(d.write("m.json", text)),
+                                  read_reference(d.write("ref.json", reference_text)));
+  EXPECT_EQ(status_of(rows, "openfoam.enstrophy"), CheckStatus::not_a_number);
+  EXPECT_EQ(status_of(rows, "openfoam.strouhal"), CheckStatus::missing);
+  for (const auto& r : rows)
+    if (r.metric != "apic_nut0.01.ratio_enstrophy") EXPECT_TRUE(r.bad_input()) << r.metric;
+}
+
+// A template entry (value null, from a hand-written reference) cannot pass before --update.
+TEST(Check, TemplateEntryWithoutValueFails) {
+  TempDir d;
+  const auto rows = check_metrics(
+      read_metrics_file(d.write("m.json", metrics_text)),
+      read_reference(d.write("r.json", R"({"metrics": {"openfoam.enstrophy": {"value": null,
+        "tolerance": "relative", "amount": 0.5}}})")));
+  EXPECT_EQ(status_of(rows, "openfoam.enstrophy"), CheckStatus::no_reference_value);
+}
+
+// Bad reference files: the error names the file and the key that is wrong.
+TEST(Check, BadReferenceNamesFileAndKey) {
+  TempDir d;
+  auto expect_error = [&](const std::string& text, const std::string& must_contain) {
+    const auto file = d.write("bad.json", text);
+    try {
+      read_reference(file);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const ReferenceError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(file.string()), std::string::npos) << what;
+      EXPECT_NE(what.find(must_contain), std::string::npos) << what;
+    }
+  };
+  expect_error(R"({"metrics": {"a.x": {"value": 1, "tolerance": "percent", "amount": 1}}})", "metrics.a.x.tolerance");
+  expect_error(R"({"metrics": {"a.x": {"value": 1, "tolerance": "relative"}}})", "amount");
+  expect_error(R"({"metrics": {"a.x": {"value": 1, "tolerance": "absolute", "amount": -1}}})", "a.x.amount");
+  expect_error(R"({"metrics": {"a.x": {"value": 1, "tolerance": "interval", "min": 2, "max": 1}}})", "min > max");
+  expect_error(R"({"metrics": {"a.x": {"value": "1", "tolerance": "absolute", "amount": 1}}})", "a.x.value");
+  expect_error(R"({"metric": {}})", "metrics");
+  expect_error(R"({"metrics": {)", "not valid JSON");
+  EXPECT_THROW(read_reference(d.path / "absent.json"), ReferenceError);
+  EXPECT_THROW(read_metrics_file(d.write("nometrics.json", R"({"runs": []})")), ReferenceError);
+}
+
+TEST(Check, ParseToleranceText) {
+  EXPECT_EQ(parse_tolerance("relative:0.1").kind, ToleranceKind::relative);
+  EXPECT_DOUBLE_EQ(parse_tolerance("absolute:0.05").amount, 0.05);
+  const Tolerance iv = parse_tolerance("interval:0.29:0.31");
+  EXPECT_DOUBLE_EQ(iv.min, 0.29);
+  EXPECT_DOUBLE_EQ(iv.max, 0.31);
+  EXPECT_THROW(parse_tolerance("relative:ten"), ReferenceError);
+  EXPECT_THROW(parse_tolerance("gaussian:1"), ReferenceError);
+  EXPECT_THROW(parse_tolerance("interval:0.3"), ReferenceError);
+}
+
+// --update: values from the metrics file, tolerances and notes kept, provenance written;
+// the written file reads back and the same metrics then pass exactly.
+TEST(Check, UpdateKeepsTolerancesAndRecordsProvenance) {
+  TempDir d;
+  const auto mfile = d.write("metrics.json", metrics_text);
+  const auto m = read_metrics_file(mfile);
+  const auto old = read_reference(d.write("ref.json", reference_text));
+  const auto updated = updated_reference(old, m, update_provenance(m));
+  write_reference(d.path / "ref.json", updated);
+  const auto back = read_reference(d.path / "ref.json");
+  ASSERT_EQ(back.metrics.size(), 3u);
+  EXPECT_DOUBLE_EQ(*back.metrics.at("openfoam.enstrophy").value, 100.0);
+  EXPECT_EQ(back.metrics.at("openfoam.enstrophy").tolerance.kind, ToleranceKind::relative);
+  EXPECT_DOUBLE_EQ(back.metrics.at("openfoam.enstrophy").tolerance.amount, 0.05);
+  EXPECT_DOUBLE_EQ(back.metrics.at("openfoam.strouhal").tolerance.max, 0.305);
+  EXPECT_EQ(back.metrics.at("openfoam.strouhal").note, "Schaefer-Turek 2D-2");
+  for (const char* k : {"mpapic_version", "git_revision", "time", "host", "metrics_file"})
+    EXPECT_TRUE(back.provenance.contains(k)) << k;
+  EXPECT_NE(back.provenance["metrics_file"].get<std::string>().find("metrics.json"), std::string::npos);
+  EXPECT_EQ(back.provenance["metrics_provenance"]["git_revision"], "abc");
+  for (const auto& r : check_metrics(m, back)) EXPECT_TRUE(r.passed()) << r.metric;
+
+  std::string text = metrics_text;
+  text.replace(text.find("\"openfoam.strouhal\""), 19, "\"openfoam.st\"");
+  EXPECT_THROW(updated_reference(old, read_metrics_file(d.write("m2.json", text)), {}), ReferenceError);
+}
