@@ -24,6 +24,14 @@ fs::path report_script() {
   if (fs::exists(installed, ec)) return installed.lexically_normal();
   return MPAPIC_REPORT_SCRIPT;
 }
+
+// Debian's python3-matplotlib lives in /usr/bin/python3's path; a python3 earlier on PATH
+// (pyenv, venv) usually lacks it. MPAPIC_PYTHON overrides both.
+std::string python() {
+  if (const char* p = std::getenv("MPAPIC_PYTHON"); p && *p) return p;
+  std::error_code ec;
+  return fs::exists("/usr/bin/python3", ec) ? "/usr/bin/python3" : "python3";
+}
 }  // namespace
 
 void add_report_command(CLI::App& app) {
@@ -50,7 +58,7 @@ void add_report_command(CLI::App& app) {
       std::cerr << "error: report script not found at " << script.string() << "\n";
       throw CLI::RuntimeError(2);
     }
-    std::vector<std::string> argv{"python3", script.string(), run.string()};
+    std::vector<std::string> argv{python(), script.string(), run.string()};
     if (!opt->times.empty()) {
       std::string t;
       for (double x : opt->times) t += (t.empty() ? "" : ",") + std::to_string(x);
