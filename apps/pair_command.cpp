@@ -64,6 +64,8 @@ std::string failure_text(const ChildResult& r) {
   return r.describe();
 }
 
+std::string child_executable();
+
 class Batch {
  public:
   Batch(const Options& o, fs::path run) : opt_(o), run_(std::move(run)), start_(std::chrono::steady_clock::now()) {}
@@ -75,7 +77,7 @@ class Batch {
   // Runs one step as a child; its lines go to RUN/logs/NAME.log and, prefixed, to stdout.
   nlohmann::json& step(const std::string& name, const std::string& kind, std::vector<std::string> args,
                        int index, int count) {
-    args.insert(args.begin(), self_executable().string());
+    args.insert(args.begin(), child_executable());
     nlohmann::json& s = add(name, kind);
     s["command"] = args;
     s["log"] = "logs/" + name + ".log";
@@ -122,6 +124,13 @@ class Batch {
   fs::path run_;
   std::chrono::steady_clock::time_point start_;
 };
+
+// The sub-steps run this same executable. MPAPIC_CHILD_EXECUTABLE replaces it, so the
+// integration test can stand in for foam/run/compare with a script that fails on purpose.
+std::string child_executable() {
+  if (const char* p = std::getenv("MPAPIC_CHILD_EXECUTABLE"); p && *p) return p;
+  return self_executable().string();
+}
 
 std::string mesh_name(FoamMesh m) { return m == FoamMesh::bodyfitted ? "bodyfitted" : "matched"; }
 
