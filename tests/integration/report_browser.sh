@@ -25,16 +25,7 @@ if grep -Eo '(src|href)="(https?:)?//[^"]*' "$page"; then fail "page refers to t
 # Five matplotlib figures plus the images listed in metrics.json.
 want=$(( 5 + $("$py" -c "import json,sys; print(len(json.load(open(sys.argv[1]))['images']))" "$dir/run/compare/metrics.json") ))
 
-dom=$(timeout 120 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
-  --disable-background-networking --disable-component-update --disable-sync \
-  --user-data-dir="$dir/chrome" --virtual-time-budget=10000 --dump-dom "file://$page" 2>/dev/null)
-check=$(grep -o '<span id="image-check"[^>]*>' <<<"$dom")
-loaded=$(sed -n 's/.*data-loaded="\([0-9]*\)".*/\1/p' <<<"$check")
-total=$(sed -n 's/.*data-total="\([0-9]*\)".*/\1/p' <<<"$check")
-echo "chromium: $loaded of $total images loaded (expected $want)"
-[ -n "$loaded" ] || fail "the page's load script did not run in chromium"
-[ "$total" -eq "$want" ] || fail "$total images on the page, expected $want"
-[ "$loaded" -eq "$total" ] || fail "only $loaded of $total images loaded"
+bash "$src/tests/integration/browser_images.sh" "$page" "$want" || fail "images in chromium"
 
 # Bad input: no compare/ in RUN, a metrics.json of another schema, a missing directory.
 mkdir -p "$dir/empty"
