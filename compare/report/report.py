@@ -387,7 +387,32 @@ def added_turbulence_section(d):
              f"({fmt(d.settings.get('high_k_fraction'))} of the Nyquist wavenumber). "
              "Above 1: the run has more small-scale energy, enstrophy or vortices. The error columns say "
              "whether the rest of the flow stays close to the reference.")
-    return section("Added turbulence", table(headers, rows, "num"), "added", intro)
+    return section("Added turbulence", findings_html(d) + table(headers, rows, "num"), "added", intro)
+
+
+def findings_html(d):
+    """One sentence per run: the answer the page exists for, in words."""
+    base = d.baseline()
+    bs = (base or {}).get("summary") or {}
+    base_change = ((base or {}).get("energy_budget") or {}).get("total_change_measured")
+    items = []
+    for r in d.runs[1:]:
+        at = r.get("added_turbulence") or {}
+        s = r.get("summary") or {}
+        parts = [f"<b>{html.escape(r.get('label', '?'))}</b> ({params_text(r)}): high-k energy "
+                 f"{fmt_ratio(at.get('high_k_energy'))} the reference's"]
+        if base and r is not base:
+            parts.append(f" and {fmt_ratio(ratio(s.get('high_k_energy'), bs.get('high_k_energy')))} the nu_t = 0 run's")
+        parts.append(f"; enstrophy {fmt_ratio(at.get('enstrophy'))}, vortex count {fmt_ratio(at.get('vortex_count'))} the reference's")
+        b = r.get("energy_budget") or {}
+        inj, tot = b.get("injected_predicted"), b.get("total_change_measured")
+        if inj is not None and tot is not None:
+            parts.append(f"; micropolar injection {fmt(inj)} against a total energy change of {fmt(tot)}")
+            if base_change is not None and r is not base and tot != base_change:
+                parts.append(f" ({fmt(tot - base_change)} above the nu_t = 0 run: the injection is "
+                             f"{fmt(inj / (tot - base_change), 3)} of that)")
+        items.append("<li>" + "".join(parts) + ".</li>")
+    return "<ul class=\"findings\">" + "".join(items) + "</ul>" if items else ""
 
 
 def summary_section(d):
@@ -554,6 +579,8 @@ def provenance_section(d, script_args):
                                                                  ("command", "case", "overrides", "started", "finished")], "kv")
         rows = []
         for s in p.get("steps", []):
+            if s.get("name") == "report" and s.get("status") == "running":
+                continue  # this page, being written
             secs = s.get("seconds")
             rows.append([html.escape(s.get("name", "")), html.escape(s.get("kind", "")),
                          f'<span class="{"fail" if s.get("status") == "failed" else "pass"}">{html.escape(s.get("status", ""))}</span>',
@@ -581,7 +608,7 @@ th{background:#eef} table.num td{text-align:right} table.num td:first-child{text
 img.fig{max-width:100%;display:block;margin:0.5em 0}
 figure.field{display:inline-block;margin:0.4em 0.8em 0.8em 0;vertical-align:top}
 figure.field.wide{display:block} figure.field img{max-width:100%}
-figure.field:not(.wide) img{max-width:420px} figcaption{font-size:0.85em;color:#444}
+figure.field:not(.wide) img{max-width:420px} ul.findings li{margin:0.3em 0} figcaption{font-size:0.85em;color:#444}
 """
 
 # Records how many images the browser decoded (used by the browser test; harmless otherwise).
