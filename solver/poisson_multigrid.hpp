@@ -1,0 +1,454 @@
+#pragma once
+// The cell-centred variable-coefficient Poisson operator of the pressure projection,
+//   (A phi)_c = sum over faces f of c  k_f (phi_c - phi_nb),   k_f = frac_f / h_a^2,
+// and a geometric multigrid V-cycle used as a CG preconditioner (MGPCG, McAdams, Sifakis &
+// Teran 2010). The derivation and the boundary rules are in pressure_projection.md.
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "solver/mac_grid.hpp"
+
+namespace mpapic {
+
+// Per-side Dirichlet (p = 0 ghost) flags: [axis][0] min side, [axis][1] max side.
+template <int Dim>
+using DirichletSides = std::array<std::array<bool, 2>, Dim>;
+
+template <int Dim>
+class PoissonLevel {
+ public:
+  // Builds the operator from face fractions in MAC face layout (GridShape::dims of the
+  // face staggering of axis a). h may differ per axis on semi-coarsened levels.
+  PoissonLevel(const Index<Dim>& n, const std::array<bool, Dim>& periodic,
+               const std::array<double, Dim>& h, const DirichletSides<Dim>& dirichlet,
+               std::array<std::vector<double>, Dim> fraction)
+      : n_(n), periodic_(periodic), h_(h), dirichlet_(dirichlet), fraction_(std::move(fraction)) {
+    cells_ = 1;
+    for (int a = 0; a < Dim; ++a) {
+      stride_[a] = cells_;
+      cells_ *= static_cast<std::size_t>(n_[a]);
+    }
+    rows_ = cells_ / static_cast<std::size_t>(n_[0]);
+    diag_.assign(cells_, 0.0);
+    for (int a = 0; a < Dim; ++a) {
+      lower_[a].assign(cells_, 0.0);
+      const Index<Dim> fd = face_dims(a);
+      if (fraction_[a].size() != GridShape<Dim>::count(fd))
+        throw std::invalid_argument("PoissonLevel: face fraction of axis " + std::to_string(a) +
+                                    " has the wrong size");
+      const double inv_h2 = 1.0 / (h_[a] * h_[a]);
+      for (std::size_t c = 0; c < cells_; ++c) {
+        const Index<Dim> i = GridShape<Dim>::unlinear(n_, c);
+        Index<Dim> lo = i, hi = i;
+        hi[a] += 1;
+        if (periodic_[a] && hi[a] == n_[a]) hi[a] = 0;
+        const double k_lo = fraction_[a][GridShape<Dim>::linear(fd, lo)] * inv_h2;
+        const double k_hi = fraction_[a][GridShape<Dim>::linear(fd, hi)] * inv_h2;
+        const bool interior_lo = periodic_[a] || i[a] > 0;
+        const bool interior_hi = periodic_[a] || i[a] + 1 < n_[a];
+        if (interior_lo) lower_[a][c] = k_lo;
+        if (interior_lo || dirichlet_[a][0]) diag_[c] += k_lo;
+        if (interior_hi || dirichlet_[a][1]) diag_[c] += k_hi;
+      }
+    }
+    inv_diag_.resize(cells_);
+    for (std::size_t c = 0; c < cells_; ++c) inv_diag_[c] = diag_[c] > 0 ? 1.0 / diag_[c] : 0.0;
+    // Red-black Gauss-Seidel updates one colour in parallel: valid only if no cell has a
+    // neighbour of its own colour, which an odd periodic axis breaks.
+    red_black_ = true;
+    for (int a = 0; a < Dim; ++a)
+      if (periodic_[a] && n_[a] % 2 == 1) red_black_ = false;
+  }
+
+  const Index<Dim>& n() const { return n_; }
+  const std::array<bool, Dim>& periodic() const { return periodic_; }
+  const std::array<double, Dim>& h() const { return h_; }
+  const DirichletSides<Dim>& dirichlet() const { return dirichlet_; }
+  const std::array<std::vector<double>, Dim>& fraction() const { return fraction_; }
+  std::size_t cells() const { return cells_; }
+  const std::vector<double>& diag() const { return diag_; }
+  bool active(std::size_t c) const { return diag_[c] > 0; }
+  // Coupling coefficient of the face between c - e_a and c (0 at a non-periodic min side).
+  double lower(int a, std::size_t c) const { return lower_[a][c]; }
+  Index<Dim> face_dims(int a) const {
+    Index<Dim> d = n_;
+    if (!periodic_[a]) d[a] += 1;
+    return d;
+  }
+
+  // out = A x
+  void apply(const std::vector<double>& x, std::vector<double>& out) const {
+    out.resize(cells_);
+    for_rows([&](const Row& row) {
+      for (int i = 0; i < n_[0]; ++i) {
+        const std::size_t c = row.base + i;
+        out[c] = diag_[c] * x[c] - neighbour_sum(x, row, i);
+      }
+    });
+  }
+  // r = b - A x
+  void residual(const std::vector<double>& b, const std::vector<double>& x, std::vector<double>& r) const {
+    r.resize(cells_);
+    for_rows([&](const Row& row) {
+      for (int i = 0; i < n_[0]; ++i) {
+        const std::size_t c = row.base + i;
+        r[c] = b[c] - diag_[c] * x[c] + neighbour_sum(x, row, i);
+      }
+    });
+  }
+  // z = D^-1 r (0 on cells without unknown).
+  void jacobi(const std::vector<double>& r, std::vector<double>& z) const {
+    z.resize(cells_);
+    const auto n = static_cast<std::ptrdiff_t>(cells_);
+#pragma omp parallel for schedule(static) if (n > parallel_threshold)
+    for (std::ptrdiff_t c = 0; c < n; ++c) z[c] = inv_diag_[c] * r[c];
+  }
+
+  // One smoothing sweep of A x = b. forward = true: red then black; false: black then red
+  // (the adjoint), so that a V-cycle with mirrored pre/post sweeps is symmetric.
+  // Levels where red-black colouring is invalid use damped Jacobi (self-adjoint).
+  void smooth(const std::vector<double>& b, std::vector<double>& x, bool forward,
+              std::vector<double>& scratch) const {
+    if (red_black_) {
+      colour_sweep(b, x, forward ? 0 : 1);
+      colour_sweep(b, x, forward ? 1 : 0);
+      return;
+    }
+    constexpr double omega = 2.0 / 3.0;
+    residual(b, x, scratch);
+    const auto n = static_cast<std::ptrdiff_t>(cells_);
+#pragma omp parallel for schedule(static) if (n > parallel_threshold)
+    for (std::ptrdiff_t c = 0; c < n; ++c) x[c] += omega * inv_diag_[c] * scratch[c];
+  }
+
+  static constexpr std::ptrdiff_t parallel_threshold = 4096;
+
+ private:
+  // One row of cells along axis 0: base index and, for axes >= 1, the bases of the
+  // neighbouring rows (the row itself where there is none; its coupling is 0 then).
+  struct Row {
+    std::size_t base = 0;
+    int parity = 0;
+    std::array<std::size_t, Dim> lo{}, hi{};
+    std::array<bool, Dim> has_hi{};
+  };
+
+  Row row(std::size_t r) const {
+    Row w;
+    std::size_t rest = r;
+    Index<Dim> j{};
+    for (int a = 1; a < Dim; ++a) {
+      j[a] = static_cast<int>(rest % static_cast<std::size_t>(n_[a]));
+      rest /= static_cast<std::size_t>(n_[a]);
+    }
+    w.base = r * static_cast<std::size_t>(n_[0]);
+    for (int a = 1; a < Dim; ++a) {
+      w.parity += j[a];
+      w.lo[a] = w.hi[a] = w.base;
+      w.has_hi[a] = false;
+      if (j[a] > 0) w.lo[a] = w.base - stride_[a];
+      else if (periodic_[a]) w.lo[a] = w.base + (n_[a] - 1) * stride_[a];
+      if (j[a] + 1 < n_[a]) { w.hi[a] = w.base + stride_[a]; w.has_hi[a] = true; }
+      else if (periodic_[a]) { w.hi[a] = w.base - (n_[a] - 1) * stride_[a]; w.has_hi[a] = true; }
+    }
+    return w;
+  }
+
+  template <class F>
+  void for_rows(F&& f) const {
+    const auto rows = static_cast<std::ptrdiff_t>(rows_);
+#pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(cells_) > parallel_threshold)
+    for (std::ptrdiff_t r = 0; r < rows; ++r) f(row(static_cast<std::size_t>(r)));
+  }
+
+  // sum over the faces of cell (row, i) of k_f x_nb.
+  double neighbour_sum(const std::vector<double>& x, const Row& row, int i) const {
+    const std::size_t c = row.base + i;
+    const int n0 = n_[0];
+    const std::size_t lo0 = i > 0 ? c - 1 : (periodic_[0] ? c + (n0 - 1) : c);
+    double s = lower_[0][c] * x[lo0];
+    if (i + 1 < n0) s += lower_[0][c + 1] * x[c + 1];
+    else if (periodic_[0]) s += lower_[0][c + 1 - n0] * x[c + 1 - n0];
+    for (int a = 1; a < Dim; ++a) {
+      s += lower_[a][c] * x[row.lo[a] + i];
+      if (row.has_hi[a]) s += lower_[a][row.hi[a] + i] * x[row.hi[a] + i];
+    }
+    return s;
+  }
+
+  void colour_sweep(const std::vector<double>& b, std::vector<double>& x, int colour) const {
+    for_rows([&](const Row& row) {
+      for (int i = (colour + row.parity) % 2; i < n_[0]; i += 2) {
+        const std::size_t c = row.base + i;
+        x[c] = inv_diag_[c] * (b[c] + neighbour_sum(x, row, i));
+      }
+    });
+  }
+
+  Index<Dim> n_;
+  std::array<bool, Dim> periodic_;
+  std::array<double, Dim> h_;
+  DirichletSides<Dim> dirichlet_;
+  std::array<std::vector<double>, Dim> fraction_;
+  std::size_t cells_ = 0, rows_ = 0;
+  std::array<std::size_t, Dim> stride_{};
+  std::array<std::vector<double>, Dim> lower_;
+  std::vector<double> diag_, inv_diag_;
+  bool red_black_ = true;
+};
+
+
+// Linear interpolation from a coarse to a fine cell-centred axis: fine cell f = 2C + s takes
+// 3/4 of its parent C and 1/4 of the coarse neighbour on its side (weight 1 on the parent
+// where that neighbour is missing). An axis that is not coarsened copies (weight 1).
+struct AxisTransfer {
+  struct Tap { int coarse; double weight; };
+  std::vector<std::array<Tap, 2>> of_fine;        // interpolation taps of each fine cell
+  std::vector<std::vector<std::pair<int, double>>> of_coarse;  // the transpose
+
+  AxisTransfer(int n_fine, int n_coarse, bool periodic) : of_fine(n_fine), of_coarse(n_coarse) {
+    for (int f = 0; f < n_fine; ++f) {
+      if (n_coarse == n_fine) {
+        of_fine[f] = {Tap{f, 1.0}, Tap{f, 0.0}};
+      } else {
+        const int c = f / 2;
+        int nb = f % 2 == 0 ? c - 1 : c + 1;
+        if (periodic) nb = (nb + n_coarse) % n_coarse;
+        if (nb < 0 || nb >= n_coarse || nb == c) of_fine[f] = {Tap{c, 1.0}, Tap{c, 0.0}};
+        else of_fine[f] = {Tap{c, 0.75}, Tap{nb, 0.25}};
+      }
+      for (const Tap& t : of_fine[f])
+        if (t.weight != 0.0) of_coarse[t.coarse].emplace_back(f, t.weight);
+    }
+  }
+};
+
+// Geometric multigrid V-cycle on the cell grid, as a symmetric positive (semi-)definite
+// preconditioner: red-black Gauss-Seidel pre-smoothing (red, black) mirrored by the
+// post-smoothing (black, red), restriction = (interpolation)^T / 2^(coarsened axes), and an
+// exact pseudo-inverse on the coarsest level.
+template <int Dim>
+class PoissonMultigrid {
+ public:
+  explicit PoissonMultigrid(PoissonLevel<Dim> finest, int smoothing_sweeps = 2)
+      : sweeps_(smoothing_sweeps) {
+    levels_.push_back(std::move(finest));
+    while (true) {
+      const PoissonLevel<Dim>& fine = levels_.back();
+      Index<Dim> nc = fine.n();
+      bool coarsened = false;
+      std::array<double, Dim> hc = fine.h();
+      for (int a = 0; a < Dim; ++a)
+        if (fine.n()[a] >= 4) {
+          nc[a] = (fine.n()[a] + 1) / 2;
+          hc[a] *= 2;
+          coarsened = true;
+        }
+      if (!coarsened) break;
+      std::array<AxisTransfer, Dim> transfer = make_transfers(fine.n(), nc, fine.periodic());
+      std::array<std::vector<double>, Dim> frac = coarse_fractions(fine, nc);
+      PoissonLevel<Dim> coarse(nc, fine.periodic(), hc, fine.dirichlet(), std::move(frac));
+      transfers_.push_back(std::move(transfer));
+      levels_.push_back(std::move(coarse));
+    }
+    build_coarsest();
+    work_.resize(levels_.size());
+    for (std::size_t l = 0; l < levels_.size(); ++l) {
+      work_[l].b.assign(levels_[l].cells(), 0.0);
+      work_[l].x.assign(levels_[l].cells(), 0.0);
+      work_[l].r.assign(levels_[l].cells(), 0.0);
+    }
+  }
+
+  const PoissonLevel<Dim>& finest() const { return levels_.front(); }
+  const PoissonLevel<Dim>& level(int l) const { return levels_[l]; }
+  int levels() const { return static_cast<int>(levels_.size()); }
+
+  // z = M^-1 r: one V-cycle from a zero guess.
+  void apply(const std::vector<double>& r, std::vector<double>& z) const {
+    work_[0].b = r;
+    vcycle(0);
+    z = work_[0].x;
+  }
+
+ private:
+  struct Work { std::vector<double> b, x, r; };
+
+  static std::array<AxisTransfer, Dim> make_transfers(const Index<Dim>& nf, const Index<Dim>& nc,
+                                                      const std::array<bool, Dim>& periodic) {
+    return make_transfers_impl(nf, nc, periodic, std::make_integer_sequence<int, Dim>{});
+  }
+  template <int... A>
+  static std::array<AxisTransfer, Dim> make_transfers_impl(const Index<Dim>& nf, const Index<Dim>& nc,
+                                                           const std::array<bool, Dim>& periodic,
+                                                           std::integer_sequence<int, A...>) {
+    return {AxisTransfer(nf[A], nc[A], periodic[A])...};
+  }
+
+  // A coarse face's fraction is the mean of the fine faces it covers (same plane, the
+  // 2^(Dim-1) fine faces or fewer at an odd end).
+  static std::array<std::vector<double>, Dim> coarse_fractions(const PoissonLevel<Dim>& fine, const Index<Dim>& nc) {
+    std::array<std::vector<double>, Dim> out;
+    for (int a = 0; a < Dim; ++a) {
+      Index<Dim> cd = nc;
+      if (!fine.periodic()[a]) cd[a] += 1;
+      const Index<Dim> fd = fine.face_dims(a);
+      const bool coarsened_a = nc[a] != fine.n()[a];
+      out[a].assign(GridShape<Dim>::count(cd), 0.0);
+      for (std::size_t l = 0; l < out[a].size(); ++l) {
+        const Index<Dim> F = GridShape<Dim>::unlinear(cd, l);
+        Index<Dim> base;
+        std::array<int, Dim> span;
+        for (int b = 0; b < Dim; ++b) {
+          if (b == a) {
+            base[b] = coarsened_a ? std::min(2 * F[b], fine.n()[b]) : F[b];
+            if (fine.periodic()[b] && base[b] == fine.n()[b]) base[b] = 0;
+            span[b] = 1;
+          } else if (nc[b] != fine.n()[b]) {
+            base[b] = 2 * F[b];
+            span[b] = 2 * F[b] + 1 < fine.n()[b] ? 2 : 1;
+          } else {
+            base[b] = F[b];
+            span[b] = 1;
+          }
+        }
+        double sum = 0;
+        int count = 0;
+        const int combos = 1 << Dim;
+        for (int m = 0; m < combos; ++m) {
+          Index<Dim> i = base;
+          bool ok = true;
+          for (int b = 0; b < Dim; ++b) {
+            const int bit = (m >> b) & 1;
+            if (bit >= span[b]) { ok = false; break; }
+            i[b] += bit;
+          }
+          if (!ok) continue;
+          sum += fine.fraction()[a][GridShape<Dim>::linear(fd, i)];
+          ++count;
+        }
+        out[a][l] = sum / count;
+      }
+    }
+    return out;
+  }
+
+  // Coarsest level: A^+ (Moore-Penrose) on its active cells, exact and symmetric also when
+  // the level is singular (periodic or all-Neumann).
+  void build_coarsest() {
+    const PoissonLevel<Dim>& L = levels_.back();
+    active_.clear();
+    for (std::size_t c = 0; c < L.cells(); ++c)
+      if (L.active(c)) active_.push_back(c);
+    const auto m = static_cast<Eigen::Index>(active_.size());
+    Eigen::MatrixXd dense(m, m);
+    std::vector<double> e(L.cells(), 0.0), col;
+    for (Eigen::Index j = 0; j < m; ++j) {
+      e[active_[j]] = 1.0;
+      L.apply(e, col);
+      e[active_[j]] = 0.0;
+      for (Eigen::Index i = 0; i < m; ++i) dense(i, j) = col[active_[i]];
+    }
+    coarse_inverse_ = Eigen::MatrixXd::Zero(m, m);
+    if (m == 0) return;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (dense + dense.transpose()));
+    const double cutoff = 1e-10 * eig.eigenvalues().cwiseAbs().maxCoeff();
+    for (Eigen::Index k = 0; k < m; ++k) {
+      const double lambda = eig.eigenvalues()(k);
+      if (lambda > cutoff)
+        coarse_inverse_ += eig.eigenvectors().col(k) * eig.eigenvectors().col(k).transpose() / lambda;
+    }
+  }
+
+  void vcycle(std::size_t l) const {
+    const PoissonLevel<Dim>& L = levels_[l];
+    Work& w = work_[l];
+    if (l + 1 == levels_.size()) {
+      const auto m = static_cast<Eigen::Index>(active_.size());
+      Eigen::VectorXd rhs(m);
+      for (Eigen::Index i = 0; i < m; ++i) rhs(i) = w.b[active_[i]];
+      const Eigen::VectorXd sol = coarse_inverse_ * rhs;
+      std::fill(w.x.begin(), w.x.end(), 0.0);
+      for (Eigen::Index i = 0; i < m; ++i) w.x[active_[i]] = sol(i);
+      return;
+    }
+    std::fill(w.x.begin(), w.x.end(), 0.0);
+    for (int s = 0; s < sweeps_; ++s) L.smooth(w.b, w.x, true, w.r);
+    L.residual(w.b, w.x, w.r);
+    restrict_to(l, w.r, work_[l + 1].b);
+    vcycle(l + 1);
+    prolong_add(l, work_[l + 1].x, w.x);
+    for (int s = 0; s < sweeps_; ++s) L.smooth(w.b, w.x, false, w.r);
+  }
+
+  // coarse = s P^T fine, s = 2^-(coarsened axes).
+  void restrict_to(std::size_t l, const std::vector<double>& fine, std::vector<double>& coarse) const {
+    const PoissonLevel<Dim>& F = levels_[l];
+    const PoissonLevel<Dim>& C = levels_[l + 1];
+    const auto& T = transfers_[l];
+    double scale = 1.0;
+    for (int a = 0; a < Dim; ++a)
+      if (C.n()[a] != F.n()[a]) scale *= 0.5;
+    const auto cells = static_cast<std::ptrdiff_t>(C.cells());
+#pragma omp parallel for schedule(static) if (cells > PoissonLevel<Dim>::parallel_threshold / 4)
+    for (std::ptrdiff_t c = 0; c < cells; ++c) {
+      const Index<Dim> I = GridShape<Dim>::unlinear(C.n(), static_cast<std::size_t>(c));
+      double sum = 0;
+      if constexpr (Dim == 2) {
+        for (const auto& [fy, wy] : T[1].of_coarse[I[1]])
+          for (const auto& [fx, wx] : T[0].of_coarse[I[0]])
+            sum += wx * wy * fine[static_cast<std::size_t>(fy) * F.n()[0] + fx];
+      } else {
+        for (const auto& [fz, wz] : T[2].of_coarse[I[2]])
+          for (const auto& [fy, wy] : T[1].of_coarse[I[1]])
+            for (const auto& [fx, wx] : T[0].of_coarse[I[0]])
+              sum += wx * wy * wz *
+                     fine[(static_cast<std::size_t>(fz) * F.n()[1] + fy) * F.n()[0] + fx];
+      }
+      coarse[c] = C.active(c) ? scale * sum : 0.0;
+    }
+  }
+
+  // fine += P coarse, kept 0 on cells without unknown.
+  void prolong_add(std::size_t l, const std::vector<double>& coarse, std::vector<double>& fine) const {
+    const PoissonLevel<Dim>& F = levels_[l];
+    const PoissonLevel<Dim>& C = levels_[l + 1];
+    const auto& T = transfers_[l];
+    const auto cells = static_cast<std::ptrdiff_t>(F.cells());
+#pragma omp parallel for schedule(static) if (cells > PoissonLevel<Dim>::parallel_threshold)
+    for (std::ptrdiff_t f = 0; f < cells; ++f) {
+      if (!F.active(static_cast<std::size_t>(f))) continue;
+      const Index<Dim> i = GridShape<Dim>::unlinear(F.n(), static_cast<std::size_t>(f));
+      double sum = 0;
+      if constexpr (Dim == 2) {
+        for (const auto& ty : T[1].of_fine[i[1]])
+          for (const auto& tx : T[0].of_fine[i[0]])
+            sum += tx.weight * ty.weight * coarse[static_cast<std::size_t>(ty.coarse) * C.n()[0] + tx.coarse];
+      } else {
+        for (const auto& tz : T[2].of_fine[i[2]])
+          for (const auto& ty : T[1].of_fine[i[1]])
+            for (const auto& tx : T[0].of_fine[i[0]])
+              sum += tx.weight * ty.weight * tz.weight *
+                     coarse[(static_cast<std::size_t>(tz.coarse) * C.n()[1] + ty.coarse) * C.n()[0] + tx.coarse];
+      }
+      fine[f] += sum;
+    }
+  }
+
+  int sweeps_;
+  std::vector<PoissonLevel<Dim>> levels_;
+  std::vector<std::array<AxisTransfer, Dim>> transfers_;
+  std::vector<std::size_t> active_;
+  Eigen::MatrixXd coarse_inverse_;
+  mutable std::vector<Work> work_;  // V-cycle scratch; apply() is not reentrant
+};
+
+}  // namespace mpapic

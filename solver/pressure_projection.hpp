@@ -1,0 +1,312 @@
+#pragma once
+// Pressure projection on the MAC grid with solids by face fractions (Batty, Bertails &
+// Bridson 2007): conjugate gradient on the cell Poisson problem, preconditioned by geometric
+// multigrid (McAdams, Sifakis & Teran 2010). Derivation: pressure_projection.md.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "solver/conjugate_gradient.hpp"
+#include "solver/mac_grid.hpp"
+#include "solver/poisson_multigrid.hpp"
+
+namespace mpapic {
+
+enum class PressurePreconditioner { multigrid, jacobi };
+
+template <int Dim>
+struct ProjectionSetup {
+  GridShape<Dim> grid;  // from solver/mac_grid.hpp
+  // Open fraction of each face in [0, 1] (StaggeredField with GridShape<Dim>::face_staggering(a)):
+  // 1 = fluid on both sides, 0 = closed (solid, or a wall / inflow boundary face),
+  // fractional = partly covered by a solid (Batty, Bertails & Bridson 2007 variational form).
+  std::array<StaggeredField<Dim>, Dim> face_fraction;
+  // Sides with p = 0 just outside (outflow): dirichlet[a][0] the min side of axis a, [a][1] the max side.
+  std::array<std::array<bool, 2>, Dim> dirichlet{};
+  // Jacobi only for comparisons: its iteration count grows like the grid size.
+  PressurePreconditioner preconditioner = PressurePreconditioner::multigrid;
+};
+
+struct ProjectionStats {
+  int iterations = 0;
+  double relative_residual = 0;
+  bool converged = false;
+  double max_divergence_before = 0, max_divergence_after = 0;
+  // Largest mean divergence of a fluid region with no Dirichlet side (same units as the
+  // divergence): the flux through its closed faces that no pressure can remove. ~0 when the
+  // solid velocities conserve volume.
+  double incompatible_divergence = 0;
+};
+
+template <int Dim>
+class PressureProjection {
+ public:
+  explicit PressureProjection(const ProjectionSetup<Dim>& setup);  // builds the multigrid hierarchy once
+
+  // Makes `velocity` (one face field per axis) discretely divergence-free:
+  //   div_c = (1/h) sum_a [ F_a(c + e_a) - F_a(c) ],  F = frac * u + (1 - frac) * u_solid,
+  // by u <- u - grad(phi) on faces with frac > 0 (phi per unit density, including dt: p = phi / dt),
+  // and u <- u_solid on faces with frac == 0. `solid_velocity` holds the velocity of whatever closes
+  // a face (a moving wall, an inflow profile, a rotating obstacle): it is read where frac < 1.
+  ProjectionStats project(std::array<StaggeredField<Dim>, Dim>& velocity,
+                          const std::array<StaggeredField<Dim>, Dim>& solid_velocity,
+                          double relative_tolerance, int max_iterations);
+  const StaggeredField<Dim>& phi() const { return phi_; }  // last solution on cells (cell staggering)
+  // Discrete divergence as defined above, on cells; cells with no open face get 0.
+  StaggeredField<Dim> divergence(const std::array<StaggeredField<Dim>, Dim>& velocity,
+                                 const std::array<StaggeredField<Dim>, Dim>& solid_velocity) const;
+
+  // The Poisson operator A and the preconditioner M^-1 on cell vectors (tests, benchmarks).
+  void apply_operator(const std::vector<double>& x, std::vector<double>& out) const { level0().apply(x, out); }
+  void apply_preconditioner(const std::vector<double>& r, std::vector<double>& z) const;
+  // Removes the constant of every fluid region without a Dirichlet side (the null space of A).
+  void remove_null_space(std::vector<double>& v) const;
+  int multigrid_levels() const { return multigrid_ ? multigrid_->levels() : 1; }
+
+ private:
+  const PoissonLevel<Dim>& level0() const { return multigrid_ ? multigrid_->finest() : *level_; }
+  void check_velocity(const std::array<StaggeredField<Dim>, Dim>& v, const char* what) const;
+  void find_floating_regions();
+  // Face index of the face on the max side of cell i along axis a (wraps on periodic axes).
+  Index<Dim> upper_face(Index<Dim> i, int a) const {
+    i[a] += 1;
+    if (grid_.periodic[a] && i[a] == grid_.n[a]) i[a] = 0;
+    return i;
+  }
+
+  GridShape<Dim> grid_;
+  std::array<StaggeredField<Dim>, Dim> fraction_;
+  DirichletSides<Dim> dirichlet_{};
+  PressurePreconditioner preconditioner_;
+  std::unique_ptr<PoissonLevel<Dim>> level_;          // Jacobi: the single level
+  std::unique_ptr<PoissonMultigrid<Dim>> multigrid_;  // multigrid: the hierarchy
+  StaggeredField<Dim> phi_;
+  // Fluid regions that no Dirichlet side reaches: region id per cell (-1 elsewhere).
+  std::vector<int> region_;
+  std::vector<std::size_t> region_size_;
+};
+
+// ---------------------------------------------------------------------------------------
+
+template <int Dim>
+PressureProjection<Dim>::PressureProjection(const ProjectionSetup<Dim>& setup)
+    : grid_(setup.grid), fraction_(setup.face_fraction), dirichlet_(setup.dirichlet),
+      preconditioner_(setup.preconditioner), phi_(setup.grid, GridShape<Dim>::cell_staggering()) {
+  std::array<double, Dim> h;
+  for (int a = 0; a < Dim; ++a) {
+    if (grid_.n[a] < 1) throw std::invalid_argument("PressureProjection: grid has no cells along axis " + std::to_string(a));
+    if (grid_.periodic[a] && (dirichlet_[a][0] || dirichlet_[a][1]))
+      throw std::invalid_argument("PressureProjection: axis " + std::to_string(a) +
+                                  " is periodic and cannot have a Dirichlet (outflow) side");
+    const auto expected = grid_.dims(GridShape<Dim>::face_staggering(a));
+    if (fraction_[a].dims != expected || fraction_[a].size() != GridShape<Dim>::count(expected))
+      throw std::invalid_argument("PressureProjection: face_fraction[" + std::to_string(a) +
+                                  "] does not have the face dims of axis " + std::to_string(a));
+    for (double f : fraction_[a].data)
+      if (!(f >= 0.0 && f <= 1.0))
+        throw std::invalid_argument("PressureProjection: face_fraction[" + std::to_string(a) +
+                                    "] has a value outside [0, 1]");
+    h[a] = grid_.h;
+  }
+  std::array<std::vector<double>, Dim> frac;
+  for (int a = 0; a < Dim; ++a) frac[a] = fraction_[a].data;
+  if (preconditioner_ == PressurePreconditioner::multigrid)
+    multigrid_ = std::make_unique<PoissonMultigrid<Dim>>(
+        PoissonLevel<Dim>(grid_.n, grid_.periodic, h, dirichlet_, std::move(frac)));
+  else
+    level_ = std::make_unique<PoissonLevel<Dim>>(grid_.n, grid_.periodic, h, dirichlet_, std::move(frac));
+  find_floating_regions();
+}
+
+template <int Dim>
+void PressureProjection<Dim>::find_floating_regions() {
+  // Flood fill over open faces; a region touching an open Dirichlet side is pinned.
+  const PoissonLevel<Dim>& A = level0();
+  const std::size_t cells = A.cells();
+  std::vector<int> label(cells, -1);
+  std::vector<std::size_t> stack;
+  region_.assign(cells, -1);
+  region_size_.clear();
+  int regions = 0;
+  for (std::size_t seed = 0; seed < cells; ++seed) {
+    if (!A.active(seed) || label[seed] >= 0) continue;
+    bool pinned = false;
+    std::vector<std::size_t> members;
+    stack.push_back(seed);
+    label[seed] = regions;
+    while (!stack.empty()) {
+      const std::size_t c = stack.back();
+      stack.pop_back();
+      members.push_back(c);
+      const Index<Dim> i = GridShape<Dim>::unlinear(grid_.n, c);
+      for (int a = 0; a < Dim; ++a) {
+        const auto& fd = fraction_[a];
+        const Index<Dim> up = upper_face(i, a);
+        for (int side = 0; side < 2; ++side) {
+          const double f = fd(side == 0 ? i : up);
+          if (f <= 0) continue;
+          Index<Dim> nb = i;
+          nb[a] += side == 0 ? -1 : 1;
+          if (nb[a] < 0 || nb[a] >= grid_.n[a]) {
+            if (!grid_.periodic[a]) {
+              if (dirichlet_[a][side]) pinned = true;
+              continue;
+            }
+            nb[a] = (nb[a] + grid_.n[a]) % grid_.n[a];
+          }
+          const std::size_t l = GridShape<Dim>::linear(grid_.n, nb);
+          if (label[l] < 0) {
+            label[l] = regions;
+            stack.push_back(l);
+          }
+        }
+      }
+    }
+    if (!pinned) {
+      const int id = static_cast<int>(region_size_.size());
+      for (std::size_t c : members) region_[c] = id;
+      region_size_.push_back(members.size());
+    }
+    ++regions;
+  }
+}
+
+template <int Dim>
+void PressureProjection<Dim>::remove_null_space(std::vector<double>& v) const {
+  if (region_size_.empty()) return;
+  const auto n = static_cast<std::ptrdiff_t>(v.size());
+  if (region_size_.size() == 1) {
+    double s = 0;
+#pragma omp parallel for reduction(+ : s) schedule(static) if (n > 8192)
+    for (std::ptrdiff_t c = 0; c < n; ++c)
+      if (region_[c] == 0) s += v[c];
+    const double mean = s / static_cast<double>(region_size_[0]);
+#pragma omp parallel for schedule(static) if (n > 8192)
+    for (std::ptrdiff_t c = 0; c < n; ++c)
+      if (region_[c] == 0) v[c] -= mean;
+    return;
+  }
+  std::vector<double> sum(region_size_.size(), 0.0);
+  for (std::ptrdiff_t c = 0; c < n; ++c)
+    if (region_[c] >= 0) sum[region_[c]] += v[c];
+  for (std::size_t r = 0; r < sum.size(); ++r) sum[r] /= static_cast<double>(region_size_[r]);
+  for (std::ptrdiff_t c = 0; c < n; ++c)
+    if (region_[c] >= 0) v[c] -= sum[region_[c]];
+}
+
+template <int Dim>
+void PressureProjection<Dim>::apply_preconditioner(const std::vector<double>& r, std::vector<double>& z) const {
+  if (multigrid_) multigrid_->apply(r, z);
+  else level_->jacobi(r, z);
+}
+
+template <int Dim>
+void PressureProjection<Dim>::check_velocity(const std::array<StaggeredField<Dim>, Dim>& v, const char* what) const {
+  for (int a = 0; a < Dim; ++a)
+    if (v[a].dims != grid_.dims(GridShape<Dim>::face_staggering(a)) ||
+        v[a].size() != GridShape<Dim>::count(v[a].dims))
+      throw std::invalid_argument(std::string("PressureProjection: ") + what + "[" + std::to_string(a) +
+                                  "] does not have the face dims of axis " + std::to_string(a));
+}
+
+template <int Dim>
+StaggeredField<Dim> PressureProjection<Dim>::divergence(const std::array<StaggeredField<Dim>, Dim>& velocity,
+                                                        const std::array<StaggeredField<Dim>, Dim>& solid_velocity) const {
+  check_velocity(velocity, "velocity");
+  check_velocity(solid_velocity, "solid_velocity");
+  StaggeredField<Dim> div(grid_, GridShape<Dim>::cell_staggering());
+  const auto cells = static_cast<std::ptrdiff_t>(div.size());
+  const double inv_h = 1.0 / grid_.h;
+#pragma omp parallel for schedule(static) if (cells > 8192)
+  for (std::ptrdiff_t c = 0; c < cells; ++c) {
+    const Index<Dim> i = GridShape<Dim>::unlinear(grid_.n, static_cast<std::size_t>(c));
+    double d = 0;
+    bool open = false;
+    for (int a = 0; a < Dim; ++a) {
+      const Index<Dim> up = upper_face(i, a);
+      const double f_lo = fraction_[a](i), f_hi = fraction_[a](up);
+      open = open || f_lo > 0 || f_hi > 0;
+      const double flux_lo = f_lo * velocity[a](i) + (1 - f_lo) * solid_velocity[a](i);
+      const double flux_hi = f_hi * velocity[a](up) + (1 - f_hi) * solid_velocity[a](up);
+      d += flux_hi - flux_lo;
+    }
+    div.data[c] = open ? d * inv_h : 0.0;
+  }
+  return div;
+}
+
+template <int Dim>
+ProjectionStats PressureProjection<Dim>::project(std::array<StaggeredField<Dim>, Dim>& velocity,
+                                                 const std::array<StaggeredField<Dim>, Dim>& solid_velocity,
+                                                 double relative_tolerance, int max_iterations) {
+  ProjectionStats stats;
+  const PoissonLevel<Dim>& A = level0();
+  const StaggeredField<Dim> div = divergence(velocity, solid_velocity);
+  std::vector<double> b = div.data;
+  for (double& v : b) v = -v;  // A phi = -div (see pressure_projection.md)
+  for (std::size_t c = 0; c < b.size(); ++c) {
+    stats.max_divergence_before = std::max(stats.max_divergence_before, std::abs(b[c]));
+    if (!A.active(c)) b[c] = 0;  // no unknown: nothing a pressure can do there
+  }
+  if (!region_size_.empty()) {
+    std::vector<double> mean(region_size_.size(), 0.0);
+    for (std::size_t c = 0; c < b.size(); ++c)
+      if (region_[c] >= 0) mean[region_[c]] += b[c];
+    for (std::size_t r = 0; r < mean.size(); ++r)
+      stats.incompatible_divergence = std::max(stats.incompatible_divergence,
+                                               std::abs(mean[r] / static_cast<double>(region_size_[r])));
+  }
+
+  // Warm start from the previous solution: consecutive steps have similar pressures.
+  std::vector<double>& x = phi_.data;
+  auto apply_a = [&](const std::vector<double>& in, std::vector<double>& out) { A.apply(in, out); };
+  auto apply_m = [&](const std::vector<double>& in, std::vector<double>& out) { apply_preconditioner(in, out); };
+  auto project_null = [&](std::vector<double>& v) { remove_null_space(v); };
+  const CgResult cg = conjugate_gradient_projected(apply_a, apply_m, project_null, b, x,
+                                                   relative_tolerance, max_iterations);
+  stats.iterations = cg.iterations;
+  stats.relative_residual = cg.relative_residual;
+  stats.converged = cg.converged;
+
+  // u <- u - grad phi on open faces, u <- u_solid on closed ones. Boundary faces of a
+  // non-periodic axis see the p = 0 ghost on Dirichlet sides and no gradient otherwise.
+  const double inv_h = 1.0 / grid_.h;
+  for (int a = 0; a < Dim; ++a) {
+    StaggeredField<Dim>& u = velocity[a];
+    const StaggeredField<Dim>& frac = fraction_[a];
+    const auto faces = static_cast<std::ptrdiff_t>(u.size());
+#pragma omp parallel for schedule(static) if (faces > 8192)
+    for (std::ptrdiff_t f = 0; f < faces; ++f) {
+      if (!(frac.data[f] > 0)) {
+        u.data[f] = solid_velocity[a].data[f];
+        continue;
+      }
+      const Index<Dim> i = GridShape<Dim>::unlinear(u.dims, static_cast<std::size_t>(f));
+      Index<Dim> lo = i;
+      lo[a] -= 1;
+      double p_hi = 0, p_lo = 0;
+      if (i[a] == grid_.n[a]) {  // max side of a non-periodic axis
+        if (!dirichlet_[a][1]) continue;
+      } else {
+        p_hi = x[GridShape<Dim>::linear(grid_.n, i)];
+      }
+      if (lo[a] < 0) {
+        if (grid_.periodic[a]) lo[a] = grid_.n[a] - 1;
+        else if (!dirichlet_[a][0]) continue;
+      }
+      if (lo[a] >= 0) p_lo = x[GridShape<Dim>::linear(grid_.n, lo)];
+      u.data[f] -= (p_hi - p_lo) * inv_h;
+    }
+  }
+  const StaggeredField<Dim> after = divergence(velocity, solid_velocity);
+  for (double d : after.data) stats.max_divergence_after = std::max(stats.max_divergence_after, std::abs(d));
+  return stats;
+}
+
+}  // namespace mpapic
