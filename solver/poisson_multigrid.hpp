@@ -100,7 +100,8 @@ class PoissonLevel {
     for_rows([&](const Row& row) {
       for (int i = 0; i < n_[0]; ++i) {
         const std::size_t c = row.base + i;
-        r[c] = b[c] - diag_[c] * x[c] + neighbour_sum(x, row, i);
+        // 0 on cells without unknown, so that values there never reach coarser levels.
+        r[c] = diag_[c] > 0 ? b[c] - diag_[c] * x[c] + neighbour_sum(x, row, i) : 0.0;
       }
     });
   }

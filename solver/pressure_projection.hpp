@@ -47,6 +47,10 @@ struct ProjectionStats {
 template <int Dim>
 class PressureProjection {
  public:
+  // Faces open by less than this count as closed: a sliver of fluid behind a nearly closed
+  // face only decouples its cell (an eigenvalue ~ frac) and ruins the conditioning.
+  static constexpr double min_open_fraction = 1e-3;
+
   explicit PressureProjection(const ProjectionSetup<Dim>& setup);  // builds the multigrid hierarchy once
 
   // Makes `velocity` (one face field per axis) discretely divergence-free:
@@ -108,10 +112,12 @@ PressureProjection<Dim>::PressureProjection(const ProjectionSetup<Dim>& setup)
     if (fraction_[a].dims != expected || fraction_[a].size() != GridShape<Dim>::count(expected))
       throw std::invalid_argument("PressureProjection: face_fraction[" + std::to_string(a) +
                                   "] does not have the face dims of axis " + std::to_string(a));
-    for (double f : fraction_[a].data)
+    for (double& f : fraction_[a].data) {
       if (!(f >= 0.0 && f <= 1.0))
         throw std::invalid_argument("PressureProjection: face_fraction[" + std::to_string(a) +
                                     "] has a value outside [0, 1]");
+      if (f < min_open_fraction) f = 0.0;
+    }
     h[a] = grid_.h;
   }
   std::array<std::vector<double>, Dim> frac;
@@ -263,8 +269,19 @@ ProjectionStats PressureProjection<Dim>::project(std::array<StaggeredField<Dim>,
                                                std::abs(mean[r] / static_cast<double>(region_size_[r])));
   }
 
-  // Warm start from the previous solution: consecutive steps have similar pressures.
+  // Warm start from the previous solution (consecutive steps have similar pressures),
+  // unless zero is the better guess (a field that is already nearly divergence-free).
   std::vector<double>& x = phi_.data;
+  {
+    std::vector<double> ax;
+    A.apply(x, ax);
+    double warm = 0, cold = 0;
+    for (std::size_t c = 0; c < b.size(); ++c) {
+      warm += (b[c] - ax[c]) * (b[c] - ax[c]);
+      cold += b[c] * b[c];
+    }
+    if (!(warm < cold)) std::fill(x.begin(), x.end(), 0.0);
+  }
   auto apply_a = [&](const std::vector<double>& in, std::vector<double>& out) { A.apply(in, out); };
   auto apply_m = [&](const std::vector<double>& in, std::vector<double>& out) { apply_preconditioner(in, out); };
   auto project_null = [&](std::vector<double>& v) { remove_null_space(v); };
