@@ -1,3 +1,11 @@
-# Resampling, spectra, vorticity statistics, metrics. Filled in by the [compare] work.
-add_library(mpapic_compare INTERFACE)
-target_link_libraries(mpapic_compare INTERFACE mpapic_data_formats)
+# Resampling, spectra (FFTW), vorticity statistics, metrics, images: mpapic compare.
+add_library(mpapic_compare
+  sampled_field.cpp
+  resample.cpp
+  spectra.cpp
+  vorticity.cpp
+)
+target_link_libraries(mpapic_compare
+  PUBLIC mpapic_data_formats ${VTK_LIBRARIES}
+  PRIVATE PkgConfig::FFTW3 Eigen3::Eigen)
+vtk_module_autoinit(TARGETS mpapic_compare MODULES ${VTK_LIBRARIES})

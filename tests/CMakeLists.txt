@@ -17,7 +17,7 @@ endfunction()
 mpapic_unit_tests(data_formats mpapic_data_formats)
 mpapic_unit_tests(solver mpapic_solver)
 mpapic_unit_tests(openfoam_cases mpapic_openfoam_cases)
-mpapic_unit_tests(compare mpapic_compare)
+mpapic_unit_tests(compare mpapic_compare PkgConfig::FFTW3)
 
 # Integration tests (CTest, running the mpapic command) live in tests/integration/.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)

@@ -1,0 +1,156 @@
+#include "compare/resample.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+#include <vtkCellData.h>
+#include <vtkDataArray.h>
+#include <vtkGenericCell.h>
+#include <vtkIdList.h>
+#include <vtkNew.h>
+#include <vtkPoints.h>
+#include <vtkStaticCellLocator.h>
+#include <vtkUnstructuredGrid.h>
+
+namespace mpapic::compare {
+
+CellResampler::~CellResampler() = default;
+
+CellResampler::CellResampler(vtkUnstructuredGrid* mesh, const SampleGrid& grid) : grid_(grid) {
+  if (!mesh || mesh->GetNumberOfCells() == 0) throw std::runtime_error("resample: empty mesh");
+  cells_ = mesh->GetNumberOfCells();
+  points_ = mesh->GetNumberOfPoints();
+  double b[6];
+  mesh->GetBounds(b);
+  // A 2D case's mesh is one cell thick in z: sample its mid-plane, reconstruct in x, y.
+  rec_dim_ = grid.dim;
+  double z2d = 0.5 * (b[4] + b[5]);
+
+  // Cell centres: the mean of the vertices (the centre of an affine cell; OpenFOAM's
+  // volume centroid differs by O(h^2) on distorted cells, within the scheme's order).
+  centre_.assign(3 * cells_, 0.0);
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < cells_; ++c) {
+    mesh->GetCellPoints(c, ids);
+    double x[3];
+    for (vtkIdType q = 0; q < ids->GetNumberOfIds(); ++q) {
+      mesh->GetPoint(ids->GetId(q), x);
+      for (int a = 0; a < 3; ++a) centre_[3 * c + a] += x[a] / ids->GetNumberOfIds();
+    }
+  }
+
+  // Vertex neighbours through point -> cell links built here (CSR), so the mesh is not changed.
+  std::vector<vtkIdType> pc_start(points_ + 1, 0), pc;
+  for (vtkIdType c = 0; c < cells_; ++c) {
+    mesh->GetCellPoints(c, ids);
+    for (vtkIdType q = 0; q < ids->GetNumberOfIds(); ++q) ++pc_start[ids->GetId(q) + 1];
+  }
+  for (vtkIdType p = 0; p < points_; ++p) pc_start[p + 1] += pc_start[p];
+  pc.resize(pc_start[points_]);
+  {
+    std::vector<vtkIdType> fill(pc_start.begin(), pc_start.end() - 1);
+    for (vtkIdType c = 0; c < cells_; ++c) {
+      mesh->GetCellPoints(c, ids);
+      for (vtkIdType q = 0; q < ids->GetNumberOfIds(); ++q) pc[fill[ids->GetId(q)]++] = c;
+    }
+  }
+  nb_start_.assign(cells_ + 1, 0);
+  minv_.assign(9 * cells_, 0.0);
+  std::vector<vtkIdType> local;
+  for (vtkIdType c = 0; c < cells_; ++c) {
+    mesh->GetCellPoints(c, ids);
+    local.clear();
+    for (vtkIdType q = 0; q < ids->GetNumberOfIds(); ++q) {
+      vtkIdType p = ids->GetId(q);
+      for (vtkIdType e = pc_start[p]; e < pc_start[p + 1]; ++e)
+        if (pc[e] != c) local.push_back(pc[e]);
+    }
+    std::sort(local.begin(), local.end());
+    local.erase(std::unique(local.begin(), local.end()), local.end());
+    // Weighted least squares, weights 1/|d|^2: M = sum w d d^T over the used axes.
+    Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+    for (vtkIdType o : local) {
+      Eigen::Vector3d d;
+      for (int a = 0; a < 3; ++a) d[a] = a < rec_dim_ ? centre_[3 * o + a] - centre_[3 * c + a] : 0.0;
+      double w = 1.0 / std::max(d.squaredNorm(), 1e-300);
+      m += w * d * d.transpose();
+    }
+    for (int a = rec_dim_; a < 3; ++a) m(a, a) = 1.0;  // unused axes: identity, gradient 0
+    Eigen::Matrix3d inv = Eigen::Matrix3d::Zero();
+    // Too few neighbours (an isolated cell): fall back to the cell value (gradient 0).
+    if (local.size() >= std::size_t(rec_dim_) && std::abs(m.determinant()) > 1e-12 * std::pow(m.trace() / 3, 3))
+      inv = m.inverse();
+    for (int a = rec_dim_; a < 3; ++a) inv.row(a).setZero(), inv.col(a).setZero();
+    std::copy(inv.data(), inv.data() + 9, minv_.begin() + 9 * c);
+    nb_.insert(nb_.end(), local.begin(), local.end());
+    nb_start_[c + 1] = nb_.size();
+  }
+
+  vtkNew<vtkStaticCellLocator> locator;
+  locator->SetDataSet(mesh);
+  locator->BuildLocator();
+  vtkNew<vtkGenericCell> cell;
+  cell_of_point_.assign(grid.size(), -1);
+  inside_.assign(grid.size(), 0);
+  double pcoords[3], weights[64];
+  // (vtkStaticCellLocator 9.1 ignores tol2; a point on a face finds one of its two cells.)
+  double tol2 = std::pow(1e-6 * grid.h, 2);
+  for (std::size_t p = 0; p < grid.size(); ++p) {
+    auto x = grid.point(p);
+    if (grid.dim == 2) x[2] = z2d;
+    vtkIdType c = locator->FindCell(x.data(), tol2, cell, pcoords, weights);
+    if (c >= 0) {
+      cell_of_point_[p] = c;
+      inside_[p] = 1;
+    }
+  }
+}
+
+bool CellResampler::same_mesh(vtkUnstructuredGrid* mesh) const {
+  return mesh && mesh->GetNumberOfCells() == cells_ && mesh->GetNumberOfPoints() == points_;
+}
+
+std::vector<double> CellResampler::sample(vtkUnstructuredGrid* mesh, const std::string& name, int& components) const {
+  vtkDataArray* arr = mesh->GetCellData()->GetArray(name.c_str());
+  if (!arr) throw std::runtime_error("no cell-data array '" + name + "'");
+  if (arr->GetNumberOfTuples() != cells_) throw std::runtime_error("cell-data array '" + name + "' has the wrong length");
+  components = arr->GetNumberOfComponents();
+  const int nc = components;
+  std::vector<double> out(grid_.size() * nc, 0.0);
+  std::vector<double> fc(nc), fo(nc);
+  for (std::size_t p = 0; p < grid_.size(); ++p) {
+    vtkIdType c = cell_of_point_[p];
+    if (c < 0) continue;
+    auto x = grid_.point(p);
+    double dx[3];
+    for (int a = 0; a < 3; ++a) dx[a] = a < rec_dim_ ? x[a] - centre_[3 * c + a] : 0.0;
+    for (int q = 0; q < nc; ++q) fc[q] = arr->GetComponent(c, q);
+    // value = f_c + dx . M^-1 sum_o w_o d_o (f_o - f_c)
+    std::vector<double> rhs(3 * nc, 0.0);
+    for (vtkIdType e = nb_start_[c]; e < nb_start_[c + 1]; ++e) {
+      vtkIdType o = nb_[e];
+      double d[3], d2 = 0;
+      for (int a = 0; a < 3; ++a) d[a] = a < rec_dim_ ? centre_[3 * o + a] - centre_[3 * c + a] : 0.0, d2 += d[a] * d[a];
+      double w = 1.0 / std::max(d2, 1e-300);
+      for (int q = 0; q < nc; ++q) {
+        double df = arr->GetComponent(o, q) - fc[q];
+        for (int a = 0; a < 3; ++a) rhs[3 * q + a] += w * d[a] * df;
+      }
+    }
+    const double* mi = &minv_[9 * c];  // column-major (Eigen)
+    for (int q = 0; q < nc; ++q) {
+      double v = fc[q];
+      for (int a = 0; a < 3; ++a) {
+        double g = 0;
+        for (int b = 0; b < 3; ++b) g += mi[a + 3 * b] * rhs[3 * q + b];
+        v += dx[a] * g;
+      }
+      out[p * nc + q] = v;
+    }
+  }
+  return out;
+}
+
+}  // namespace mpapic::compare
