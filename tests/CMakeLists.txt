@@ -14,7 +14,7 @@ function(mpapic_unit_tests area)
   gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endfunction()
 
-mpapic_unit_tests(data_formats mpapic_data_formats)
+mpapic_unit_tests(data_formats mpapic_data_formats ${VTK_LIBRARIES})
 mpapic_unit_tests(solver mpapic_solver)
 mpapic_unit_tests(openfoam_cases mpapic_openfoam_cases)
 mpapic_unit_tests(compare mpapic_compare PkgConfig::FFTW3)
