@@ -4,4 +4,5 @@
 
 namespace mpapic::apps {
 void add_case_command(CLI::App& app);  // mpapic case CASE.toml [--set k=v]: validate and print
+void add_compare_command(CLI::App& app);  // mpapic compare --ref R --test T... --out O [--case C]
 }  // namespace mpapic::apps

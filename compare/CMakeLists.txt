@@ -4,6 +4,8 @@ add_library(mpapic_compare
   resample.cpp
   spectra.cpp
   vorticity.cpp
+  field_images.cpp
+  compare_runs.cpp
 )
 target_link_libraries(mpapic_compare
   PUBLIC mpapic_data_formats ${VTK_LIBRARIES}

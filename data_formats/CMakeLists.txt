@@ -5,6 +5,7 @@ add_library(mpapic_data_formats
   grid_frame_vtk.cpp
   foam_vtk.cpp
   time_series_csv.cpp
+  metrics.cpp
 )
 target_include_directories(mpapic_data_formats PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(mpapic_data_formats

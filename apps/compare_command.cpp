@@ -1,0 +1,49 @@
+// mpapic compare: the reference and test runs on one grid, measured (compare/compare_runs.hpp).
+#include <cstdlib>
+#include <iostream>
+#include <memory>
+
+#include "apps/commands.hpp"
+#include "compare/compare_runs.hpp"
+#include "data_formats/case_file.hpp"
+
+namespace mpapic::apps {
+
+void add_compare_command(CLI::App& app) {
+  struct Options {
+    std::string ref, out, case_file;
+    std::vector<std::string> tests;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand("compare", "Compare runs against a reference: spectra, vorticity statistics, benchmarks");
+  cmd->add_option("--ref", opt->ref, "reference run directory (e.g. RUN/openfoam)")->required();
+  cmd->add_option("--test", opt->tests, "test run directory (repeatable, e.g. RUN/apic)")->required();
+  cmd->add_option("--out", opt->out, "output directory (metrics.json, series.csv, spectra.csv, pdf.csv, images/)")->required();
+  cmd->add_option("--case", opt->case_file, "case file (default: the case recorded in a run.json)");
+  cmd->callback([opt] {
+    compare::CompareOptions o;
+    o.reference = opt->ref;
+    for (auto& t : opt->tests) o.tests.push_back(t);
+    o.out = opt->out;
+    if (!opt->case_file.empty()) o.case_file = opt->case_file;
+    o.command_line = "mpapic compare --ref " + opt->ref;
+    for (auto& t : opt->tests) o.command_line += " --test " + t;
+    o.command_line += " --out " + opt->out;
+    if (!opt->case_file.empty()) o.command_line += " --case " + opt->case_file;
+    o.progress = &std::cerr;
+    try {
+      compare::run_compare(o);
+    } catch (const CaseError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      std::exit(2);
+    } catch (const compare::InputError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      std::exit(2);
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      std::exit(2);
+    }
+  });
+}
+
+}  // namespace mpapic::apps
