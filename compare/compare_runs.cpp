@@ -448,7 +448,9 @@ void run_compare(const CompareOptions& opt) {
     if (nvalid == 0) throw InputError("compare: every grid point is masked at t = " + std::to_string(t));
 
     std::vector<std::vector<double>> omegas(runs.size());
-    std::string line = "[compare] frame " + std::to_string(fi + 1) + "/" + std::to_string(times.size()) + " t = " + csv_number(t);
+    char head[96];
+    std::snprintf(head, sizeof head, "[compare] frame %zu/%zu t = %.6g", fi + 1, times.size(), t);
+    std::string line = head;
     for (std::size_t r = 0; r < runs.size(); ++r) {
       auto grad = velocity_gradient(grid, fr[r].velocity, mask);
       omegas[r] = vorticity(grad);
