@@ -4,4 +4,5 @@
 
 namespace mpapic::apps {
 void add_case_command(CLI::App& app);  // mpapic case CASE.toml [--set k=v]: validate and print
+void add_foam_command(CLI::App& app);  // mpapic foam CASE.toml --out RUN: the OpenFOAM reference run
 }  // namespace mpapic::apps

@@ -3,6 +3,7 @@ add_library(mpapic_data_formats
   case_file.cpp
   case_geometry.cpp
   grid_frame_vtk.cpp
+  foam_dictionary.cpp
 )
 target_include_directories(mpapic_data_formats PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(mpapic_data_formats

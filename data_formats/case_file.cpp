@@ -477,6 +477,12 @@ void read_tools(TableReader& root, Case& c) {
     f.solver = r.choice<std::string>("solver", f.solver, {{"pimpleFoam", "pimpleFoam"}, {"icoFoam", "icoFoam"}});
     f.max_courant = r.number("max_courant", f.max_courant, "a number in (0, 5]", [](double x) { return x > 0 && x <= 5; });
     f.np = static_cast<int>(r.integer("np", 1, "an integer >= 1", [](auto v) { return v >= 1; }));
+    f.obstacle_faces = static_cast<int>(r.integer("obstacle_faces", f.obstacle_faces, "a multiple of 4, at least 16",
+                                                  [](auto v) { return v >= 16 && v % 4 == 0; }));
+    f.wall_cell = r.non_negative("wall_cell", f.wall_cell);
+    f.far_cell = r.non_negative("far_cell", f.far_cell);
+    f.convection = r.choice<std::string>("convection", f.convection,
+                                         {{"linear", "linear"}, {"linearUpwind", "linearUpwind"}});
     r.finish();
   }
   if (const toml::table* t = root.table("compare")) {

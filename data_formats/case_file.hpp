@@ -137,6 +137,10 @@ struct OpenFoamSpec {
   std::string solver = "pimpleFoam";
   double max_courant = 0.5;
   int np = 1;
+  int obstacle_faces = 128;       // bodyfitted: faces around the obstacle (multiple of 4)
+  double wall_cell = 0.0;         // bodyfitted: first cell height at the obstacle; 0: a quarter of the tangential spacing
+  double far_cell = 0.0;          // bodyfitted: largest cell away from the obstacle; 0: 5x the cell size next to it
+  std::string convection = "linear";  // div(phi,U): "linear" (Gauss linear) | "linearUpwind"
 };
 
 struct CompareSpec {

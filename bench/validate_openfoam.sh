@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# Validates the OpenFOAM reference that `mpapic foam` generates against published numbers
+# (not in CI: it takes minutes on 2 cores):
+#  1. channel_2d, bodyfitted O-grid, to t = 8: Schaefer & Turek 1996, benchmark 2D-2:
+#     St in [0.295, 0.305], c_D max in [3.22, 3.24], c_L max in [0.99, 1.01], each allowed
+#     1 % outside. St = f D / U_mean (U_mean = 1, D = 0.1), f the dominant frequency of
+#     c_L over the last periodic part (t >= 5).
+#  2. cavity_2d (Re 100, matched 128 x 128 mesh) to steady state: u on the vertical
+#     centreline against Ghia, Ghia & Shin 1982 (tests/reference/ghia1982_re100_u.csv).
+# Usage: bench/validate_openfoam.sh [OUT] [NP...]   (default OUT=build/validate, NP="1 2")
+set -euo pipefail
+cd "$(dirname "$0")/.."
+OUT=${1:-build/validate}
+shift || true
+NPS=${*:-1 2}
+MPAPIC=${MPAPIC:-build/apps/mpapic}
+export WM_PROJECT_DIR=${WM_PROJECT_DIR:-/usr/share/openfoam}
+mkdir -p "$OUT"
+status=0
+
+for np in $NPS; do
+  run="$OUT/channel_2d_np$np"
+  echo "== channel_2d bodyfitted, np = $np -> $run"
+  "$MPAPIC" foam cases/channel_2d.toml --out "$run" --mesh bodyfitted --np "$np" --quiet
+  python3 - "$run/openfoam" <<'PY' || status=1
+import csv, json, math, sys
+import numpy as np
+d = sys.argv[1]
+rows = list(csv.DictReader(open(d + "/forces.csv")))
+t = np.array([float(r["time"]) for r in rows]); cd = np.array([float(r["cylinder_cd"]) for r in rows])
+cl = np.array([float(r["cylinder_cl"]) for r in rows])
+run = json.load(open(d + "/foam_run.json"))
+last = t >= 5.0                      # the wake is periodic well before t = 5
+tt, ll = t[last], cl[last]
+# Dominant frequency: uniform resampling, Hann window, 64x zero padding, parabolic peak.
+n = 1 << 16
+tu = np.linspace(tt[0], tt[-1], 4096); lu = np.interp(tu, tt, ll); lu -= lu.mean()
+spec = np.abs(np.fft.rfft(lu * np.hanning(lu.size), n)); freq = np.fft.rfftfreq(n, tu[1] - tu[0])
+k = int(np.argmax(spec[1:])) + 1
+a, b, c = np.log(spec[k - 1:k + 2]); shift = 0.5 * (a - c) / (a - 2 * b + c)
+f = (k + shift) * (freq[1] - freq[0])
+St = f * 0.1 / 1.0
+# Cross-check: mean period between successive lift maxima.
+peaks = [i for i in range(1, ll.size - 1) if ll[i] > ll[i - 1] and ll[i] >= ll[i + 1] and ll[i] > 0]
+period = np.mean(np.diff(tt[peaks])) if len(peaks) > 2 else float("nan")
+checks = {"St": (St, 0.295, 0.305), "cd_max": (cd[last].max(), 3.22, 3.24), "cl_max": (cl[last].max(), 0.99, 1.01)}
+ok = True
+for name, (v, lo, hi) in checks.items():
+    inside = lo * 0.99 <= v <= hi * 1.01
+    ok &= inside
+    print(f"  {name:7s} = {v:.4f}   published [{lo}, {hi}] (+-1 %: {'pass' if inside else 'FAIL'})")
+print(f"  St from peak-to-peak period: {0.1 / period:.4f}")
+print(f"  mesh: {run['cells']} cells, np = {run['np']}, wall time: " +
+      ", ".join(f"{k} {v:.1f} s" for k, v in run["wall_seconds"].items()))
+sys.exit(0 if ok else 1)
+PY
+done
+
+run="$OUT/cavity_2d"
+echo "== cavity_2d matched 128 x 128 (Re 100) -> $run"
+# Probes at Ghia's interior centreline points (x = 0.5): probes.csv holds u there.
+probes=$(python3 - <<'PY'
+import csv
+pts = [r for r in csv.reader(l for l in open("tests/reference/ghia1982_re100_u.csv") if not l.startswith("#"))][1:]
+ys = [float(y) for y, u in pts if 0.0 < float(y) < 1.0]
+print("probe=[" + ",".join('{name="g%d",position=[0.5,%s]}' % (i, y) for i, y in enumerate(ys)) + "]")
+PY
+)
+"$MPAPIC" foam cases/cavity_2d.toml --out "$run" --set "$probes" --quiet
+python3 - "$run/openfoam" <<'PY' || status=1
+import csv, json, sys
+d = sys.argv[1]
+ref = [r for r in csv.reader(l for l in open("tests/reference/ghia1982_re100_u.csv") if not l.startswith("#"))][1:]
+ref = [(float(y), float(u)) for y, u in ref if 0.0 < float(y) < 1.0]
+rows = list(csv.DictReader(open(d + "/probes.csv")))
+last, prev = rows[-1], rows[len(rows) * 3 // 4]
+worst = 0.0
+print("       y    Ghia u   OpenFOAM u   diff")
+for i, (y, u) in enumerate(ref):
+    v = float(last[f"g{i}_ux"])
+    worst = max(worst, abs(v - u))
+    print(f"  {y:6.4f}  {u:8.5f}  {v:10.5f}  {v - u:+.5f}")
+drift = max(abs(float(last[f"g{i}_ux"]) - float(prev[f"g{i}_ux"])) for i in range(len(ref)))
+run = json.load(open(d + "/foam_run.json"))
+print(f"  max |u - u_Ghia| = {worst:.4f} (pass below 0.01); change over the last quarter of the run {drift:.2e}")
+print(f"  mesh: {run['cells']} cells, wall time: " + ", ".join(f"{k} {v:.1f} s" for k, v in run["wall_seconds"].items()))
+sys.exit(0 if worst < 0.01 else 1)
+PY
+exit $status

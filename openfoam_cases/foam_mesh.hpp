@@ -1,0 +1,50 @@
+#pragma once
+// Meshes for the OpenFOAM reference: `matched` (blockMesh on the case grid, obstacle cells
+// removed by topoSet + subsetMesh with the solver's fluid_cell rule) and `bodyfitted`
+// (an O-grid of blocks around one disc, graded towards the wall). See foam_mesh.md.
+
+#include <string>
+#include <vector>
+
+#include "data_formats/case_file.hpp"
+#include "data_formats/foam_dictionary.hpp"
+
+namespace mpapic::openfoam {
+
+// One obstacle-removal pass on the matched mesh: topoSetDict.<obstacle> selects the
+// cells to keep, subsetMesh moves the exposed faces into the obstacle's patch.
+struct ObstacleCut {
+  std::string obstacle;
+  FoamDictionary topo_set;
+  std::size_t removed = 0;
+};
+
+struct MeshPlan {
+  FoamDictionary block_mesh;
+  std::vector<ObstacleCut> cuts;   // matched mesh only, one per obstacle with cells
+  double thickness = 0;            // 2D: z extent of the one-cell-thick mesh (the case's h)
+  std::size_t cells = 0;           // expected cell count after all cuts
+  std::vector<std::string> patches;  // every patch name: sides, obstacles, frontAndBack (2D)
+};
+
+// Name of the empty front/back patch pair of a 2D mesh.
+inline const std::string front_and_back = "frontAndBack";
+
+// Throws CaseError naming the key when the mesh mode cannot be built for this case.
+void check_mesh_mode(const Case& c, FoamMesh mesh);
+
+MeshPlan plan_mesh(const Case& c, FoamMesh mesh);
+
+// Cells of a graded edge: `cells`, and blockMesh's expansion ratio (last/first cell).
+struct GradedEdge {
+  int cells = 1;
+  double expansion = 1;
+};
+// Cells over length L starting at size `first` and growing geometrically to at most
+// `largest` by at most `max_ratio` per cell (the smallest count that keeps both).
+GradedEdge graded_edge(double length, double first, double largest, double max_ratio);
+
+// blockMesh's cell label of grid cell (i, j, k) in a single-block mesh (i fastest).
+std::size_t block_cell_label(const DomainSpec& d, const std::array<int, 3>& cell);
+
+}  // namespace mpapic::openfoam

@@ -1,0 +1,351 @@
+#include "openfoam_cases/foam_run.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <deque>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+namespace mpapic::openfoam {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+bool on_path(const std::string& exe) {
+  const char* path = std::getenv("PATH");
+  if (!path) return false;
+  std::stringstream s(path);
+  for (std::string dir; std::getline(s, dir, ':');)
+    if (!dir.empty() && ::access((fs::path(dir) / exe).c_str(), X_OK) == 0) return true;
+  return false;
+}
+
+std::string foam_project_dir() {
+  const char* env = std::getenv("WM_PROJECT_DIR");
+  return env && *env ? env : "/usr/share/openfoam";
+}
+
+bool is_nan_word(const std::string& w) {
+  std::string l;
+  for (char ch : w) l += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return l.find("nan") != std::string::npos || l.find("inf") == 0;
+}
+
+std::string read_file(const fs::path& f) {
+  std::ifstream in(f);
+  std::stringstream b;
+  b << in.rdbuf();
+  return b.str();
+}
+
+// Numbers of a postProcessing line, parentheses removed: "0.1 (1 2 3)" -> 0.1 1 2 3.
+std::vector<double> line_numbers(std::string line) {
+  for (char& ch : line)
+    if (ch == '(' || ch == ')' || ch == '\t') ch = ' ';
+  std::vector<double> v;
+  std::stringstream s(line);
+  for (std::string w; s >> w;) {
+    char* end = nullptr;
+    double x = std::strtod(w.c_str(), &end);
+    if (end == w.c_str()) return {};  // a word: not a data line
+    v.push_back(x);
+  }
+  return v;
+}
+
+struct Table {
+  std::vector<std::string> header;  // words of the last '#' line
+  std::vector<std::vector<double>> rows;
+};
+
+// A postProcessing .dat file. A restart writes a new time folder; rows are merged by
+// time so that a later folder replaces the overlap.
+Table read_dat(const fs::path& file) {
+  Table t;
+  std::ifstream in(file);
+  if (!in) throw FoamRunError("cannot read " + file.string());
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    if (line[0] == '#') {
+      std::string h = line.substr(1);
+      for (char& ch : h)
+        if (ch == '(' || ch == ')') ch = ' ';
+      std::stringstream s(h);
+      t.header.clear();
+      for (std::string w; s >> w;) t.header.push_back(w);
+      continue;
+    }
+    auto v = line_numbers(line);
+    if (!v.empty()) t.rows.push_back(std::move(v));
+  }
+  return t;
+}
+
+// The one file `name` under postProcessing/<function>/<start time>/ (the earliest start).
+fs::path post_file(const FoamCase& fc, const std::string& function, const std::string& name) {
+  fs::path dir = fc.dir / "postProcessing" / function;
+  if (!fs::is_directory(dir)) throw FoamRunError("no " + dir.string() + " (the function object wrote nothing)");
+  std::vector<std::pair<double, fs::path>> times;
+  for (auto& e : fs::directory_iterator(dir))
+    if (e.is_directory() && fs::exists(e.path() / name)) times.emplace_back(std::strtod(e.path().filename().c_str(), nullptr), e.path() / name);
+  if (times.empty()) throw FoamRunError("no " + name + " under " + dir.string());
+  std::sort(times.begin(), times.end());
+  return times.front().second;
+}
+
+std::string number_text(double x) {
+  std::ostringstream s;
+  s.precision(10);
+  s << x;
+  return s.str();
+}
+
+}  // namespace
+
+void parse_solver_log(const std::string& lines, SolverProgress& p) {
+  std::stringstream s(lines);
+  for (std::string line; std::getline(s, line);) {
+    if (line.rfind("Time = ", 0) == 0) {
+      p.time = std::strtod(line.c_str() + 7, nullptr);
+      ++p.steps;
+    } else if (line.rfind("Courant Number mean:", 0) == 0) {
+      std::stringstream w(line.substr(20));
+      std::string mean, max_word, max;
+      w >> mean >> max_word >> max;
+      if (is_nan_word(mean) || is_nan_word(max)) p.nan = true;
+      p.courant_mean = std::strtod(mean.c_str(), nullptr);
+      p.courant_max = std::strtod(max.c_str(), nullptr);
+    } else if (line.find("Solving for") != std::string::npos) {
+      auto at = line.find("Final residual = ");
+      if (at != std::string::npos && is_nan_word(line.substr(at + 17, 4))) p.nan = true;
+      at = line.find("Initial residual = ");
+      if (at != std::string::npos && is_nan_word(line.substr(at + 19, 4))) p.nan = true;
+    }
+  }
+}
+
+void require_openfoam(const std::vector<FoamStep>& steps, bool parallel) {
+  for (auto& st : steps)
+    if (!on_path(st.utility))
+      throw FoamRunError("OpenFOAM is missing: " + st.utility + " is not on PATH (install Debian's openfoam, "
+                         "scripts/install_deps.sh; the Debian binaries live in /usr/bin)");
+  if (!fs::is_directory(fs::path(foam_project_dir()) / "etc"))
+    throw FoamRunError("OpenFOAM's etc files are missing: " + foam_project_dir() + "/etc does not exist (set WM_PROJECT_DIR)");
+  if (parallel && !on_path("mpirun")) throw FoamRunError("mpirun is not on PATH (install openmpi-bin) but --np > 1 was asked for");
+}
+
+std::string tail_lines(const fs::path& file, int n) {
+  std::ifstream in(file);
+  std::deque<std::string> last;
+  for (std::string line; std::getline(in, line);) {
+    last.push_back(line);
+    if (static_cast<int>(last.size()) > n) last.pop_front();
+  }
+  std::string s;
+  for (auto& l : last) s += "    " + l + "\n";
+  return s;
+}
+
+StepTiming run_step(const FoamCase& fc, const FoamStep& step, double end_time, double max_courant,
+                    const std::function<void(const SolverProgress&, double)>& on_progress) {
+  const fs::path log = fc.dir / ("log." + step.log);
+  std::vector<std::string> argv;
+  if (step.parallel)
+    argv = {"mpirun", "--allow-run-as-root", "--oversubscribe", "-np", std::to_string(fc.options.np)};
+  argv.push_back(step.utility);
+  argv.insert(argv.end(), step.args.begin(), step.args.end());
+  if (step.parallel) argv.push_back("-parallel");
+  std::string project = foam_project_dir();
+
+  auto start = std::chrono::steady_clock::now();
+  pid_t pid = ::fork();
+  if (pid < 0) throw FoamRunError(std::string("cannot start ") + step.utility + ": " + std::strerror(errno));
+  if (pid == 0) {
+    // Child: own process group (so a stop reaches mpirun's ranks), cwd = case, output to the log.
+    ::setpgid(0, 0);
+    if (::chdir(fc.dir.c_str()) != 0) ::_exit(127);
+    int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd < 0) ::_exit(127);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    int null = ::open("/dev/null", O_RDONLY);
+    if (null >= 0) ::dup2(null, 0);
+    ::setenv("WM_PROJECT_DIR", project.c_str(), 1);
+    ::setenv("PWD", fs::absolute(fc.dir).c_str(), 1);  // OpenFOAM warns when PWD is not the cwd
+    std::vector<char*> args;
+    for (auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    ::execvp(args[0], args.data());
+    std::fprintf(stderr, "cannot run %s: %s\n", args[0], std::strerror(errno));
+    ::_exit(127);
+  }
+  ::setpgid(pid, pid);
+
+  const bool solver = step.utility == fc.solver;
+  SolverProgress progress;
+  std::ifstream follow;
+  std::string pending;
+  std::string failure;
+  int status = 0;
+  auto last_report = start;
+  while (true) {
+    pid_t r = ::waitpid(pid, &status, WNOHANG);
+    if (solver) {
+      if (!follow.is_open()) follow.open(log);
+      if (follow.is_open()) {
+        char buf[65536];
+        while (follow.read(buf, sizeof buf) || follow.gcount() > 0) pending.append(buf, static_cast<std::size_t>(follow.gcount()));
+        follow.clear();
+        auto cut = pending.rfind('\n');
+        if (cut != std::string::npos) {
+          parse_solver_log(pending.substr(0, cut + 1), progress);
+          pending.erase(0, cut + 1);
+        }
+      }
+      // Divergence: NaN, or a Courant number far past the limit the time step keeps.
+      if (r == 0 && (progress.nan || progress.courant_max > 100 * max_courant)) {
+        failure = progress.nan ? "the solution diverged (NaN in the solver log)"
+                               : "the solution diverged (Courant number " + number_text(progress.courant_max) + ")";
+        ::kill(-pid, SIGTERM);
+        ::waitpid(pid, &status, 0);
+        break;
+      }
+      auto now = std::chrono::steady_clock::now();
+      if (on_progress && (now - last_report > std::chrono::seconds(1) || r != 0)) {
+        on_progress(progress, std::chrono::duration<double>(now - start).count());
+        last_report = now;
+      }
+    }
+    if (r == pid) break;
+    if (r < 0) throw FoamRunError(std::string("lost ") + step.utility + ": " + std::strerror(errno));
+    std::this_thread::sleep_for(std::chrono::milliseconds(solver ? 250 : 50));
+  }
+  double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::string text = read_file(log);
+  if (failure.empty()) {
+    if (text.find("FOAM FATAL") != std::string::npos) failure = step.utility + " stopped with a FOAM FATAL ERROR";
+    else if (WIFSIGNALED(status)) failure = step.utility + " was killed by signal " + std::to_string(WTERMSIG(status));
+    else if (WEXITSTATUS(status) == 127 && text.find("cannot run") != std::string::npos) failure = "cannot run " + argv[0];
+    else if (WEXITSTATUS(status) != 0) failure = step.utility + " exited with status " + std::to_string(WEXITSTATUS(status));
+    else if (step.utility == "checkMesh" && text.find("Failed ") != std::string::npos) failure = "checkMesh found a bad mesh";
+    else if (solver && progress.time < end_time * (1 - 1e-9) - 1e-12)
+      failure = step.utility + " ended at t = " + number_text(progress.time) + " before time.end = " + number_text(end_time);
+  }
+  if (!failure.empty())
+    throw FoamRunError(failure + "\n  log: " + log.string() + ", last lines:\n" + tail_lines(log, 25));
+  return {step.log, wall};
+}
+
+FoamFieldValues mesh_centres(const FoamCase& fc) {
+  fs::create_directories(fc.dir / "0");
+  FoamStep st{"postProcess", {"-func", "writeCellCentres", "-time", "0"}, "writeCellCentres"};
+  run_step(fc, st, 0, 1, nullptr);
+  FoamFieldValues c = read_foam_field(fc.dir / "0/C");
+  fs::remove_all(fc.dir / "0");
+  return c;
+}
+
+std::string foam_version(const fs::path& log) {
+  std::ifstream in(log);
+  for (std::string line; std::getline(in, line);) {
+    auto at = line.find("Version:");
+    if (at == std::string::npos) continue;
+    std::stringstream s(line.substr(at + 8));
+    std::string v;
+    s >> v;
+    if (!v.empty() && v != "|") return v;
+  }
+  return "";
+}
+
+std::size_t write_forces_csv(const Case& c, const FoamCase& fc) {
+  if (c.obstacles.empty()) return 0;
+  const int dim = c.domain.dim;
+  const char* comp = "xyz";
+  // time -> columns of every obstacle, in order
+  std::map<double, std::vector<double>> rows;
+  std::string header = "time";
+  for (std::size_t o = 0; o < c.obstacles.size(); ++o) {
+    const auto& ob = c.obstacles[o];
+    for (int a = 0; a < dim; ++a) header += "," + ob.name + "_f" + comp[a];
+    header += "," + ob.name + "_cd," + ob.name + "_cl";
+    Table t = read_dat(post_file(fc, "forces_" + ob.name, "force.dat"));
+    // v1912 force.dat: Time total_x total_y total_z pressure_x ... viscous_x ...
+    std::size_t total = 0;
+    for (std::size_t i = 0; i < t.header.size(); ++i)
+      if (t.header[i] == "total_x") total = i;
+    if (total == 0) throw FoamRunError("unexpected header in force.dat of forces_" + ob.name + " (no total_x column)");
+    // Forces per unit depth in 2D: the slab is one cell thick.
+    const double depth = dim == 2 ? fc.mesh.thickness : 1.0;
+    const double span = dim == 2 ? 1.0 : ob.reference_length;
+    const double q = 0.5 * c.fluid.density * ob.reference_velocity * ob.reference_velocity * ob.reference_length * span;
+    for (auto& r : t.rows) {
+      if (r.size() < total + 3) continue;
+      auto& row = rows[r[0]];
+      row.resize(o * (dim + 2));  // an obstacle missing at this time leaves the row short: dropped below
+      for (int a = 0; a < dim; ++a) row.push_back(r[total + a] / depth);
+      row.push_back(r[total] / depth / q);
+      row.push_back(r[total + 1] / depth / q);
+    }
+  }
+  std::ofstream out(fc.dir / "forces.csv");
+  out << header << "\n";
+  out.precision(10);
+  std::size_t n = 0;
+  const std::size_t width = c.obstacles.size() * (dim + 2);
+  for (auto& [time, row] : rows) {
+    if (row.size() != width) continue;
+    out << time;
+    for (double v : row) out << "," << v;
+    out << "\n";
+    ++n;
+  }
+  return n;
+}
+
+std::size_t write_probes_csv(const Case& c, const FoamCase& fc) {
+  if (c.probes.empty()) return 0;
+  const int dim = c.domain.dim;
+  const char* comp = "xyz";
+  Table U = read_dat(post_file(fc, "probes", "U"));
+  Table p = read_dat(post_file(fc, "probes", "p"));
+  const std::size_t np = c.probes.size();
+  std::map<double, std::vector<double>> pressure;
+  for (auto& r : p.rows)
+    if (r.size() == np + 1) pressure[r[0]] = std::vector<double>(r.begin() + 1, r.end());
+  std::ofstream out(fc.dir / "probes.csv");
+  out << "time";
+  for (auto& pr : c.probes) {
+    for (int a = 0; a < dim; ++a) out << "," << pr.name << "_u" << comp[a];
+    out << "," << pr.name << "_p";
+  }
+  out << "\n";
+  out.precision(10);
+  std::size_t n = 0;
+  for (auto& r : U.rows) {
+    if (r.size() != 1 + 3 * np) continue;
+    auto it = pressure.find(r[0]);
+    if (it == pressure.end()) continue;
+    out << r[0];
+    // Pressure: OpenFOAM's p is kinematic (p / rho); the solver writes the same.
+    for (std::size_t i = 0; i < np; ++i) {
+      for (int a = 0; a < dim; ++a) out << "," << r[1 + 3 * i + a];
+      out << "," << it->second[i];
+    }
+    out << "\n";
+    ++n;
+  }
+  return n;
+}
+
+}  // namespace mpapic::openfoam
