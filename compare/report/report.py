@@ -507,7 +507,7 @@ def images_section(d, times_filter):
     for t in sorted(by_time, key=lambda x: (x is None, x)):
         group = by_time[t]
         body.append(f"<h3>t = {fmt(t)}</h3>")
-        order = {"vorticity_side_by_side": 0, "legend": 1, "difference": 2}
+        order = {"vorticity_side_by_side": 0, "legend": 1, "vorticity_difference": 2, "difference": 2}
         for im in sorted(group, key=lambda i: order.get(i.get("kind"), 3)):
             path = os.path.join(d.compare_dir, im.get("file", ""))
             if not os.path.exists(path):
@@ -518,6 +518,12 @@ def images_section(d, times_filter):
             cap = f"{html.escape(im.get('kind', ''))}: {html.escape(runs)}"
             if rng:
                 cap += f" (colour range {fmt(rng[0])} to {fmt(rng[1])})"
+            if im.get("kind") == "legend" and rng:
+                # The colour bar carries no numbers: put its range under it.
+                body.append(f'<figure class="field legend">{img_tag(path, cap, "legendimg")}'
+                            f'<div class="ticks"><span>{fmt(rng[0])}</span><span>0</span><span>{fmt(rng[1])}</span></div>'
+                            f'<figcaption>colour scale of the panels above (ω_z)</figcaption></figure>')
+                continue
             cls = "field wide" if im.get("kind") == "vorticity_side_by_side" else "field"
             body.append(f'<figure class="{cls}">{img_tag(path, cap, "fieldimg")}<figcaption>{cap}</figcaption></figure>')
     intro = ("Vorticity ω_z from compare (reference left, then each run, one colour scale; masked points grey), "
@@ -608,7 +614,9 @@ th{background:#eef} table.num td{text-align:right} table.num td:first-child{text
 img.fig{max-width:100%;display:block;margin:0.5em 0}
 figure.field{display:inline-block;margin:0.4em 0.8em 0.8em 0;vertical-align:top}
 figure.field.wide{display:block} figure.field img{max-width:100%}
-figure.field:not(.wide) img{max-width:420px} ul.findings li{margin:0.3em 0} figcaption{font-size:0.85em;color:#444}
+figure.field:not(.wide) img{max-width:420px} ul.findings li{margin:0.3em 0}
+figure.field.legend{display:block;width:420px} figure.field.legend img{width:100%;max-width:none;height:16px;display:block}
+.ticks{display:flex;justify-content:space-between;font-size:0.85em} figcaption{font-size:0.85em;color:#444}
 """
 
 # Records how many images the browser decoded (used by the browser test; harmless otherwise).
