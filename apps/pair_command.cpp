@@ -19,6 +19,7 @@
 #include "compare/report/child_process.hpp"
 #include "compare/report/pair_plan.hpp"
 #include "data_formats/case_file.hpp"
+#include "data_formats/provenance.hpp"
 
 namespace mpapic::apps {
 
@@ -32,15 +33,6 @@ struct Options {
   int np = 0;
   bool quiet = false, rerun_foam = false, no_report = false;
 };
-
-std::string utc_now() {
-  const std::time_t now = std::time(nullptr);
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", &utc);
-  return stamp;
-}
 
 std::string clock_text(double seconds) {
   const int s = static_cast<int>(seconds);
@@ -165,7 +157,7 @@ int run_pair(const Options& opt, const std::vector<std::string>& argv_text) {
   batch.doc_["case_name"] = base.name;
   batch.doc_["overrides"] = batch_sets;
   batch.doc_["command"] = Batch::join(argv_text);
-  batch.doc_["started"] = utc_now();
+  batch.doc_["started"] = utc_timestamp();
   batch.doc_["steps"] = nlohmann::json::array();
   batch.doc_["runs"] = nlohmann::json::array();
   for (const auto& r : runs)
@@ -242,7 +234,7 @@ int run_pair(const Options& opt, const std::vector<std::string>& argv_text) {
               << s["failure"].get<std::string>() << "\n";
   }
   batch.doc_["failed"] = failed;
-  batch.doc_["finished"] = utc_now();
+  batch.doc_["finished"] = utc_timestamp();
   batch.save();
 
   // 4. The report (it reads pair.json, so it names the failed runs too).

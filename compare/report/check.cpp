@@ -1,35 +1,31 @@
 #include "compare/report/check.hpp"
 
-#include <unistd.h>
-
 #include <array>
-#include <chrono>
 #include <cmath>
-#include <ctime>
-#include <fstream>
 #include <iomanip>
 #include <sstream>
 
+#include "data_formats/metrics.hpp"
+#include "data_formats/provenance.hpp"
 #include "mpapic_version.hpp"
 
 namespace mpapic {
 
 MetricsFile read_metrics_file(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw ReferenceError(file.string() + ": cannot open the metrics file");
   nlohmann::json doc;
   try {
-    doc = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw ReferenceError(file.string() + ": not valid JSON: " + e.what());
+    doc = read_metrics_json(file);  // schema and version checked there
+  } catch (const std::runtime_error& e) {
+    throw ReferenceError(e.what());
   }
-  if (!doc.is_object() || !doc.contains("metrics") || !doc.at("metrics").is_object())
-    throw ReferenceError(file.string() + ": metrics: expected a \"metrics\" object mapping names to numbers");
   MetricsFile m;
   m.path = file;
+  // The raw values, not flat_metrics(): a non-number under a named key is bad input, not absent.
   for (const auto& [k, v] : doc.at("metrics").items()) m.metrics.emplace(k, v);
   if (doc.contains("provenance")) m.provenance = doc.at("provenance");
-  if (doc.contains("case") && doc.at("case").is_string()) m.case_name = doc.at("case").get<std::string>();
+  if (doc.contains("case") && doc.at("case").is_object() && doc.at("case").contains("name") &&
+      doc.at("case").at("name").is_string())
+    m.case_name = doc.at("case").at("name").get<std::string>();
   return m;
 }
 
@@ -115,19 +111,12 @@ ReferenceMetrics updated_reference(const ReferenceMetrics& old, const MetricsFil
 }
 
 nlohmann::json update_provenance(const MetricsFile& m) {
-  char host[256] = "unknown";
-  gethostname(host, sizeof host - 1);
-  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", &utc);
   nlohmann::json p;
   p["written_by"] = "mpapic check --update";
   p["mpapic_version"] = version;
   p["git_revision"] = git_revision;
-  p["time"] = stamp;
-  p["host"] = host;
+  p["time"] = utc_timestamp();
+  p["host"] = host_name();
   std::error_code ec;
   auto abs = std::filesystem::absolute(m.path, ec);
   p["metrics_file"] = ec ? m.path.string() : abs.lexically_normal().string();

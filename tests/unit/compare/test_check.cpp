@@ -150,7 +150,9 @@ TEST(Check, BadReferenceNamesFileAndKey) {
   expect_error(R"({"metric": {}})", "metrics");
   expect_error(R"({"metrics": {)", "not valid JSON");
   EXPECT_THROW(read_reference(d.path / "absent.json"), ReferenceError);
-  EXPECT_THROW(read_metrics_file(d.write("nometrics.json", R"({"runs": []})")), ReferenceError);
+  EXPECT_THROW(read_metrics_file(d.write("nometrics.json", R"({"schema": "mpapic.metrics", "schema_version": 1})")),
+               ReferenceError);
+  EXPECT_THROW(read_metrics_file(d.write("otherschema.json", R"({"schema": "x", "metrics": {}})")), ReferenceError);
 }
 
 TEST(Check, ParseToleranceText) {

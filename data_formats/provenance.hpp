@@ -1,0 +1,26 @@
+#pragma once
+// Provenance stamps written into run records, metrics and reference files.
+#include <unistd.h>
+
+#include <ctime>
+#include <string>
+
+namespace mpapic {
+
+// UTC now, ISO 8601: 2026-12-13T01:45:00Z.
+inline std::string utc_timestamp() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return stamp;
+}
+
+inline std::string host_name() {
+  char buf[256] = {0};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+}  // namespace mpapic
