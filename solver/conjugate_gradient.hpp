@@ -55,17 +55,25 @@ inline void remove_mean(std::vector<double>& v) {
 
 }  // namespace cg_vector
 
+// The vectors of one solve; keep one across solves to avoid reallocating (and page-faulting)
+// them every time.
+struct CgWorkspace {
+  std::vector<double> b, r, z, p, q;
+};
+
 // General form: project_null(v) removes the null space of A from v in place (identity for a
 // non-singular A). Solves A x = P b; the relative residual is ||P b - A x|| / ||P b||.
 template <class ApplyA, class ApplyM, class ProjectNull>
 CgResult conjugate_gradient_projected(ApplyA&& apply_a, ApplyM&& apply_m, ProjectNull&& project_null,
                                       const std::vector<double>& b_in, std::vector<double>& x,
-                                      double relative_tolerance, int max_iterations) {
+                                      double relative_tolerance, int max_iterations,
+                                      CgWorkspace& work) {
   using namespace cg_vector;
   CgResult result;
   const std::size_t n = b_in.size();
   x.resize(n, 0.0);
-  std::vector<double> b = b_in;
+  std::vector<double>& b = work.b;
+  b = b_in;
   project_null(b);
   const double b_norm = std::sqrt(dot(b, b));
   if (b_norm == 0.0) {
@@ -74,7 +82,10 @@ CgResult conjugate_gradient_projected(ApplyA&& apply_a, ApplyM&& apply_m, Projec
     return result;
   }
   project_null(x);
-  std::vector<double> r(n), z(n), p(n), q(n);
+  std::vector<double>& r = work.r, &z = work.z, &p = work.p, &q = work.q;
+  r.resize(n);
+  z.resize(n);
+  q.resize(n);
   apply_a(x, q);
   // r = b - A x
   {
@@ -128,8 +139,9 @@ CgResult conjugate_gradient(ApplyA&& apply_a, ApplyM&& apply_m, const std::vecto
   auto project = [remove_mean](std::vector<double>& v) {
     if (remove_mean) cg_vector::remove_mean(v);
   };
+  CgWorkspace work;
   return conjugate_gradient_projected(apply_a, apply_m, project, b, x, relative_tolerance,
-                                      max_iterations);
+                                      max_iterations, work);
 }
 
 }  // namespace mpapic

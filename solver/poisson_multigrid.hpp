@@ -59,6 +59,7 @@ class PoissonLevel {
         if (interior_hi || dirichlet_[a][1]) diag_[c] += k_hi;
       }
     }
+    zeros_.assign(static_cast<std::size_t>(n_[0]), 0.0);
     inv_diag_.resize(cells_);
     for (std::size_t c = 0; c < cells_; ++c) inv_diag_[c] = diag_[c] > 0 ? 1.0 / diag_[c] : 0.0;
     // Red-black Gauss-Seidel updates one colour in parallel: valid only if no cell has a
@@ -88,21 +89,16 @@ class PoissonLevel {
   void apply(const std::vector<double>& x, std::vector<double>& out) const {
     out.resize(cells_);
     for_rows([&](const Row& row) {
-      for (int i = 0; i < n_[0]; ++i) {
-        const std::size_t c = row.base + i;
-        out[c] = diag_[c] * x[c] - neighbour_sum(x, row, i);
-      }
+      row_cells(row, x.data(), 0, 1, [&](std::size_t c, double nb) { out[c] = diag_[c] * x[c] - nb; });
     });
   }
-  // r = b - A x
+  // r = b - A x, 0 on cells without unknown so that values there never reach coarser levels.
   void residual(const std::vector<double>& b, const std::vector<double>& x, std::vector<double>& r) const {
     r.resize(cells_);
     for_rows([&](const Row& row) {
-      for (int i = 0; i < n_[0]; ++i) {
-        const std::size_t c = row.base + i;
-        // 0 on cells without unknown, so that values there never reach coarser levels.
-        r[c] = diag_[c] > 0 ? b[c] - diag_[c] * x[c] + neighbour_sum(x, row, i) : 0.0;
-      }
+      row_cells(row, x.data(), 0, 1, [&](std::size_t c, double nb) {
+        r[c] = diag_[c] > 0 ? b[c] - diag_[c] * x[c] + nb : 0.0;
+      });
     });
   }
   // z = D^-1 r (0 on cells without unknown).
@@ -134,12 +130,13 @@ class PoissonLevel {
 
  private:
   // One row of cells along axis 0: base index and, for axes >= 1, the bases of the
-  // neighbouring rows (the row itself where there is none; its coupling is 0 then).
+  // neighbouring rows (the row itself where there is none, with coupling 0: the lower
+  // coupling is 0 there, the upper one points at zeros_).
   struct Row {
     std::size_t base = 0;
     int parity = 0;
     std::array<std::size_t, Dim> lo{}, hi{};
-    std::array<bool, Dim> has_hi{};
+    std::array<const double*, Dim> hi_k{};  // coupling to the upper row, indexed by i
   };
 
   Row row(std::size_t r) const {
@@ -154,11 +151,12 @@ class PoissonLevel {
     for (int a = 1; a < Dim; ++a) {
       w.parity += j[a];
       w.lo[a] = w.hi[a] = w.base;
-      w.has_hi[a] = false;
+      w.hi_k[a] = zeros_.data();
       if (j[a] > 0) w.lo[a] = w.base - stride_[a];
       else if (periodic_[a]) w.lo[a] = w.base + (n_[a] - 1) * stride_[a];
-      if (j[a] + 1 < n_[a]) { w.hi[a] = w.base + stride_[a]; w.has_hi[a] = true; }
-      else if (periodic_[a]) { w.hi[a] = w.base - (n_[a] - 1) * stride_[a]; w.has_hi[a] = true; }
+      if (j[a] + 1 < n_[a]) w.hi[a] = w.base + stride_[a];
+      else if (periodic_[a]) w.hi[a] = w.base - (n_[a] - 1) * stride_[a];
+      if (w.hi[a] != w.base || (periodic_[a] && n_[a] == 1)) w.hi_k[a] = lower_[a].data() + w.hi[a];
     }
     return w;
   }
@@ -170,27 +168,43 @@ class PoissonLevel {
     for (std::ptrdiff_t r = 0; r < rows; ++r) f(row(static_cast<std::size_t>(r)));
   }
 
-  // sum over the faces of cell (row, i) of k_f x_nb.
-  double neighbour_sum(const std::vector<double>& x, const Row& row, int i) const {
-    const std::size_t c = row.base + i;
+  // Calls f(c, sum over the faces of c of k_f x_nb) for cells i = first, first + step, ...
+  // of the row; the two end cells (wrap or wall along axis 0) take the general path.
+  template <class F>
+  void row_cells(const Row& row, const double* x, int first, int step, F&& f) const {
     const int n0 = n_[0];
-    const std::size_t lo0 = i > 0 ? c - 1 : (periodic_[0] ? c + (n0 - 1) : c);
-    double s = lower_[0][c] * x[lo0];
-    if (i + 1 < n0) s += lower_[0][c + 1] * x[c + 1];
-    else if (periodic_[0]) s += lower_[0][c + 1 - n0] * x[c + 1 - n0];
-    for (int a = 1; a < Dim; ++a) {
-      s += lower_[a][c] * x[row.lo[a] + i];
-      if (row.has_hi[a]) s += lower_[a][row.hi[a] + i] * x[row.hi[a] + i];
+    const double* k0 = lower_[0].data();
+    std::array<const double*, Dim> lo_k{};
+    for (int a = 1; a < Dim; ++a) lo_k[a] = lower_[a].data() + row.base;
+    auto transverse = [&](int i) {
+      double s = 0;
+      for (int a = 1; a < Dim; ++a) s += lo_k[a][i] * x[row.lo[a] + i] + row.hi_k[a][i] * x[row.hi[a] + i];
+      return s;
+    };
+    auto end_cell = [&](int i) {
+      const std::size_t c = row.base + i;
+      const std::size_t lo0 = i > 0 ? c - 1 : (periodic_[0] ? c + (n0 - 1) : c);
+      double s = k0[c] * x[lo0] + transverse(i);
+      if (i + 1 < n0) s += k0[c + 1] * x[c + 1];
+      else if (periodic_[0]) s += k0[c + 1 - n0] * x[c + 1 - n0];
+      f(c, s);
+    };
+    int i = first;
+    if (i == 0) {
+      end_cell(0);
+      i += step;
     }
-    return s;
+    for (; i < n0 - 1; i += step) {
+      const std::size_t c = row.base + i;
+      f(c, k0[c] * x[c - 1] + k0[c + 1] * x[c + 1] + transverse(i));
+    }
+    if (i == n0 - 1) end_cell(i);
   }
 
   void colour_sweep(const std::vector<double>& b, std::vector<double>& x, int colour) const {
     for_rows([&](const Row& row) {
-      for (int i = (colour + row.parity) % 2; i < n_[0]; i += 2) {
-        const std::size_t c = row.base + i;
-        x[c] = inv_diag_[c] * (b[c] + neighbour_sum(x, row, i));
-      }
+      row_cells(row, x.data(), (colour + row.parity) % 2, 2,
+                [&](std::size_t c, double nb) { x[c] = inv_diag_[c] * (b[c] + nb); });
     });
   }
 
@@ -202,7 +216,7 @@ class PoissonLevel {
   std::size_t cells_ = 0, rows_ = 0;
   std::array<std::size_t, Dim> stride_{};
   std::array<std::vector<double>, Dim> lower_;
-  std::vector<double> diag_, inv_diag_;
+  std::vector<double> diag_, inv_diag_, zeros_;
   bool red_black_ = true;
 };
 
@@ -211,11 +225,12 @@ class PoissonLevel {
 // 3/4 of its parent C and 1/4 of the coarse neighbour on its side (weight 1 on the parent
 // where that neighbour is missing). An axis that is not coarsened copies (weight 1).
 struct AxisTransfer {
-  struct Tap { int coarse; double weight; };
-  std::vector<std::array<Tap, 2>> of_fine;        // interpolation taps of each fine cell
-  std::vector<std::vector<std::pair<int, double>>> of_coarse;  // the transpose
+  struct Tap { int cell = 0; double weight = 0; };
+  std::vector<std::array<Tap, 2>> of_fine;    // interpolation taps of each fine cell
+  std::vector<std::array<Tap, 4>> of_coarse;  // the transpose: fine cells reading a coarse one
 
   AxisTransfer(int n_fine, int n_coarse, bool periodic) : of_fine(n_fine), of_coarse(n_coarse) {
+    std::vector<int> count(n_coarse, 0);
     for (int f = 0; f < n_fine; ++f) {
       if (n_coarse == n_fine) {
         of_fine[f] = {Tap{f, 1.0}, Tap{f, 0.0}};
@@ -226,8 +241,11 @@ struct AxisTransfer {
         if (nb < 0 || nb >= n_coarse || nb == c) of_fine[f] = {Tap{c, 1.0}, Tap{c, 0.0}};
         else of_fine[f] = {Tap{c, 0.75}, Tap{nb, 0.25}};
       }
-      for (const Tap& t : of_fine[f])
-        if (t.weight != 0.0) of_coarse[t.coarse].emplace_back(f, t.weight);
+      for (const Tap& t : of_fine[f]) {
+        if (t.weight == 0.0) continue;
+        if (count[t.cell] == 4) throw std::logic_error("AxisTransfer: more than 4 fine taps");
+        of_coarse[t.cell][count[t.cell]++] = Tap{f, t.weight};  // unused taps keep weight 0
+      }
     }
   }
 };
@@ -398,24 +416,33 @@ class PoissonMultigrid {
     double scale = 1.0;
     for (int a = 0; a < Dim; ++a)
       if (C.n()[a] != F.n()[a]) scale *= 0.5;
-    const auto cells = static_cast<std::ptrdiff_t>(C.cells());
-#pragma omp parallel for schedule(static) if (cells > PoissonLevel<Dim>::parallel_threshold / 4)
-    for (std::ptrdiff_t c = 0; c < cells; ++c) {
-      const Index<Dim> I = GridShape<Dim>::unlinear(C.n(), static_cast<std::size_t>(c));
-      double sum = 0;
-      if constexpr (Dim == 2) {
-        for (const auto& [fy, wy] : T[1].of_coarse[I[1]])
-          for (const auto& [fx, wx] : T[0].of_coarse[I[0]])
-            sum += wx * wy * fine[static_cast<std::size_t>(fy) * F.n()[0] + fx];
-      } else {
-        for (const auto& [fz, wz] : T[2].of_coarse[I[2]])
-          for (const auto& [fy, wy] : T[1].of_coarse[I[1]])
-            for (const auto& [fx, wx] : T[0].of_coarse[I[0]])
-              sum += wx * wy * wz *
-                     fine[(static_cast<std::size_t>(fz) * F.n()[1] + fy) * F.n()[0] + fx];
+    const std::size_t fx = static_cast<std::size_t>(F.n()[0]);
+    const std::size_t fxy = fx * static_cast<std::size_t>(F.n()[1]);
+    const int nx = C.n()[0], ny = C.n()[1], nz = Dim == 3 ? C.n()[Dim - 1] : 1;
+#pragma omp parallel for collapse(2) schedule(static) if (C.cells() > PoissonLevel<Dim>::parallel_threshold / 4)
+    for (int K = 0; K < nz; ++K)
+      for (int J = 0; J < ny; ++J) {
+        const std::size_t row = (static_cast<std::size_t>(K) * ny + J) * nx;
+        for (int I = 0; I < nx; ++I) {
+          double sum = 0;
+          for (const auto& ty : T[1].of_coarse[J]) {
+            if constexpr (Dim == 2) {
+              const double* f = fine.data() + static_cast<std::size_t>(ty.cell) * fx;
+              double sx = 0;
+              for (const auto& tx : T[0].of_coarse[I]) sx += tx.weight * f[tx.cell];
+              sum += ty.weight * sx;
+            } else {
+              for (const auto& tz : T[Dim - 1].of_coarse[K]) {
+                const double* f = fine.data() + static_cast<std::size_t>(tz.cell) * fxy + static_cast<std::size_t>(ty.cell) * fx;
+                double sx = 0;
+                for (const auto& tx : T[0].of_coarse[I]) sx += tx.weight * f[tx.cell];
+                sum += ty.weight * tz.weight * sx;
+              }
+            }
+          }
+          coarse[row + I] = C.active(row + I) ? scale * sum : 0.0;
+        }
       }
-      coarse[c] = C.active(c) ? scale * sum : 0.0;
-    }
   }
 
   // fine += P coarse, kept 0 on cells without unknown.
@@ -423,25 +450,33 @@ class PoissonMultigrid {
     const PoissonLevel<Dim>& F = levels_[l];
     const PoissonLevel<Dim>& C = levels_[l + 1];
     const auto& T = transfers_[l];
-    const auto cells = static_cast<std::ptrdiff_t>(F.cells());
-#pragma omp parallel for schedule(static) if (cells > PoissonLevel<Dim>::parallel_threshold)
-    for (std::ptrdiff_t f = 0; f < cells; ++f) {
-      if (!F.active(static_cast<std::size_t>(f))) continue;
-      const Index<Dim> i = GridShape<Dim>::unlinear(F.n(), static_cast<std::size_t>(f));
-      double sum = 0;
-      if constexpr (Dim == 2) {
-        for (const auto& ty : T[1].of_fine[i[1]])
-          for (const auto& tx : T[0].of_fine[i[0]])
-            sum += tx.weight * ty.weight * coarse[static_cast<std::size_t>(ty.coarse) * C.n()[0] + tx.coarse];
-      } else {
-        for (const auto& tz : T[2].of_fine[i[2]])
-          for (const auto& ty : T[1].of_fine[i[1]])
-            for (const auto& tx : T[0].of_fine[i[0]])
-              sum += tx.weight * ty.weight * tz.weight *
-                     coarse[(static_cast<std::size_t>(tz.coarse) * C.n()[1] + ty.coarse) * C.n()[0] + tx.coarse];
+    const std::size_t cx = static_cast<std::size_t>(C.n()[0]);
+    const std::size_t cxy = cx * static_cast<std::size_t>(C.n()[1]);
+    const int nx = F.n()[0], ny = F.n()[1], nz = Dim == 3 ? F.n()[Dim - 1] : 1;
+#pragma omp parallel for collapse(2) schedule(static) if (F.cells() > PoissonLevel<Dim>::parallel_threshold)
+    for (int k = 0; k < nz; ++k)
+      for (int j = 0; j < ny; ++j) {
+        const std::size_t row = (static_cast<std::size_t>(k) * ny + j) * nx;
+        for (int i = 0; i < nx; ++i) {
+          if (!F.active(row + i)) continue;
+          double sum = 0;
+          for (const auto& ty : T[1].of_fine[j]) {
+            if constexpr (Dim == 2) {
+              const double* c = coarse.data() + static_cast<std::size_t>(ty.cell) * cx;
+              sum += ty.weight * (T[0].of_fine[i][0].weight * c[T[0].of_fine[i][0].cell] +
+                                  T[0].of_fine[i][1].weight * c[T[0].of_fine[i][1].cell]);
+            } else {
+              for (const auto& tz : T[Dim - 1].of_fine[k]) {
+                const double* c = coarse.data() + static_cast<std::size_t>(tz.cell) * cxy + static_cast<std::size_t>(ty.cell) * cx;
+                sum += ty.weight * tz.weight *
+                       (T[0].of_fine[i][0].weight * c[T[0].of_fine[i][0].cell] +
+                        T[0].of_fine[i][1].weight * c[T[0].of_fine[i][1].cell]);
+              }
+            }
+          }
+          fine[row + i] += sum;
+        }
       }
-      fine[f] += sum;
-    }
   }
 
   int sweeps_;

@@ -64,7 +64,11 @@ class PressureProjection {
   const StaggeredField<Dim>& phi() const { return phi_; }  // last solution on cells (cell staggering)
   // Discrete divergence as defined above, on cells; cells with no open face get 0.
   StaggeredField<Dim> divergence(const std::array<StaggeredField<Dim>, Dim>& velocity,
-                                 const std::array<StaggeredField<Dim>, Dim>& solid_velocity) const;
+                                 const std::array<StaggeredField<Dim>, Dim>& solid_velocity) const {
+    StaggeredField<Dim> div(grid_, GridShape<Dim>::cell_staggering());
+    divergence_into(velocity, solid_velocity, div.data);
+    return div;
+  }
 
   // The Poisson operator A and the preconditioner M^-1 on cell vectors (tests, benchmarks).
   void apply_operator(const std::vector<double>& x, std::vector<double>& out) const { level0().apply(x, out); }
@@ -75,9 +79,16 @@ class PressureProjection {
 
  private:
   const PoissonLevel<Dim>& level0() const { return multigrid_ ? multigrid_->finest() : *level_; }
+  void divergence_into(const std::array<StaggeredField<Dim>, Dim>& velocity,
+                       const std::array<StaggeredField<Dim>, Dim>& solid_velocity, std::vector<double>& div) const;
   void check_velocity(const std::array<StaggeredField<Dim>, Dim>& v, const char* what) const;
   void find_floating_regions();
   // Face index of the face on the max side of cell i along axis a (wraps on periodic axes).
+  static Index<Dim> unit(int a) {
+    Index<Dim> e{};
+    e[a] = 1;
+    return e;
+  }
   Index<Dim> upper_face(Index<Dim> i, int a) const {
     i[a] += 1;
     if (grid_.periodic[a] && i[a] == grid_.n[a]) i[a] = 0;
@@ -91,6 +102,11 @@ class PressureProjection {
   std::unique_ptr<PoissonLevel<Dim>> level_;          // Jacobi: the single level
   std::unique_ptr<PoissonMultigrid<Dim>> multigrid_;  // multigrid: the hierarchy
   StaggeredField<Dim> phi_;
+  // Scratch kept across calls: reallocating these every step costs page faults.
+  mutable std::array<std::vector<double>, Dim> flux_;
+  std::vector<double> b_, ax_;
+  CgWorkspace cg_work_;
+  std::vector<char> open_cell_;  // cells with at least one open face
   // Fluid regions that no Dirichlet side reaches: region id per cell (-1 elsewhere).
   std::vector<int> region_;
   std::vector<std::size_t> region_size_;
@@ -127,6 +143,12 @@ PressureProjection<Dim>::PressureProjection(const ProjectionSetup<Dim>& setup)
         PoissonLevel<Dim>(grid_.n, grid_.periodic, h, dirichlet_, std::move(frac)));
   else
     level_ = std::make_unique<PoissonLevel<Dim>>(grid_.n, grid_.periodic, h, dirichlet_, std::move(frac));
+  open_cell_.assign(grid_.cell_count(), 0);
+  for (std::size_t c = 0; c < open_cell_.size(); ++c) {
+    const Index<Dim> i = GridShape<Dim>::unlinear(grid_.n, c);
+    for (int a = 0; a < Dim; ++a)
+      if (fraction_[a](i) > 0 || fraction_[a](upper_face(i, a)) > 0) open_cell_[c] = 1;
+  }
   find_floating_regions();
 }
 
@@ -222,29 +244,47 @@ void PressureProjection<Dim>::check_velocity(const std::array<StaggeredField<Dim
 }
 
 template <int Dim>
-StaggeredField<Dim> PressureProjection<Dim>::divergence(const std::array<StaggeredField<Dim>, Dim>& velocity,
-                                                        const std::array<StaggeredField<Dim>, Dim>& solid_velocity) const {
+void PressureProjection<Dim>::divergence_into(const std::array<StaggeredField<Dim>, Dim>& velocity,
+                                              const std::array<StaggeredField<Dim>, Dim>& solid_velocity,
+                                              std::vector<double>& div) const {
   check_velocity(velocity, "velocity");
   check_velocity(solid_velocity, "solid_velocity");
-  StaggeredField<Dim> div(grid_, GridShape<Dim>::cell_staggering());
-  const auto cells = static_cast<std::ptrdiff_t>(div.size());
-  const double inv_h = 1.0 / grid_.h;
-#pragma omp parallel for schedule(static) if (cells > 8192)
-  for (std::ptrdiff_t c = 0; c < cells; ++c) {
-    const Index<Dim> i = GridShape<Dim>::unlinear(grid_.n, static_cast<std::size_t>(c));
-    double d = 0;
-    bool open = false;
-    for (int a = 0; a < Dim; ++a) {
-      const Index<Dim> up = upper_face(i, a);
-      const double f_lo = fraction_[a](i), f_hi = fraction_[a](up);
-      open = open || f_lo > 0 || f_hi > 0;
-      const double flux_lo = f_lo * velocity[a](i) + (1 - f_lo) * solid_velocity[a](i);
-      const double flux_hi = f_hi * velocity[a](up) + (1 - f_hi) * solid_velocity[a](up);
-      d += flux_hi - flux_lo;
-    }
-    div.data[c] = open ? d * inv_h : 0.0;
+  // Mixed flux through every face, then its difference across every cell.
+  std::array<std::vector<double>, Dim>& flux = flux_;
+  for (int a = 0; a < Dim; ++a) {
+    const auto faces = static_cast<std::ptrdiff_t>(velocity[a].size());
+    flux[a].resize(velocity[a].size());
+    const double* f = fraction_[a].data.data();
+    const double* u = velocity[a].data.data();
+    const double* us = solid_velocity[a].data.data();
+    double* F = flux[a].data();
+#pragma omp parallel for schedule(static) if (faces > 8192)
+    for (std::ptrdiff_t l = 0; l < faces; ++l) F[l] = f[l] * u[l] + (1.0 - f[l]) * us[l];
   }
-  return div;
+  div.resize(grid_.cell_count());
+  const double inv_h = 1.0 / grid_.h;
+  const int n0 = grid_.n[0];
+  const auto rows = static_cast<std::ptrdiff_t>(div.size() / static_cast<std::size_t>(n0));
+#pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(div.size()) > 8192)
+  for (std::ptrdiff_t r = 0; r < rows; ++r) {
+    Index<Dim> i = GridShape<Dim>::unlinear(grid_.n, static_cast<std::size_t>(r) * n0);
+    double* d = div.data() + static_cast<std::size_t>(r) * n0;
+    for (int x = 0; x < n0; ++x) d[x] = 0;
+    for (int a = 0; a < Dim; ++a) {
+      const Index<Dim> fd = velocity[a].dims;
+      const double* F = flux[a].data();
+      const std::size_t lo = GridShape<Dim>::linear(fd, i);
+      if (a == 0) {
+        for (int x = 0; x + 1 < n0; ++x) d[x] += F[lo + x + 1] - F[lo + x];
+        d[n0 - 1] += F[lo + (grid_.periodic[0] ? 0 : n0)] - F[lo + n0 - 1];
+      } else {
+        const std::size_t up = GridShape<Dim>::linear(fd, upper_face(i, a));
+        for (int x = 0; x < n0; ++x) d[x] += F[up + x] - F[lo + x];
+      }
+    }
+    const char* open = open_cell_.data() + static_cast<std::size_t>(r) * n0;
+    for (int x = 0; x < n0; ++x) d[x] = open[x] ? d[x] * inv_h : 0.0;
+  }
 }
 
 template <int Dim>
@@ -253,12 +293,11 @@ ProjectionStats PressureProjection<Dim>::project(std::array<StaggeredField<Dim>,
                                                  double relative_tolerance, int max_iterations) {
   ProjectionStats stats;
   const PoissonLevel<Dim>& A = level0();
-  const StaggeredField<Dim> div = divergence(velocity, solid_velocity);
-  std::vector<double> b = div.data;
-  for (double& v : b) v = -v;  // A phi = -div (see pressure_projection.md)
+  std::vector<double>& b = b_;
+  divergence_into(velocity, solid_velocity, b);
   for (std::size_t c = 0; c < b.size(); ++c) {
     stats.max_divergence_before = std::max(stats.max_divergence_before, std::abs(b[c]));
-    if (!A.active(c)) b[c] = 0;  // no unknown: nothing a pressure can do there
+    b[c] = A.active(c) ? -b[c] : 0.0;  // A phi = -div; no unknown: nothing a pressure can do
   }
   if (!region_size_.empty()) {
     std::vector<double> mean(region_size_.size(), 0.0);
@@ -272,8 +311,9 @@ ProjectionStats PressureProjection<Dim>::project(std::array<StaggeredField<Dim>,
   // Warm start from the previous solution (consecutive steps have similar pressures),
   // unless zero is the better guess (a field that is already nearly divergence-free).
   std::vector<double>& x = phi_.data;
+  auto x_phi = [&x](std::size_t c) { return x[c]; };
   {
-    std::vector<double> ax;
+    std::vector<double>& ax = ax_;
     A.apply(x, ax);
     double warm = 0, cold = 0;
     for (std::size_t c = 0; c < b.size(); ++c) {
@@ -286,7 +326,7 @@ ProjectionStats PressureProjection<Dim>::project(std::array<StaggeredField<Dim>,
   auto apply_m = [&](const std::vector<double>& in, std::vector<double>& out) { apply_preconditioner(in, out); };
   auto project_null = [&](std::vector<double>& v) { remove_null_space(v); };
   const CgResult cg = conjugate_gradient_projected(apply_a, apply_m, project_null, b, x,
-                                                   relative_tolerance, max_iterations);
+                                                   relative_tolerance, max_iterations, cg_work_);
   stats.iterations = cg.iterations;
   stats.relative_residual = cg.relative_residual;
   stats.converged = cg.converged;
@@ -296,33 +336,54 @@ ProjectionStats PressureProjection<Dim>::project(std::array<StaggeredField<Dim>,
   const double inv_h = 1.0 / grid_.h;
   for (int a = 0; a < Dim; ++a) {
     StaggeredField<Dim>& u = velocity[a];
-    const StaggeredField<Dim>& frac = fraction_[a];
-    const auto faces = static_cast<std::ptrdiff_t>(u.size());
-#pragma omp parallel for schedule(static) if (faces > 8192)
-    for (std::ptrdiff_t f = 0; f < faces; ++f) {
-      if (!(frac.data[f] > 0)) {
-        u.data[f] = solid_velocity[a].data[f];
-        continue;
+    const double* frac = fraction_[a].data.data();
+    const double* us = solid_velocity[a].data.data();
+    const Index<Dim> fd = u.dims;
+    const int n0 = fd[0];
+    const auto rows = static_cast<std::ptrdiff_t>(u.size() / static_cast<std::size_t>(n0));
+    // Cell offsets: the face with index i sits between cells i - e_a (lo) and i (hi).
+    const std::size_t stride_a = a == 0 ? 1 : GridShape<Dim>::linear(grid_.n, unit(a));
+#pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(u.size()) > 8192)
+    for (std::ptrdiff_t r = 0; r < rows; ++r) {
+      const Index<Dim> first = GridShape<Dim>::unlinear(fd, static_cast<std::size_t>(r) * n0);
+      double* ur = u.data.data() + static_cast<std::size_t>(r) * n0;
+      const std::size_t face0 = static_cast<std::size_t>(r) * n0;
+      for (int x = 0; x < n0; ++x) {
+        const std::size_t f = face0 + x;
+        if (!(frac[f] > 0)) {
+          ur[x] = us[f];
+          continue;
+        }
+        Index<Dim> i = first;
+        i[0] = x;
+        const bool at_max = i[a] == grid_.n[a];  // max side of a non-periodic axis
+        const bool at_min = i[a] == 0 && !grid_.periodic[a];
+        if ((at_max && !dirichlet_[a][1]) || (at_min && !dirichlet_[a][0])) continue;  // no unknown behind
+        double p_hi = 0, p_lo = 0;
+        std::size_t hi = 0;
+        if (!at_max) {
+          hi = GridShape<Dim>::linear(grid_.n, i);
+          p_hi = x_phi(hi);
+        }
+        if (!at_min) {
+          if (i[a] == 0) {
+            Index<Dim> lo = i;
+            lo[a] = grid_.n[a] - 1;
+            p_lo = x_phi(GridShape<Dim>::linear(grid_.n, lo));
+          } else if (at_max) {
+            Index<Dim> lo = i;
+            lo[a] -= 1;
+            p_lo = x_phi(GridShape<Dim>::linear(grid_.n, lo));
+          } else {
+            p_lo = x_phi(hi - stride_a);
+          }
+        }
+        ur[x] -= (p_hi - p_lo) * inv_h;
       }
-      const Index<Dim> i = GridShape<Dim>::unlinear(u.dims, static_cast<std::size_t>(f));
-      Index<Dim> lo = i;
-      lo[a] -= 1;
-      double p_hi = 0, p_lo = 0;
-      if (i[a] == grid_.n[a]) {  // max side of a non-periodic axis
-        if (!dirichlet_[a][1]) continue;
-      } else {
-        p_hi = x[GridShape<Dim>::linear(grid_.n, i)];
-      }
-      if (lo[a] < 0) {
-        if (grid_.periodic[a]) lo[a] = grid_.n[a] - 1;
-        else if (!dirichlet_[a][0]) continue;
-      }
-      if (lo[a] >= 0) p_lo = x[GridShape<Dim>::linear(grid_.n, lo)];
-      u.data[f] -= (p_hi - p_lo) * inv_h;
     }
   }
-  const StaggeredField<Dim> after = divergence(velocity, solid_velocity);
-  for (double d : after.data) stats.max_divergence_after = std::max(stats.max_divergence_after, std::abs(d));
+  divergence_into(velocity, solid_velocity, ax_);
+  for (double d : ax_) stats.max_divergence_after = std::max(stats.max_divergence_after, std::abs(d));
   return stats;
 }
 
