@@ -9,3 +9,7 @@ target_link_libraries(mpapic_data_formats
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::TOMLPP ${VTK_LIBRARIES})
 vtk_module_autoinit(TARGETS mpapic_data_formats MODULES ${VTK_LIBRARIES})
+
+# HDF5 checkpoints and field frames with XDMF sidecars (checkpoint.cpp, checkpoint.md).
+target_sources(mpapic_data_formats PRIVATE checkpoint.cpp)
+target_link_libraries(mpapic_data_formats PRIVATE HDF5::HDF5)

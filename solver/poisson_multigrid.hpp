@@ -67,6 +67,7 @@ class PoissonLevel {
     red_black_ = true;
     for (int a = 0; a < Dim; ++a)
       if (periodic_[a] && n_[a] % 2 == 1) red_black_ = false;
+    find_uniform_rows();
   }
 
   const Index<Dim>& n() const { return n_; }
@@ -89,15 +90,15 @@ class PoissonLevel {
   void apply(const std::vector<double>& x, std::vector<double>& out) const {
     out.resize(cells_);
     for_rows([&](const Row& row) {
-      row_cells(row, x.data(), 0, 1, [&](std::size_t c, double nb) { out[c] = diag_[c] * x[c] - nb; });
+      row_cells(row, x.data(), 0, 1, [&](std::size_t c, double nb, double d, double) { out[c] = d * x[c] - nb; });
     });
   }
   // r = b - A x, 0 on cells without unknown so that values there never reach coarser levels.
   void residual(const std::vector<double>& b, const std::vector<double>& x, std::vector<double>& r) const {
     r.resize(cells_);
     for_rows([&](const Row& row) {
-      row_cells(row, x.data(), 0, 1, [&](std::size_t c, double nb) {
-        r[c] = diag_[c] > 0 ? b[c] - diag_[c] * x[c] + nb : 0.0;
+      row_cells(row, x.data(), 0, 1, [&](std::size_t c, double nb, double d, double) {
+        r[c] = d > 0 ? b[c] - d * x[c] + nb : 0.0;
       });
     });
   }
@@ -168,43 +169,76 @@ class PoissonLevel {
     for (std::ptrdiff_t r = 0; r < rows; ++r) f(row(static_cast<std::size_t>(r)));
   }
 
-  // Calls f(c, sum over the faces of c of k_f x_nb) for cells i = first, first + step, ...
-  // of the row; the two end cells (wrap or wall along axis 0) take the general path.
+  // Calls f(c, sum over the faces of c of k_f x_nb, diagonal, 1 / diagonal) for cells
+  // i = first, first + step, ... of the row; the two end cells (wrap or wall along axis 0)
+  // take the general path. Rows whose inner cells all see fully open faces use the constant
+  // stencil and read no coefficients (half the memory traffic of the general path).
   template <class F>
   void row_cells(const Row& row, const double* x, int first, int step, F&& f) const {
     const int n0 = n_[0];
     const double* k0 = lower_[0].data();
     std::array<const double*, Dim> lo_k{};
     for (int a = 1; a < Dim; ++a) lo_k[a] = lower_[a].data() + row.base;
-    auto transverse = [&](int i) {
-      double s = 0;
-      for (int a = 1; a < Dim; ++a) s += lo_k[a][i] * x[row.lo[a] + i] + row.hi_k[a][i] * x[row.hi[a] + i];
-      return s;
-    };
     auto end_cell = [&](int i) {
       const std::size_t c = row.base + i;
       const std::size_t lo0 = i > 0 ? c - 1 : (periodic_[0] ? c + (n0 - 1) : c);
-      double s = k0[c] * x[lo0] + transverse(i);
+      double s = k0[c] * x[lo0];
+      for (int a = 1; a < Dim; ++a) s += lo_k[a][i] * x[row.lo[a] + i] + row.hi_k[a][i] * x[row.hi[a] + i];
       if (i + 1 < n0) s += k0[c + 1] * x[c + 1];
       else if (periodic_[0]) s += k0[c + 1 - n0] * x[c + 1 - n0];
-      f(c, s);
+      f(c, s, diag_[c], inv_diag_[c]);
     };
     int i = first;
     if (i == 0) {
       end_cell(0);
       i += step;
     }
-    for (; i < n0 - 1; i += step) {
-      const std::size_t c = row.base + i;
-      f(c, k0[c] * x[c - 1] + k0[c + 1] * x[c + 1] + transverse(i));
+    if (uniform_row_[row.base / static_cast<std::size_t>(n0)]) {
+      const double d = uniform_diag_, inv_d = 1.0 / uniform_diag_;
+      const double kx = full_k_[0];
+      for (; i < n0 - 1; i += step) {
+        const std::size_t c = row.base + i;
+        double s = kx * (x[c - 1] + x[c + 1]);
+        for (int a = 1; a < Dim; ++a) s += full_k_[a] * (x[row.lo[a] + i] + x[row.hi[a] + i]);
+        f(c, s, d, inv_d);
+      }
+    } else {
+      for (; i < n0 - 1; i += step) {
+        const std::size_t c = row.base + i;
+        double s = k0[c] * x[c - 1] + k0[c + 1] * x[c + 1];
+        for (int a = 1; a < Dim; ++a) s += lo_k[a][i] * x[row.lo[a] + i] + row.hi_k[a][i] * x[row.hi[a] + i];
+        f(c, s, diag_[c], inv_diag_[c]);
+      }
     }
     if (i == n0 - 1) end_cell(i);
+  }
+
+  // A row is uniform when every inner cell (1 .. n0 - 2) has all 2 Dim faces fully open
+  // towards existing neighbours, so its stencil is the constant one.
+  void find_uniform_rows() {
+    uniform_diag_ = 0;
+    for (int a = 0; a < Dim; ++a) {
+      full_k_[a] = 1.0 / (h_[a] * h_[a]);
+      uniform_diag_ += 2 * full_k_[a];
+    }
+    uniform_row_.assign(rows_, 0);
+    for (std::size_t r = 0; r < rows_; ++r) {
+      const Row w = row(r);
+      bool uniform = n_[0] >= 3;
+      for (int i = 1; uniform && i + 1 < n_[0]; ++i) {
+        const std::size_t c = w.base + i;
+        uniform = lower_[0][c] == full_k_[0] && lower_[0][c + 1] == full_k_[0] && diag_[c] == uniform_diag_;
+        for (int a = 1; uniform && a < Dim; ++a)
+          uniform = lower_[a][c] == full_k_[a] && w.hi_k[a][i] == full_k_[a];
+      }
+      uniform_row_[r] = uniform ? 1 : 0;
+    }
   }
 
   void colour_sweep(const std::vector<double>& b, std::vector<double>& x, int colour) const {
     for_rows([&](const Row& row) {
       row_cells(row, x.data(), (colour + row.parity) % 2, 2,
-                [&](std::size_t c, double nb) { x[c] = inv_diag_[c] * (b[c] + nb); });
+                [&](std::size_t c, double nb, double, double inv_d) { x[c] = inv_d * (b[c] + nb); });
     });
   }
 
@@ -217,6 +251,9 @@ class PoissonLevel {
   std::array<std::size_t, Dim> stride_{};
   std::array<std::vector<double>, Dim> lower_;
   std::vector<double> diag_, inv_diag_, zeros_;
+  std::vector<char> uniform_row_;
+  std::array<double, Dim> full_k_{};
+  double uniform_diag_ = 0;
   bool red_black_ = true;
 };
 
