@@ -4,4 +4,6 @@
 
 namespace mpapic::apps {
 void add_case_command(CLI::App& app);  // mpapic case CASE.toml [--set k=v]: validate and print
+void add_compare_command(CLI::App& app);  // mpapic compare --ref R --test T... --out O [--case C]
+void add_foam_command(CLI::App& app);  // mpapic foam CASE.toml --out RUN: the OpenFOAM reference run
 }  // namespace mpapic::apps
