@@ -1,4 +1,5 @@
 # The micropolar APIC library. Never includes VTK or OpenFOAM headers.
-add_library(mpapic_solver INTERFACE)
-target_include_directories(mpapic_solver INTERFACE ${PROJECT_SOURCE_DIR})
-target_link_libraries(mpapic_solver INTERFACE mpapic_data_formats Eigen3::Eigen OpenMP::OpenMP_CXX)
+file(GLOB MPAPIC_SOLVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(mpapic_solver ${MPAPIC_SOLVER_SOURCES})
+target_include_directories(mpapic_solver PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mpapic_solver PUBLIC mpapic_data_formats Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -1,0 +1,152 @@
+#pragma once
+// APIC transfers (Jiang et al. 2015) between particles and the staggered grid, one scalar
+// channel at a time (each velocity component on its faces, each microrotation component
+// on its nodes / edges), for a B-spline kernel K (kernels.hpp).
+//
+// P2G: m_i q_i = sum_p w_ip (q_p + c_p . (x_i - x_p)),  m_i = sum_p w_ip.
+// G2P: q_p = sum_i w_ip q_i,  c_p = D^-1 sum_i w_ip q_i (x_i - x_p)  (quadratic, D = h^2/4)
+//                              c_p = sum_i grad w_ip q_i                 (linear).
+// A linear field q = a + g.x survives P2G then G2P exactly with c = g (the sign: c is
+// the gradient of q, as the x_i - x_p in both sums says).
+// Stencil nodes outside a non-periodic axis are dropped; G2P renormalises by the weight
+// it kept, so a constant survives next to walls.
+
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "solver/kernels.hpp"
+#include "solver/mac_grid.hpp"
+#include "solver/particles.hpp"
+
+namespace mpapic {
+
+// The kernel stencil of a particle at x for samples at staggering s.
+template <int Dim, class K>
+struct Stencil {
+  Index<Dim> base{};
+  double w[Dim][K::width];
+  double dw[Dim][K::width];
+  double f[Dim];  // particle position minus base, in grid units
+
+  Stencil(const GridShape<Dim>& g, const Staggering<Dim>& s, const std::array<double, Dim>& x) {
+    for (int a = 0; a < Dim; ++a) {
+      const double u = (x[a] - g.origin[a]) / g.h - (s[a] ? 0.5 : 0.0);
+      base[a] = K::stencil(u, w[a], dw[a]);
+      f[a] = u - base[a];
+    }
+  }
+
+  // Calls visit(linear index, weight, offset x_i - x_p (length), gradient of weight) for
+  // each stencil node inside the array.
+  template <class Visit>
+  void for_each(const GridShape<Dim>& g, const Index<Dim>& dims, Visit&& visit) const {
+    constexpr int W = K::width;
+    constexpr int total = Dim == 2 ? W * W : W * W * W;
+    for (int l = 0; l < total; ++l) {
+      int o[Dim];
+      int rest = l;
+      for (int a = 0; a < Dim; ++a) { o[a] = rest % W; rest /= W; }
+      Index<Dim> idx;
+      bool inside = true;
+      for (int a = 0; a < Dim; ++a) {
+        int i = base[a] + o[a];
+        if (g.periodic[a]) {
+          i %= g.n[a];
+          if (i < 0) i += g.n[a];
+        } else if (i < 0 || i >= dims[a]) {
+          inside = false;
+        }
+        idx[a] = i;
+      }
+      if (!inside) continue;
+      double weight = 1.0;
+      for (int a = 0; a < Dim; ++a) weight *= w[a][o[a]];
+      std::array<double, Dim> offset, grad;
+      for (int a = 0; a < Dim; ++a) {
+        offset[a] = (o[a] - f[a]) * g.h;
+        double gr = dw[a][o[a]] / g.h;
+        for (int b = 0; b < Dim; ++b)
+          if (b != a) gr *= w[b][o[b]];
+        grad[a] = gr;
+      }
+      visit(GridShape<Dim>::linear(dims, idx), weight, offset, grad);
+    }
+  }
+};
+
+// P2G of every channel: fields[ch] receives the mass-weighted APIC average, masses[ch]
+// the kernel mass (0 where no particle reaches).
+template <int Dim, class K>
+void particles_to_grid(const GridShape<Dim>& g, const std::vector<Particle<Dim>>& particles,
+                       std::vector<StaggeredField<Dim>*> fields, std::vector<StaggeredField<Dim>>& masses) {
+  const int nch = static_cast<int>(fields.size());
+  masses.resize(nch);
+  for (int ch = 0; ch < nch; ++ch) {
+    std::fill(fields[ch]->data.begin(), fields[ch]->data.end(), 0.0);
+    masses[ch] = StaggeredField<Dim>(g, fields[ch]->stagger, 0.0);
+  }
+  for (int ch = 0; ch < nch; ++ch) {
+    StaggeredField<Dim>& q = *fields[ch];
+    StaggeredField<Dim>& m = masses[ch];
+    for (const auto& p : particles) {
+      Stencil<Dim, K> st(g, q.stagger, p.x);
+      const double qp = p.q[ch];
+      const auto& cp = p.c[ch];
+      st.for_each(g, q.dims, [&](std::size_t i, double wt, const std::array<double, Dim>& d, const auto&) {
+        double affine = qp;
+        for (int a = 0; a < Dim; ++a) affine += cp[a] * d[a];
+        m.data[i] += wt;
+        q.data[i] += wt * affine;
+      });
+    }
+    for (std::size_t i = 0; i < q.data.size(); ++i)
+      if (m.data[i] > 0) q.data[i] /= m.data[i];
+  }
+}
+
+// G2P of every channel: value and affine vector of each particle.
+template <int Dim, class K>
+void grid_to_particles(const GridShape<Dim>& g, std::vector<const StaggeredField<Dim>*> fields,
+                       std::vector<Particle<Dim>>& particles) {
+  const int nch = static_cast<int>(fields.size());
+#pragma omp parallel for schedule(static)
+  for (std::size_t pi = 0; pi < particles.size(); ++pi) {
+    auto& p = particles[pi];
+    for (int ch = 0; ch < nch; ++ch) {
+      const StaggeredField<Dim>& q = *fields[ch];
+      Stencil<Dim, K> st(g, q.stagger, p.x);
+      double value = 0, total = 0;
+      std::array<double, Dim> c{};
+      st.for_each(g, q.dims, [&](std::size_t i, double wt, const std::array<double, Dim>& d,
+                                 const std::array<double, Dim>& grad) {
+        const double qi = q.data[i];
+        value += wt * qi;
+        total += wt;
+        for (int a = 0; a < Dim; ++a)
+          c[a] += K::affine_from_gradient ? grad[a] * qi : wt * qi * d[a] * K::inverse_d / (g.h * g.h);
+      });
+      if (total > 0 && total < 1.0 - 1e-12) {
+        value /= total;
+        for (int a = 0; a < Dim; ++a) c[a] /= total;
+      }
+      p.q[ch] = value;
+      p.c[ch] = c;
+    }
+  }
+}
+
+// Linear interpolation of one staggered field at x (renormalised at walls): the grid
+// velocity the particles are advected in, probes.
+template <int Dim>
+double sample_linear(const GridShape<Dim>& g, const StaggeredField<Dim>& q, const std::array<double, Dim>& x) {
+  Stencil<Dim, LinearKernel> st(g, q.stagger, x);
+  double value = 0, total = 0;
+  st.for_each(g, q.dims, [&](std::size_t i, double wt, const auto&, const auto&) {
+    value += wt * q.data[i];
+    total += wt;
+  });
+  return total > 0 ? value / total : 0.0;
+}
+
+}  // namespace mpapic

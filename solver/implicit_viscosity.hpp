@@ -1,0 +1,129 @@
+#pragma once
+// Backward Euler viscosity, one face component at a time: (I - dt nu lap) v* = v.
+// Links to prescribed faces are Dirichlet; a tangential component beyond a wall uses the
+// ghost at half a cell (no-slip and inflow: value 0 or the lid's; slip and outflow:
+// zero gradient). Next to a solid the link length is the fraction theta h of the way to
+// the surface (from the signed distances), which keeps the operator SPD and the wall
+// shear second order. The momentum these links exchange is the viscous force on the solid.
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "solver/conjugate_gradient.hpp"
+#include "solver/grid_constraints.hpp"
+
+namespace mpapic {
+
+template <int Dim>
+class ImplicitViscosity {
+ public:
+  ImplicitViscosity(const GridShape<Dim>& g, const GridConstraints<Dim>& k) : g_(g) {
+    const double ih2 = 1.0 / (g.h * g.h);
+    for (int a = 0; a < Dim; ++a) {
+      auto& op = ops_[a];
+      const auto& f = k.face_value[a];
+      std::vector<long> number(f.size(), -1);
+      for (std::size_t l = 0; l < f.size(); ++l)
+        if (!k.face_fixed[a][l]) {
+          number[l] = static_cast<long>(op.face.size());
+          op.face.push_back(l);
+        }
+      op.diag.assign(op.face.size(), 0.0);
+      op.start.push_back(0);
+      for (std::size_t e = 0; e < op.face.size(); ++e) {
+        const Index<Dim> c = GridShape<Dim>::unlinear(f.dims, op.face[e]);
+        for (int b = 0; b < Dim; ++b)
+          for (int d = -1; d <= 1; d += 2) {
+            Index<Dim> nb = c;
+            nb[b] += d;
+            if (g.periodic[b]) {
+              nb[b] = (nb[b] + g.n[b]) % g.n[b];
+            } else if (nb[b] < 0 || nb[b] >= f.dims[b]) {
+              if (b == a) continue;  // beyond a free normal face (outflow): zero gradient
+              const int side = 2 * b + (d > 0 ? 1 : 0);
+              const SideType t = k.sides.type[side];
+              if (t == SideType::no_slip || t == SideType::inflow) {
+                const double value = t == SideType::no_slip ? k.sides.wall_velocity[side][a] : 0.0;
+                op.dirichlet.push_back({e, 2 * ih2, value, -1});
+                op.diag[e] += 2 * ih2;
+              }
+              continue;
+            }
+            const std::size_t ln = GridShape<Dim>::linear(f.dims, nb);
+            if (number[ln] >= 0) {
+              op.neighbour.push_back(number[ln]);
+              op.diag[e] += ih2;
+              continue;
+            }
+            double theta = 1.0;
+            const int solid = k.face_solid[a][ln];
+            if (solid >= 0) {
+              const double df = k.face_distance[a].data[op.face[e]], dn = k.face_distance[a].data[ln];
+              if (df > 0 && dn <= 0) theta = std::clamp(df / (df - dn), 0.05, 1.0);
+            }
+            op.dirichlet.push_back({e, ih2 / theta, k.face_value[a].data[ln], solid});
+            op.diag[e] += ih2 / theta;
+          }
+        op.start.push_back(op.neighbour.size());
+      }
+    }
+  }
+
+  struct Result {
+    int iterations = 0;
+    std::vector<Vec3d> impulse_on_solids;  // momentum given to each obstacle over the step
+  };
+
+  // v <- (I - s lap)^-1 v on free faces, s = nu dt.
+  Result solve(double s, double tolerance, FaceVelocity<Dim>& v, std::size_t obstacles) const {
+    Result res;
+    res.impulse_on_solids.assign(obstacles, Vec3d{0, 0, 0});
+    const double hd = std::pow(g_.h, Dim);
+    for (int a = 0; a < Dim; ++a) {
+      const auto& op = ops_[a];
+      const std::size_t n = op.face.size();
+      std::vector<double> b(n), x(n);
+      for (std::size_t e = 0; e < n; ++e) b[e] = x[e] = v[a].data[op.face[e]];
+      for (const auto& dl : op.dirichlet) b[dl.row] += s * dl.coef * dl.value;
+      auto apply = [&](const std::vector<double>& in, std::vector<double>& out) {
+        out.resize(n);
+        const long nn = static_cast<long>(n);
+#pragma omp parallel for schedule(static) if (nn > 8192)
+        for (long e = 0; e < nn; ++e) {
+          double sum = op.diag[e] * in[e];
+          for (std::size_t j = op.start[e]; j < op.start[e + 1]; ++j) sum -= in[op.neighbour[j]] / (g_.h * g_.h);
+          out[e] = in[e] + s * sum;
+        }
+      };
+      auto jacobi = [&](const std::vector<double>& in, std::vector<double>& out) {
+        out.resize(n);
+        for (std::size_t e = 0; e < n; ++e) out[e] = in[e] / (1 + s * op.diag[e]);
+      };
+      const CgResult r = conjugate_gradient(apply, jacobi, b, x, tolerance, 1000);
+      res.iterations = std::max(res.iterations, r.iterations);
+      for (std::size_t e = 0; e < n; ++e) v[a].data[op.face[e]] = x[e];
+      for (const auto& dl : op.dirichlet)
+        if (dl.solid >= 0) res.impulse_on_solids[dl.solid][a] -= s * dl.coef * (dl.value - x[dl.row]) * hd;
+    }
+    return res;
+  }
+
+ private:
+  struct DirichletLink {
+    std::size_t row;
+    double coef, value;
+    int solid;
+  };
+  struct ComponentOperator {
+    std::vector<std::size_t> face;     // free face -> linear index
+    std::vector<double> diag;          // sum of link coefficients
+    std::vector<std::size_t> start;    // CSR rows of free neighbours
+    std::vector<long> neighbour;
+    std::vector<DirichletLink> dirichlet;
+  };
+  GridShape<Dim> g_;
+  std::array<ComponentOperator, Dim> ops_;
+};
+
+}  // namespace mpapic

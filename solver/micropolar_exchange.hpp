@@ -1,0 +1,228 @@
+#pragma once
+// The micropolar exchange (derivation and time schemes: solver/micropolar_exchange.md):
+//   dv/dt = nu_t curl w,   Theta dw/dt = nu_t (curl v - 2 w) + gamma lap w
+// on the grid with the mimetic curls, or on particles from C_p and G_p (the seed's form).
+
+#include <cmath>
+#include <vector>
+
+#include "data_formats/case_file.hpp"
+#include "solver/conjugate_gradient.hpp"
+#include "solver/grid_constraints.hpp"
+#include "solver/mimetic_curl.hpp"
+#include "solver/particles.hpp"
+
+namespace mpapic {
+
+// Per-step terms of the energy budget (times h^Dim, integrated over the step):
+// injection (nu_t/2)|curl v|^2 dt and dissipation (nu_t/2)|curl v - 2 w|^2 dt; the exchange
+// changes E = 1/2|v|^2 + Theta/2|w|^2 by injection - dissipation in the continuum.
+struct ExchangeBudget {
+  double injection = 0;
+  double dissipation = 0;
+  int iterations = 0;  // linear solver iterations (gamma > 0 or implicit)
+};
+
+// Microrotation the wall condition prescribes at a fixed location.
+inline double wall_microrotation(WallMicrorotation rule, double curl_v, const ObstacleSpec* solid, int axis) {
+  switch (rule) {
+    case WallMicrorotation::no_spin: return 0.0;
+    case WallMicrorotation::half_vorticity: return 0.5 * curl_v;
+    case WallMicrorotation::rigid: return solid ? solid->angular_velocity * solid->axis[axis] : 0.0;
+  }
+  return 0.0;
+}
+
+template <int Dim>
+void impose_wall_microrotation(const GridConstraints<Dim>& k, const std::vector<ObstacleSpec>& obstacles,
+                               WallMicrorotation rule, const Microrotation<Dim>& curl_v, Microrotation<Dim>& w) {
+  for (int r = 0; r < MicropolarLayout<Dim>::rotation_components; ++r)
+    for (std::size_t l = 0; l < w[r].size(); ++l)
+      if (k.rot_fixed[r][l]) {
+        const int s = k.rot_solid[r][l];
+        w[r].data[l] = wall_microrotation(rule, curl_v[r].data[l], s >= 0 ? &obstacles[s] : nullptr, rotation_axis<Dim>(r));
+      }
+}
+
+// Flattens the free microrotation entries, and back.
+template <int Dim>
+struct FreeRotation {
+  const GridConstraints<Dim>& k;
+  std::vector<std::pair<int, std::size_t>> entries;
+  explicit FreeRotation(const GridConstraints<Dim>& kk, const Microrotation<Dim>& w) : k(kk) {
+    for (int r = 0; r < MicropolarLayout<Dim>::rotation_components; ++r)
+      for (std::size_t l = 0; l < w[r].size(); ++l)
+        if (!k.rot_fixed[r][l]) entries.push_back({r, l});
+  }
+  void gather(const Microrotation<Dim>& w, std::vector<double>& x) const {
+    x.resize(entries.size());
+    for (std::size_t e = 0; e < entries.size(); ++e) x[e] = w[entries[e].first].data[entries[e].second];
+  }
+  void scatter(const std::vector<double>& x, Microrotation<Dim>& w) const {
+    for (std::size_t e = 0; e < entries.size(); ++e) w[entries[e].first].data[entries[e].second] = x[e];
+  }
+};
+
+// -lap w (times 1) at every rotation location: zero-gradient where the stencil leaves the
+// array (fixed wall values enter through w itself).
+template <int Dim>
+void negative_laplacian(const GridShape<Dim>& g, const Microrotation<Dim>& w, Microrotation<Dim>& out) {
+  for (int r = 0; r < MicropolarLayout<Dim>::rotation_components; ++r) {
+    const auto& f = w[r];
+    for (std::size_t l = 0; l < f.size(); ++l) {
+      const Index<Dim> c = GridShape<Dim>::unlinear(f.dims, l);
+      double s = 0;
+      for (int b = 0; b < Dim; ++b)
+        for (int d = -1; d <= 1; d += 2) {
+          Index<Dim> nb = c;
+          nb[b] += d;
+          if (g.periodic[b]) nb[b] = (nb[b] + g.n[b]) % g.n[b];
+          else if (nb[b] < 0 || nb[b] >= f.dims[b]) continue;
+          s += f.data[l] - f(nb);
+        }
+      out[r].data[l] = s / (g.h * g.h);
+    }
+  }
+}
+
+template <int Dim>
+double rotation_dot(const GridShape<Dim>& g, const Microrotation<Dim>& a, const Microrotation<Dim>& b,
+                    const GridConstraints<Dim>* free_only = nullptr) {
+  double s = 0;
+  for (int r = 0; r < MicropolarLayout<Dim>::rotation_components; ++r)
+    for (std::size_t l = 0; l < a[r].size(); ++l)
+      if (!free_only || !free_only->rot_fixed[r][l]) s += a[r].data[l] * b[r].data[l];
+  return s * std::pow(g.h, Dim);
+}
+
+// One exchange step on the grid; v changes on free faces only.
+template <int Dim>
+ExchangeBudget exchange_on_grid(const GridShape<Dim>& g, const GridConstraints<Dim>& k,
+                                const std::vector<ObstacleSpec>& obstacles, const MicropolarSpec& mp,
+                                double dt, double tolerance, FaceVelocity<Dim>& v, Microrotation<Dim>& w) {
+  constexpr int NW = MicropolarLayout<Dim>::rotation_components;
+  ExchangeBudget budget;
+  const double nt = mp.nu_t, th = mp.theta;
+  Microrotation<Dim> cv = make_microrotation<Dim>(g);
+  curl_of_velocity<Dim>(g, k.sides, v, cv);
+  impose_wall_microrotation(k, obstacles, mp.wall, cv, w);
+  Microrotation<Dim> w_new = w;
+  if (mp.scheme == ExchangeScheme::explicit_euler) {
+    for (int r = 0; r < NW; ++r)
+      for (std::size_t l = 0; l < w[r].size(); ++l)
+        if (!k.rot_fixed[r][l]) w_new[r].data[l] = w[r].data[l] + dt * nt / th * (cv[r].data[l] - 2 * w[r].data[l]);
+  } else {
+    const double diag = th + 2 * dt * nt;
+    for (int r = 0; r < NW; ++r)
+      for (std::size_t l = 0; l < w[r].size(); ++l)
+        if (!k.rot_fixed[r][l]) w_new[r].data[l] = (th * w[r].data[l] + dt * nt * cv[r].data[l]) / diag;
+    const bool implicit = mp.scheme == ExchangeScheme::implicit_euler;
+    if (mp.gamma > 0 || implicit) {
+      // Free entries solve A w = Theta w(n) + dt nu_t curl v(n) with, on top of diag I,
+      //   gamma > 0:  + dt gamma (-lap)             (SPD, CG)
+      //   implicit:   - dt^2 nu_t^2 curl curl        (indefinite: CG on the normal equations)
+      FreeRotation<Dim> free(k, w);
+      Microrotation<Dim> full = w_new, tmp = make_microrotation<Dim>(g);
+      FaceVelocity<Dim> faces = make_face_velocity<Dim>(g);
+      SideConditions<Dim> homogeneous = k.sides;
+      for (auto& wv : homogeneous.wall_velocity) wv = {0, 0, 0};
+      auto apply_full = [&](Microrotation<Dim>& x, Microrotation<Dim>& out) {
+        for (int r = 0; r < NW; ++r)
+          for (std::size_t l = 0; l < x[r].size(); ++l) out[r].data[l] = diag * x[r].data[l];
+        if (mp.gamma > 0) {
+          negative_laplacian(g, x, tmp);
+          for (int r = 0; r < NW; ++r)
+            for (std::size_t l = 0; l < x[r].size(); ++l) out[r].data[l] += dt * mp.gamma * tmp[r].data[l];
+        }
+        if (implicit) {
+          curl_of_microrotation<Dim>(g, x, faces);
+          for (int a = 0; a < Dim; ++a)
+            for (std::size_t l = 0; l < faces[a].size(); ++l)
+              if (k.face_fixed[a][l]) faces[a].data[l] = 0;
+          curl_of_velocity<Dim>(g, homogeneous, faces, tmp);
+          for (int r = 0; r < NW; ++r)
+            for (std::size_t l = 0; l < x[r].size(); ++l) out[r].data[l] -= dt * dt * nt * nt * tmp[r].data[l];
+        }
+      };
+      // Operator on the free entries, fixed ones at zero; their values move to the rhs.
+      auto apply_free = [&](const std::vector<double>& in, std::vector<double>& out) {
+        Microrotation<Dim> x = make_microrotation<Dim>(g), y = make_microrotation<Dim>(g);
+        free.scatter(in, x);
+        apply_full(x, y);
+        free.gather(y, out);
+      };
+      Microrotation<Dim> fixed_only = w, lifted = make_microrotation<Dim>(g);
+      for (int r = 0; r < NW; ++r)
+        for (std::size_t l = 0; l < w[r].size(); ++l)
+          if (!k.rot_fixed[r][l]) fixed_only[r].data[l] = 0;
+      apply_full(fixed_only, lifted);
+      std::vector<double> rhs, lift, x;
+      for (int r = 0; r < NW; ++r)
+        for (std::size_t l = 0; l < w[r].size(); ++l) full[r].data[l] = th * w[r].data[l] + dt * nt * cv[r].data[l];
+      free.gather(full, rhs);
+      free.gather(lifted, lift);
+      for (std::size_t e = 0; e < rhs.size(); ++e) rhs[e] -= lift[e];
+      free.gather(w_new, x);
+      auto identity = [](const std::vector<double>& in, std::vector<double>& out) { out = in; };
+      CgResult res;
+      if (!implicit) {
+        res = conjugate_gradient(apply_free, identity, rhs, x, tolerance, 2000);
+      } else {
+        std::vector<double> mrhs, t;
+        apply_free(rhs, mrhs);  // A symmetric: solve A^2 x = A rhs
+        auto square = [&](const std::vector<double>& in, std::vector<double>& out) {
+          apply_free(in, t);
+          apply_free(t, out);
+        };
+        res = conjugate_gradient(square, identity, mrhs, x, tolerance, 5000);
+      }
+      budget.iterations = res.iterations;
+      free.scatter(x, w_new);
+    }
+  }
+  // The force uses w(n) for forward Euler, w(n+1) otherwise.
+  const Microrotation<Dim>& w_force = mp.scheme == ExchangeScheme::explicit_euler ? w : w_new;
+  const double hd = std::pow(g.h, Dim);
+  for (int r = 0; r < NW; ++r)
+    for (std::size_t l = 0; l < w[r].size(); ++l) {
+      if (k.rot_fixed[r][l]) continue;
+      const double c = cv[r].data[l], d = c - 2 * w_force[r].data[l];
+      budget.injection += 0.5 * nt * c * c * dt * hd;
+      budget.dissipation += 0.5 * nt * d * d * dt * hd;
+    }
+  FaceVelocity<Dim> cw = make_face_velocity<Dim>(g);
+  curl_of_microrotation<Dim>(g, w_force, cw);
+  for (int a = 0; a < Dim; ++a)
+    for (std::size_t l = 0; l < v[a].size(); ++l)
+      if (!k.face_fixed[a][l]) v[a].data[l] += dt * nt * cw[a].data[l];
+  w = std::move(w_new);
+  return budget;
+}
+
+// The seed's literal form on particles, before P2G: curl v from the APIC rows C_p, curl w
+// from G_p. Velocity channels 0..Dim-1, microrotation channels Dim..Dim+NW-1.
+template <int Dim>
+void exchange_on_particles(const MicropolarSpec& mp, double dt, std::vector<Particle<Dim>>& particles) {
+  constexpr int NW = MicropolarLayout<Dim>::rotation_components;
+  const double nt = mp.nu_t, th = mp.theta;
+#pragma omp parallel for schedule(static)
+  for (std::size_t pi = 0; pi < particles.size(); ++pi) {
+    auto& p = particles[pi];
+    std::array<double, NW> cv{};
+    for (int r = 0; r < NW; ++r)
+      for (int b = 0; b < Dim; ++b)
+        for (int cc = 0; cc < Dim; ++cc) cv[r] += levi_civita(rotation_axis<Dim>(r), b, cc) * p.c[cc][b];
+    std::array<double, Dim> cw{};
+    for (int a = 0; a < Dim; ++a)
+      for (int b = 0; b < Dim; ++b)
+        for (int r = 0; r < NW; ++r) cw[a] += levi_civita(a, b, rotation_axis<Dim>(r)) * p.c[Dim + r][b];
+    for (int a = 0; a < Dim; ++a) p.q[a] += dt * nt * cw[a];
+    for (int r = 0; r < NW; ++r) {
+      double& wr = p.q[Dim + r];
+      if (mp.scheme == ExchangeScheme::explicit_euler) wr += dt * nt / th * (cv[r] - 2 * wr);
+      else wr = (th * wr + dt * nt * cv[r]) / (th + 2 * dt * nt);
+    }
+  }
+}
+
+}  // namespace mpapic

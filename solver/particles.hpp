@@ -1,0 +1,70 @@
+#pragma once
+// Particles of the micropolar APIC scheme and their jittered seeding.
+//
+// Each particle carries Dim + NW "channels" q (the Dim velocity components, then the NW
+// microrotation components: 1 in 2D, 3 in 3D) and per channel an affine vector c (the
+// APIC C rows for velocity, G for microrotation): q(x) ~ q_p + c_p . (x - x_p).
+
+#include <array>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+namespace mpapic {
+
+template <int Dim>
+struct MicropolarLayout {
+  static constexpr int rotation_components = Dim == 2 ? 1 : 3;
+  static constexpr int channels = Dim + rotation_components;
+};
+
+template <int Dim>
+struct Particle {
+  static constexpr int channels = MicropolarLayout<Dim>::channels;
+  std::array<double, Dim> x{};
+  std::array<double, channels> q{};
+  std::array<std::array<double, Dim>, channels> c{};
+};
+
+// Uniform doubles in [0, 1) from the raw 64-bit stream: the top 53 bits, so results do
+// not depend on the standard library's distribution implementations.
+class UniformStream {
+ public:
+  explicit UniformStream(std::uint64_t seed) : engine_(seed) {}
+  double next() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+  std::mt19937_64& engine() { return engine_; }
+
+ private:
+  std::mt19937_64 engine_;
+};
+
+// Positions of `per_cell` jittered particles in the unit cell: stratified on a k^Dim
+// lattice when per_cell = k^Dim, uniform otherwise.
+template <int Dim>
+std::vector<std::array<double, Dim>> jittered_offsets(int per_cell, UniformStream& rng) {
+  int k = 1;
+  while (true) {
+    int p = 1;
+    for (int a = 0; a < Dim; ++a) p *= (k + 1);
+    if (p > per_cell) break;
+    ++k;
+  }
+  int lattice = 1;
+  for (int a = 0; a < Dim; ++a) lattice *= k;
+  std::vector<std::array<double, Dim>> out(per_cell);
+  for (int s = 0; s < per_cell; ++s) {
+    for (int a = 0; a < Dim; ++a) {
+      if (lattice == per_cell) {
+        int stratum = s;
+        for (int b = 0; b < a; ++b) stratum /= k;
+        stratum %= k;
+        out[s][a] = (stratum + rng.next()) / k;
+      } else {
+        out[s][a] = rng.next();
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace mpapic

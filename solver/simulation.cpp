@@ -1,0 +1,472 @@
+#include "solver/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "data_formats/case_geometry.hpp"
+#include "solver/apic_transfer.hpp"
+#include "solver/micropolar_exchange.hpp"
+#include "solver/pressure_projection.hpp"
+
+namespace mpapic {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+template <int Dim>
+std::array<double, Dim> from_vec3(const Vec3d& x) {
+  std::array<double, Dim> y;
+  for (int a = 0; a < Dim; ++a) y[a] = x[a];
+  return y;
+}
+
+}  // namespace
+
+template <int Dim>
+Simulation<Dim>::Simulation(const Case& c)
+    : case_(c), grid_(case_grid<Dim>(c)), constraints_(build_constraints<Dim>(c, grid_)),
+      v_(make_face_velocity<Dim>(grid_)), w_(make_microrotation<Dim>(grid_)),
+      pressure_(grid_, GridShape<Dim>::cell_staggering()), rng_(c.apic.seed) {
+  if (c.domain.dim != Dim) throw std::invalid_argument("Simulation<" + std::to_string(Dim) + "> given a " + std::to_string(c.domain.dim) + "D case");
+  ProjectionSetup<Dim> setup;
+  setup.grid = grid_;
+  setup.face_fraction = constraints_.open_fraction;
+  for (int a = 0; a < Dim; ++a)
+    for (int s = 0; s < 2; ++s) setup.dirichlet[a][s] = !grid_.periodic[a] && c.domain.side(a, s == 1) == SideType::outflow;
+  projection_ = std::make_unique<PressureProjection<Dim>>(setup);
+  if (c.micropolar.nu_v(c.fluid.nu) > 0) viscosity_ = std::make_unique<ImplicitViscosity<Dim>>(grid_, constraints_);
+  seed_particles();
+  transfer_to_grid();
+  energy_end_ = kinetic_energy() + microrotation_energy();
+}
+
+template <int Dim>
+Simulation<Dim>::~Simulation() = default;
+
+// ---------------------------------------------------------------------------------------
+// The time step.
+
+template <int Dim>
+StepReport Simulation<Dim>::advance(double dt) {
+  StepReport report;
+  report.dt = dt;
+  report.force.assign(case_.obstacles.size(), Vec3d{0, 0, 0});
+  current_ = &report;
+  const bool exchange = case_.micropolar.nu_t > 0;  // nu_t = 0: plain APIC, bit for bit
+  const bool on_particles = case_.micropolar.exchange_on == ExchangeOn::particle;
+  double energy = energy_end_;
+  mark_ = Clock::now();
+
+  if (exchange && on_particles) exchange_particles(dt);  // the seed's form, before P2G
+  transfer_to_grid();
+  record(Phase::transfer, energy);
+  apply_body_force(dt);
+  record(Phase::body_force, energy);
+  if (exchange && !on_particles) exchange_grid(dt);
+  record(Phase::exchange, energy);
+  apply_viscosity(dt, report);
+  record(Phase::viscosity, energy);
+  project(dt, report);
+  record(Phase::projection, energy);
+  energy_end_ = energy;
+  budget_.kinetic = kinetic_energy();
+  budget_.microrotation = microrotation_energy();
+
+  transfer_to_particles();
+  advect(dt);
+  record(Phase::advection, energy);
+  fix_boundaries();
+  record(Phase::boundary, energy);
+
+  time_ += dt;
+  ++step_;
+  double vmax = 0;
+  for (const auto& p : particles_) {
+    double s = 0;
+    for (int a = 0; a < Dim; ++a) s += p.q[a] * p.q[a];
+    vmax = std::max(vmax, s);
+  }
+  report.cfl = std::sqrt(vmax) * dt / grid_.h;
+  if (!(report.cfl <= case_.time.blowup_cfl)) {
+    std::ostringstream m;
+    m << "blow-up at step " << step_ << ", t = " << time_ << ", phase advection: measured CFL " << report.cfl
+      << " above time.blowup_cfl = " << case_.time.blowup_cfl;
+    throw BlowUp(m.str());
+  }
+  current_ = nullptr;
+  return report;
+}
+
+template <int Dim>
+double Simulation<Dim>::choose_dt(double next_output) const {
+  double vmax = 0;
+  for (const auto& p : particles_) {
+    double s = 0;
+    for (int a = 0; a < Dim; ++a) s += p.q[a] * p.q[a];
+    vmax = std::max(vmax, s);
+  }
+  for (int a = 0; a < Dim; ++a)
+    for (std::size_t l = 0; l < v_[a].size(); ++l)
+      if (constraints_.face_fixed[a][l]) vmax = std::max(vmax, v_[a].data[l] * v_[a].data[l]);
+  vmax = std::sqrt(vmax);
+  double dt = vmax > 0 ? case_.time.cfl * grid_.h / vmax : case_.time.output_interval;
+  if (case_.time.max_dt > 0) dt = std::min(dt, case_.time.max_dt);
+  dt = std::min(dt, case_.time.output_interval);
+  const double left = next_output - time_;
+  // Land exactly on the output time; avoid a sliver of a step just before it.
+  if (dt >= left * (1 - 1e-12)) dt = left;
+  else if (dt > 0.5 * left) dt = 0.5 * left;
+  return dt;
+}
+
+// ---------------------------------------------------------------------------------------
+// Phases.
+
+template <int Dim>
+std::vector<StaggeredField<Dim>*> Simulation<Dim>::channels() {
+  std::vector<StaggeredField<Dim>*> ch;
+  for (int a = 0; a < Dim; ++a) ch.push_back(&v_[a]);
+  for (int r = 0; r < NW; ++r) ch.push_back(&w_[r]);
+  return ch;
+}
+
+template <int Dim>
+void Simulation<Dim>::exchange_particles(double dt) {
+  exchange_on_particles<Dim>(case_.micropolar, dt, particles_);
+}
+
+template <int Dim>
+void Simulation<Dim>::transfer_to_grid() {
+  std::vector<StaggeredField<Dim>> mass;
+  if (case_.apic.kernel == Kernel::linear) particles_to_grid<Dim, LinearKernel>(grid_, particles_, channels(), mass);
+  else particles_to_grid<Dim, QuadraticKernel>(grid_, particles_, channels(), mass);
+  constraints_.impose(v_);
+  extrapolate_empty_faces(mass);
+}
+
+// Values no particle reached (next to walls, inflow, solids) from their reached
+// neighbours, layer by layer, so that G2P and the curls see smooth fields.
+template <int Dim>
+void Simulation<Dim>::extrapolate_empty_faces(const std::vector<StaggeredField<Dim>>& mass) {
+  auto ch = channels();
+  for (std::size_t c = 0; c < ch.size(); ++c) {
+    StaggeredField<Dim>& f = *ch[c];
+    std::vector<std::uint8_t> known(f.size());
+    std::size_t unknown = 0;
+    for (std::size_t l = 0; l < f.size(); ++l) {
+      const bool fixed = c < static_cast<std::size_t>(Dim) && constraints_.face_fixed[c][l];
+      known[l] = mass[c].data[l] > 0 || fixed;
+      unknown += !known[l];
+    }
+    for (int layer = 0; layer < 4 && unknown > 0; ++layer) {
+      std::vector<std::size_t> fresh;
+      std::vector<double> value;
+      for (std::size_t l = 0; l < f.size(); ++l) {
+        if (known[l]) continue;
+        const Index<Dim> i = GridShape<Dim>::unlinear(f.dims, l);
+        double sum = 0;
+        int count = 0;
+        for (int b = 0; b < Dim; ++b)
+          for (int d = -1; d <= 1; d += 2) {
+            Index<Dim> nb = i;
+            nb[b] += d;
+            if (grid_.periodic[b]) nb[b] = (nb[b] + grid_.n[b]) % grid_.n[b];
+            else if (nb[b] < 0 || nb[b] >= f.dims[b]) continue;
+            const std::size_t ln = GridShape<Dim>::linear(f.dims, nb);
+            if (known[ln]) {
+              sum += f.data[ln];
+              ++count;
+            }
+          }
+        if (count > 0) {
+          fresh.push_back(l);
+          value.push_back(sum / count);
+        }
+      }
+      if (fresh.empty()) break;
+      for (std::size_t e = 0; e < fresh.size(); ++e) {
+        f.data[fresh[e]] = value[e];
+        known[fresh[e]] = 1;
+      }
+      unknown -= fresh.size();
+    }
+  }
+}
+
+template <int Dim>
+void Simulation<Dim>::apply_body_force(double dt) {
+  for (int a = 0; a < Dim; ++a) {
+    const double g = case_.fluid.gravity[a];
+    if (g == 0) continue;
+    for (std::size_t l = 0; l < v_[a].size(); ++l)
+      if (!constraints_.face_fixed[a][l]) v_[a].data[l] += dt * g;
+  }
+}
+
+template <int Dim>
+void Simulation<Dim>::exchange_grid(double dt) {
+  const ExchangeBudget b = exchange_on_grid<Dim>(grid_, constraints_, case_.obstacles, case_.micropolar, dt,
+                                                 1e-10, v_, w_);
+  budget_.injection += b.injection;
+  budget_.dissipation += b.dissipation;
+}
+
+template <int Dim>
+void Simulation<Dim>::apply_viscosity(double dt, StepReport& r) {
+  const double nu_v = case_.micropolar.nu_v(case_.fluid.nu);
+  if (!viscosity_ || nu_v <= 0) return;
+  const auto res = viscosity_->solve(nu_v * dt, 1e-10, v_, case_.obstacles.size());
+  r.viscosity_iterations = res.iterations;
+  for (std::size_t k = 0; k < r.force.size(); ++k)
+    for (int a = 0; a < Dim; ++a) r.force[k][a] += case_.fluid.density * res.impulse_on_solids[k][a] / dt;
+}
+
+template <int Dim>
+void Simulation<Dim>::project(double dt, StepReport& r) {
+  const ProjectionStats st = projection_->project(v_, constraints_.closing_velocity, case_.pressure.tolerance,
+                                                  case_.pressure.max_iterations);
+  r.pressure_iterations = st.iterations;
+  const auto& phi = projection_->phi();
+  for (std::size_t l = 0; l < pressure_.size(); ++l) pressure_.data[l] = phi.data[l] / dt;
+  double vmax = 0;
+  for (int a = 0; a < Dim; ++a)
+    for (double u : v_[a].data) vmax = std::max(vmax, std::abs(u));
+  r.max_divergence = vmax > 0 ? st.max_divergence_after * grid_.h / vmax : 0.0;
+  if (case_.obstacles.empty()) return;
+  // Pressure force on each solid: p times the closed part of each cut cell's faces,
+  // sum_f p_c (1 - frac_f) n_f h^(Dim-1) (the vector area of the cell's solid surface).
+  const double area = std::pow(grid_.h, Dim - 1);
+  for (int a = 0; a < Dim; ++a) {
+    const auto& frac = constraints_.open_fraction[a];
+    for (std::size_t l = 0; l < frac.size(); ++l) {
+      const int ob = constraints_.face_obstacle[a][l];
+      if (ob < 0 || frac.data[l] >= 1) continue;
+      const Index<Dim> i = GridShape<Dim>::unlinear(frac.dims, l);
+      Index<Dim> lo = i;
+      lo[a] -= 1;
+      if (grid_.periodic[a] && lo[a] < 0) lo[a] += grid_.n[a];
+      Index<Dim> hi = i;
+      if (grid_.periodic[a] && hi[a] >= grid_.n[a]) hi[a] -= grid_.n[a];
+      auto cell_open = [&](const Index<Dim>& cidx) {
+        for (int b = 0; b < Dim; ++b) {
+          Index<Dim> up = cidx;
+          up[b] += 1;
+          if (grid_.periodic[b] && up[b] >= grid_.n[b]) up[b] = 0;
+          if (constraints_.open_fraction[b](cidx) > 0 || constraints_.open_fraction[b](up) > 0) return true;
+        }
+        return false;
+      };
+      const double closed = (1 - frac.data[l]) * area * case_.fluid.density;
+      if (lo[a] >= 0 && cell_open(lo)) r.force[ob][a] += pressure_(lo) * closed;
+      if (hi[a] < grid_.n[a] && cell_open(hi)) r.force[ob][a] -= pressure_(hi) * closed;
+    }
+  }
+}
+
+template <int Dim>
+void Simulation<Dim>::transfer_to_particles() {
+  std::vector<const StaggeredField<Dim>*> ch;
+  for (auto* f : channels()) ch.push_back(f);
+  if (case_.apic.kernel == Kernel::linear) grid_to_particles<Dim, LinearKernel>(grid_, ch, particles_);
+  else grid_to_particles<Dim, QuadraticKernel>(grid_, ch, particles_);
+}
+
+template <int Dim>
+void Simulation<Dim>::advect(double dt) {
+  auto velocity_at = [&](const std::array<double, Dim>& x) {
+    std::array<double, Dim> u;
+    for (int a = 0; a < Dim; ++a) u[a] = sample_linear<Dim>(grid_, v_[a], x);
+    return u;
+  };
+  const bool rk3 = case_.apic.advection == Advection::rk3;
+#pragma omp parallel for schedule(static)
+  for (std::size_t pi = 0; pi < particles_.size(); ++pi) {
+    auto& x = particles_[pi].x;
+    const auto k1 = velocity_at(x);
+    std::array<double, Dim> y;
+    for (int a = 0; a < Dim; ++a) y[a] = x[a] + 0.5 * dt * k1[a];
+    const auto k2 = velocity_at(y);
+    if (!rk3) {
+      for (int a = 0; a < Dim; ++a) x[a] += dt * k2[a];
+      continue;
+    }
+    for (int a = 0; a < Dim; ++a) y[a] = x[a] - dt * k1[a] + 2 * dt * k2[a];
+    const auto k3 = velocity_at(y);
+    for (int a = 0; a < Dim; ++a) x[a] += dt / 6 * (k1[a] + 4 * k2[a] + k3[a]);
+  }
+}
+
+template <int Dim>
+void Simulation<Dim>::fix_boundaries() {
+  const double h = grid_.h;
+  std::vector<Particle<Dim>> kept;
+  kept.reserve(particles_.size());
+  std::array<bool, 2 * Dim> inflow{};
+  for (int s = 0; s < 2 * Dim; ++s) inflow[s] = !grid_.periodic[s / 2] && constraints_.sides.type[s] == SideType::inflow;
+  for (auto& p : particles_) {
+    bool keep = true;
+    for (int a = 0; a < Dim && keep; ++a) {
+      const double lo = grid_.origin[a], hi = lo + grid_.n[a] * h;
+      if (grid_.periodic[a]) {
+        const double len = hi - lo;
+        p.x[a] = lo + std::fmod(p.x[a] - lo, len);
+        if (p.x[a] < lo) p.x[a] += len;
+        if (p.x[a] >= hi) p.x[a] = lo;
+        continue;
+      }
+      for (int s = 0; s < 2; ++s) {
+        const bool out = s == 0 ? p.x[a] < lo : p.x[a] > hi;
+        const SideType t = constraints_.sides.type[2 * a + s];
+        if (inflow[2 * a + s] && (s == 0 ? p.x[a] < lo + h : p.x[a] > hi - h)) keep = false;  // reseeded below
+        if (!out) continue;
+        if (t == SideType::outflow || t == SideType::inflow) keep = false;
+        else p.x[a] = s == 0 ? lo + 1e-6 * h : hi - 1e-6 * h;  // walls: back onto the wall
+      }
+    }
+    if (!keep) continue;
+    if (!case_.obstacles.empty()) {
+      const Vec3d x = to_vec3<Dim>(p.x);
+      const double d = solid_distance(case_, x);
+      if (d < 0) {  // pushed back out along the distance gradient
+        std::array<double, Dim> n{};
+        double norm = 0;
+        for (int a = 0; a < Dim; ++a) {
+          Vec3d xp = x, xm = x;
+          xp[a] += 1e-3 * h;
+          xm[a] -= 1e-3 * h;
+          n[a] = solid_distance(case_, xp) - solid_distance(case_, xm);
+          norm += n[a] * n[a];
+        }
+        norm = std::sqrt(norm);
+        if (norm > 0)
+          for (int a = 0; a < Dim; ++a) p.x[a] += (-d + 0.05 * h) * n[a] / norm;
+      }
+    }
+    kept.push_back(p);
+  }
+  particles_ = std::move(kept);
+  // Inflow: the first cell layer is refilled every step with particles of the profile.
+  for (int s = 0; s < 2 * Dim; ++s) {
+    if (!inflow[s]) continue;
+    const int axis = s / 2;
+    Index<Dim> dims = grid_.n;
+    dims[axis] = 1;
+    for (std::size_t l = 0; l < GridShape<Dim>::count(dims); ++l) {
+      Index<Dim> cell = GridShape<Dim>::unlinear(dims, l);
+      cell[axis] = s % 2 == 0 ? 0 : grid_.n[axis] - 1;
+      seed_cell(cell, true, s);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Seeding.
+
+template <int Dim>
+void Simulation<Dim>::seed_particles() {
+  particles_.clear();
+  particles_.reserve(grid_.cell_count() * case_.apic.particles_per_cell);
+  for (std::size_t l = 0; l < grid_.cell_count(); ++l) seed_cell(GridShape<Dim>::unlinear(grid_.n, l), false, -1);
+}
+
+template <int Dim>
+void Simulation<Dim>::seed_cell(const Index<Dim>& cell, bool inflow, int side) {
+  const auto offsets = jittered_offsets<Dim>(case_.apic.particles_per_cell, rng_);
+  const double eps = 1e-4 * grid_.h;
+  auto field = [&](const Vec3d& x, int ch) {
+    if (ch < Dim) return inflow ? inflow_velocity(case_, side, x)[ch] : initial_velocity(case_, x)[ch];
+    return inflow ? 0.0 : initial_microrotation(case_, x)[rotation_axis<Dim>(ch - Dim)];
+  };
+  for (const auto& o : offsets) {
+    Particle<Dim> p;
+    for (int a = 0; a < Dim; ++a) p.x[a] = grid_.origin[a] + (cell[a] + o[a]) * grid_.h;
+    const Vec3d x = to_vec3<Dim>(p.x);
+    if (!case_.obstacles.empty() && solid_distance(case_, x) <= 0) continue;
+    for (int ch = 0; ch < Particle<Dim>::channels; ++ch) {
+      p.q[ch] = field(x, ch);
+      // Affine vectors from the initial field's gradient (central differences).
+      for (int b = 0; b < Dim; ++b) {
+        Vec3d xp = x, xm = x;
+        xp[b] += eps;
+        xm[b] -= eps;
+        p.c[ch][b] = (field(xp, ch) - field(xm, ch)) / (2 * eps);
+      }
+    }
+    particles_.push_back(p);
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Measurements.
+
+template <int Dim>
+double Simulation<Dim>::kinetic_energy() const {
+  double e = 0;
+  for (int a = 0; a < Dim; ++a) {
+    const auto& f = v_[a];
+    for (std::size_t l = 0; l < f.size(); ++l) {
+      if (constraints_.face_solid[a][l] >= 0) continue;
+      double weight = 1;
+      if (!grid_.periodic[a]) {
+        const Index<Dim> i = GridShape<Dim>::unlinear(f.dims, l);
+        if (i[a] == 0 || i[a] == grid_.n[a]) weight = 0.5;
+      }
+      e += weight * f.data[l] * f.data[l];
+    }
+  }
+  return 0.5 * e * std::pow(grid_.h, Dim);
+}
+
+template <int Dim>
+double Simulation<Dim>::microrotation_energy() const {
+  double e = 0;
+  for (int r = 0; r < NW; ++r) {
+    const auto& f = w_[r];
+    for (std::size_t l = 0; l < f.size(); ++l) {
+      if (constraints_.rot_solid[r][l] >= 0) continue;
+      double weight = 1;
+      const Index<Dim> i = GridShape<Dim>::unlinear(f.dims, l);
+      for (int b = 0; b < Dim; ++b)
+        if (!grid_.periodic[b] && !f.stagger[b] && (i[b] == 0 || i[b] == grid_.n[b])) weight *= 0.5;
+      e += weight * f.data[l] * f.data[l];
+    }
+  }
+  return 0.5 * case_.micropolar.theta * e * std::pow(grid_.h, Dim);
+}
+
+template <int Dim>
+void Simulation<Dim>::check_finite(Phase p) const {
+  auto bad = [](const auto& fields) {
+    for (const auto& f : fields)
+      for (double x : f.data)
+        if (!std::isfinite(x)) return true;
+    return false;
+  };
+  if (bad(v_) || bad(w_)) {
+    std::ostringstream m;
+    m << "blow-up at step " << step_ + 1 << ", t = " << time_ << ", phase " << phase_names[static_cast<int>(p)]
+      << ": non-finite velocity or microrotation";
+    throw BlowUp(m.str());
+  }
+}
+
+template <int Dim>
+void Simulation<Dim>::record(Phase p, double& energy_before) {
+  const auto now = Clock::now();
+  seconds_[static_cast<int>(p)] += std::chrono::duration<double>(now - mark_).count();
+  const bool grid_phase = p != Phase::advection && p != Phase::boundary;
+  if (grid_phase) {
+    check_finite(p);
+    const double e = kinetic_energy() + microrotation_energy();
+    budget_.change[static_cast<int>(p)] += e - energy_before;
+    energy_before = e;
+  }
+  mark_ = Clock::now();
+}
+
+template class Simulation<2>;
+template class Simulation<3>;
+
+}  // namespace mpapic

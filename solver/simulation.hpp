@@ -1,0 +1,125 @@
+#pragma once
+// The micropolar APIC solver: state, one time step, and the measurements the run writes.
+// The step (Simulation::advance) reads top to bottom as DESIGN.md "Discretization" says.
+
+#include <array>
+#include <chrono>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "data_formats/case_file.hpp"
+#include "solver/grid_constraints.hpp"
+#include "solver/implicit_viscosity.hpp"
+#include "solver/mimetic_curl.hpp"
+#include "solver/particles.hpp"
+
+namespace mpapic {
+
+template <int Dim>
+class PressureProjection;
+
+// NaN/Inf or a CFL far over its limit: names the step, the time and the phase.
+class BlowUp : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Phase { transfer, body_force, exchange, viscosity, projection, advection, boundary, count };
+inline constexpr std::array<const char*, 7> phase_names = {"transfer", "body_force", "exchange", "viscosity",
+                                                           "projection", "advection", "boundary"};
+
+// Energies (per unit density, integrated over the domain) and the exchange's predicted terms.
+struct EnergyBudget {
+  double kinetic = 0;        // 1/2 |v|^2 on the grid after projection
+  double microrotation = 0;  // Theta/2 |w|^2
+  double injection = 0;      // sum over steps of (nu_t/2)|curl v|^2 dt
+  double dissipation = 0;    // sum over steps of (nu_t/2)|curl v - 2w|^2 dt
+  // Measured change of E = kinetic + microrotation in each phase, summed over steps.
+  std::array<double, static_cast<int>(Phase::count)> change{};
+};
+
+struct StepReport {
+  double dt = 0;
+  int pressure_iterations = 0;
+  int viscosity_iterations = 0;
+  double max_divergence = 0;  // after projection, max |div v| h / max |v|
+  double cfl = 0;             // max |v| dt / h measured after the step
+  std::vector<Vec3d> force;   // per obstacle: force on the solid (pressure + viscous), times density
+};
+
+template <int Dim>
+class Simulation {
+ public:
+  static constexpr int NW = MicropolarLayout<Dim>::rotation_components;
+  explicit Simulation(const Case& c);
+  ~Simulation();
+
+  // dt from CFL and max_dt, shortened to land exactly on `next_output`.
+  double choose_dt(double next_output) const;
+  // One full step: P2G, body force, exchange, viscosity, projection, G2P, advection,
+  // boundary fix-up. Throws BlowUp.
+  StepReport advance(double dt);
+
+  // The phases, public so tests can run a step with one of them left out.
+  void exchange_particles(double dt);       // exchange_on = particle: before P2G
+  void transfer_to_grid();                  // P2G + prescribed values + extrapolation
+  void apply_body_force(double dt);
+  void exchange_grid(double dt);            // exchange_on = grid
+  void apply_viscosity(double dt, StepReport& r);
+  void project(double dt, StepReport& r);
+  void transfer_to_particles();             // G2P
+  void advect(double dt);
+  void fix_boundaries();
+
+  // Grid energy E = 1/2 |v|^2 + Theta/2 |w|^2 (fluid faces; wall faces weigh 1/2).
+  double kinetic_energy() const;
+  double microrotation_energy() const;
+
+  const Case& spec() const { return case_; }
+  const GridShape<Dim>& grid() const { return grid_; }
+  const GridConstraints<Dim>& constraints() const { return constraints_; }
+  FaceVelocity<Dim>& velocity() { return v_; }
+  const FaceVelocity<Dim>& velocity() const { return v_; }
+  Microrotation<Dim>& microrotation() { return w_; }
+  const Microrotation<Dim>& microrotation() const { return w_; }
+  const StaggeredField<Dim>& pressure() const { return pressure_; }  // kinematic, phi / dt
+  std::vector<Particle<Dim>>& particles() { return particles_; }
+  const std::vector<Particle<Dim>>& particles() const { return particles_; }
+  const EnergyBudget& budget() const { return budget_; }
+  const std::array<double, static_cast<int>(Phase::count)>& phase_seconds() const { return seconds_; }
+  double time() const { return time_; }
+  long step_index() const { return step_; }
+  // Face open fraction the projection uses (1 fluid, 0 closed).
+  const FaceVelocity<Dim>& face_fraction() const { return fraction_; }
+
+ private:
+  void seed_particles();
+  void seed_cell(const Index<Dim>& cell, bool inflow, int side);
+  void extrapolate_empty_faces(const std::vector<StaggeredField<Dim>>& mass);
+  void check_finite(Phase p) const;
+  void record(Phase p, double& energy_before);
+  std::vector<StaggeredField<Dim>*> channels();
+
+  Case case_;
+  GridShape<Dim> grid_;
+  GridConstraints<Dim> constraints_;
+  FaceVelocity<Dim> v_;
+  Microrotation<Dim> w_;
+  StaggeredField<Dim> pressure_;
+  FaceVelocity<Dim> fraction_, solid_velocity_;
+  std::vector<Particle<Dim>> particles_;
+  UniformStream rng_;
+  std::unique_ptr<PressureProjection<Dim>> projection_;
+  std::unique_ptr<ImplicitViscosity<Dim>> viscosity_;
+  EnergyBudget budget_;
+  std::array<double, static_cast<int>(Phase::count)> seconds_{};
+  double time_ = 0;
+  long step_ = 0;
+  double energy_end_ = 0;  // grid energy at the end of the previous step (after projection)
+  StepReport* current_ = nullptr;
+  std::chrono::steady_clock::time_point mark_;
+};
+
+}  // namespace mpapic
