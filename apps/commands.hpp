@@ -4,4 +4,5 @@
 
 namespace mpapic::apps {
 void add_case_command(CLI::App& app);  // mpapic case CASE.toml [--set k=v]: validate and print
+void add_run_command(CLI::App& app);   // mpapic run CASE.toml --out DIR [--set k=v] [--quiet]: the APIC solver
 }  // namespace mpapic::apps

@@ -9,6 +9,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string(mpapic::version) + " (" + mpapic::git_revision + ")");
   app.require_subcommand(1);
   mpapic::apps::add_case_command(app);
+  mpapic::apps::add_run_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,36 @@
+// mpapic run CASE.toml --out DIR [--set k=v ...] [--quiet]: the micropolar APIC solver.
+#include <cstdlib>
+#include <iostream>
+#include <memory>
+
+#include "apps/commands.hpp"
+#include "data_formats/case_file.hpp"
+#include "solver/run_loop.hpp"
+
+namespace mpapic::apps {
+
+void add_run_command(CLI::App& app) {
+  struct Options {
+    std::string file, out;
+    std::vector<std::string> overrides;
+    bool quiet = false;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand("run", "Run the micropolar APIC solver on a case");
+  cmd->add_option("CASE", opt->file, "case file (TOML)")->required();
+  cmd->add_option("--out", opt->out, "output directory (fields, probes.csv, forces.csv, run.json)")->required();
+  cmd->add_option("--set", opt->overrides, "override a key: --set micropolar.nu_t=0.02");
+  cmd->add_flag("--quiet", opt->quiet, "no progress output");
+  cmd->callback([opt] {
+    Case c;
+    try {
+      c = load_case(opt->file, opt->overrides);
+    } catch (const CaseError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      std::exit(2);
+    }
+    std::exit(run_case(c, RunOptions{opt->out, opt->quiet}));
+  });
+}
+
+}  // namespace mpapic::apps

@@ -1,0 +1,264 @@
+#include "solver/run_loop.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "data_formats/case_geometry.hpp"
+#include "mpapic_version.hpp"
+#include "solver/apic_transfer.hpp"
+#include "solver/simulation.hpp"
+
+namespace mpapic {
+namespace {
+
+// Mean over the 2^k neighbours of a staggered field around cell c (k = number of axes
+// the location is not centred along): the value at the cell centre.
+template <int Dim>
+double at_cell_centre(const GridShape<Dim>& g, const StaggeredField<Dim>& f, const Index<Dim>& c) {
+  std::vector<int> axes;
+  for (int a = 0; a < Dim; ++a)
+    if (!f.stagger[a]) axes.push_back(a);
+  const int corners = 1 << axes.size();
+  double s = 0;
+  for (int m = 0; m < corners; ++m) {
+    Index<Dim> i = c;
+    for (std::size_t k = 0; k < axes.size(); ++k)
+      if (m & (1 << k)) {
+        i[axes[k]] += 1;
+        if (g.periodic[axes[k]] && i[axes[k]] >= g.n[axes[k]]) i[axes[k]] = 0;
+      }
+    s += f(i);
+  }
+  return s / corners;
+}
+
+std::string iso_time(std::time_t t) {
+  char buf[64];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+std::string host_name() {
+  char buf[256] = {0};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+std::string frame_name(int k) {
+  std::ostringstream s;
+  s << "fields_" << std::setw(5) << std::setfill('0') << k << ".vti";
+  return s.str();
+}
+
+// Reference area per unit density and speed for c = 2 F / (rho U^2 A): L in 2D (force per
+// unit depth), L times the span for a 3D cylinder, L^2 otherwise.
+double reference_area(const Case& c, const ObstacleSpec& o) {
+  if (c.domain.dim == 2) return o.reference_length;
+  if (o.shape == ObstacleShape::cylinder) {
+    double span = 0;
+    for (int a = 0; a < 3; ++a) span += std::abs(o.axis[a]) * c.domain.size[a];
+    return o.reference_length * span;
+  }
+  return o.reference_length * o.reference_length;
+}
+
+template <int Dim>
+int run_dim(const Case& c, const RunOptions& opt) {
+  namespace fs = std::filesystem;
+  using json = nlohmann::json;
+  const auto wall_start = std::chrono::steady_clock::now();
+  fs::create_directories(opt.out);
+  Simulation<Dim> sim(c);
+  const char* axes = "xyz";
+  constexpr int NW = Simulation<Dim>::NW;
+
+  std::ofstream probes(opt.out / "probes.csv"), forces(opt.out / "forces.csv");
+  probes << std::setprecision(10) << "time";
+  for (const auto& p : c.probes) {
+    for (int a = 0; a < Dim; ++a) probes << "," << p.name << "_u" << axes[a];
+    probes << "," << p.name << "_p";
+    for (int r = 0; r < NW; ++r) probes << "," << p.name << "_w" << axes[rotation_axis<Dim>(r)];
+  }
+  probes << "\n";
+  forces << std::setprecision(10) << "time";
+  for (const auto& o : c.obstacles) {
+    for (int a = 0; a < Dim; ++a) forces << "," << o.name << "_f" << axes[a];
+    forces << "," << o.name << "_cd," << o.name << "_cl";
+  }
+  forces << "\n";
+
+  json run;
+  run["case"] = c.name;
+  run["case_toml"] = c.resolved_toml;
+  run["overrides"] = c.overrides;
+  run["version"] = mpapic::version;
+  run["git_revision"] = mpapic::git_revision;
+  run["host"] = host_name();
+  run["start_time"] = iso_time(std::time(nullptr));
+  run["dimension"] = Dim;
+  run["cells"] = std::vector<int>(c.domain.cells.begin(), c.domain.cells.begin() + Dim);
+  run["h"] = c.domain.h();
+  run["frames"] = json::array();
+  std::vector<PvdEntry> pvd;
+  long pressure_sum = 0;
+  int pressure_max = 0;
+  double max_divergence = 0;
+
+  auto write_frame = [&](int k) {
+    const std::string name = frame_name(k);
+    write_vti(field_frame(sim), opt.out / name);
+    pvd.push_back({sim.time(), name});
+    write_pvd(pvd, opt.out / "fields.pvd");
+    const auto& b = sim.budget();
+    json f;
+    f["index"] = k;
+    f["time"] = sim.time();
+    f["step"] = sim.step_index();
+    f["file"] = name;
+    f["kinetic_energy"] = sim.kinetic_energy();
+    f["microrotation_energy"] = sim.microrotation_energy();
+    f["total_energy"] = sim.kinetic_energy() + sim.microrotation_energy();
+    f["injection"] = b.injection;
+    f["dissipation"] = b.dissipation;
+    f["predicted_exchange_change"] = b.injection - b.dissipation;
+    json ch;
+    for (int p = 0; p < static_cast<int>(Phase::count); ++p) ch[phase_names[p]] = b.change[p];
+    f["measured_change"] = ch;
+    f["particles"] = sim.particles().size();
+    run["frames"].push_back(f);
+  };
+  auto finish = [&](const std::string& status, const std::string& message) {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    run["status"] = status;
+    if (!message.empty()) run["message"] = message;
+    run["steps"] = sim.step_index();
+    run["end_time"] = sim.time();
+    run["wall_seconds"] = wall;
+    json ph;
+    for (int p = 0; p < static_cast<int>(Phase::count); ++p) ph[phase_names[p]] = sim.phase_seconds()[p];
+    run["phase_seconds"] = ph;
+    run["pressure_iterations"] = {{"mean", sim.step_index() > 0 ? double(pressure_sum) / sim.step_index() : 0.0},
+                                  {"max", pressure_max}};
+    run["max_relative_divergence"] = max_divergence;
+    run["particles"] = sim.particles().size();
+    std::ofstream(opt.out / "run.json") << run.dump(2) << "\n";
+  };
+
+  const bool tty = isatty(fileno(stdout));
+  auto last_print = std::chrono::steady_clock::now();
+  int frame = 0;
+  write_frame(frame);
+  const double interval = c.time.output_interval, end = c.time.end;
+  double next_output = std::min(end, interval);
+  int last_iterations = 0;
+  try {
+    while (sim.time() < end * (1 - 1e-12)) {
+      const StepReport r = sim.advance(sim.choose_dt(next_output));
+      pressure_sum += r.pressure_iterations;
+      pressure_max = std::max(pressure_max, r.pressure_iterations);
+      last_iterations = r.pressure_iterations;
+      max_divergence = std::max(max_divergence, r.max_divergence);
+      probes << sim.time();
+      for (const auto& p : c.probes) {
+        std::array<double, Dim> x;
+        for (int a = 0; a < Dim; ++a) x[a] = p.position[a];
+        for (int a = 0; a < Dim; ++a) probes << "," << sample_linear<Dim>(sim.grid(), sim.velocity()[a], x);
+        probes << "," << sample_linear<Dim>(sim.grid(), sim.pressure(), x);
+        for (int r2 = 0; r2 < NW; ++r2) probes << "," << sample_linear<Dim>(sim.grid(), sim.microrotation()[r2], x);
+      }
+      probes << "\n";
+      forces << sim.time();
+      for (std::size_t k = 0; k < c.obstacles.size(); ++k) {
+        const auto& o = c.obstacles[k];
+        const double q = 0.5 * c.fluid.density * o.reference_velocity * o.reference_velocity * reference_area(c, o);
+        for (int a = 0; a < Dim; ++a) forces << "," << r.force[k][a];
+        forces << "," << r.force[k][0] / q << "," << r.force[k][1] / q;
+      }
+      forces << "\n";
+      if (std::abs(sim.time() - next_output) <= 1e-9 * std::max(1.0, end)) {
+        write_frame(++frame);
+        probes.flush();
+        forces.flush();
+        next_output = std::min(end, (frame + 1) * interval);
+      }
+      const auto now = std::chrono::steady_clock::now();
+      const double since = std::chrono::duration<double>(now - last_print).count();
+      if (!opt.quiet && (tty ? since > 0.2 : since > 10.0)) {
+        const double wall = std::chrono::duration<double>(now - wall_start).count();
+        const double rate = sim.step_index() / wall, per_time = wall / std::max(sim.time(), 1e-300);
+        std::ostringstream line;
+        line << std::fixed << std::setprecision(4) << "t = " << sim.time() << " / " << end << "  step "
+             << sim.step_index() << "  " << std::setprecision(1) << rate << " steps/s  left " << std::setprecision(0)
+             << per_time * (end - sim.time()) << " s  pressure its " << last_iterations;
+        if (tty) std::cout << "\r" << line.str() << "\033[K" << std::flush;
+        else std::cout << line.str() << "\n" << std::flush;
+        last_print = now;
+      }
+    }
+  } catch (const BlowUp& e) {
+    if (tty && !opt.quiet) std::cout << "\n";
+    std::cerr << "error: " << e.what() << "\n";
+    finish("blowup", e.what());
+    return 3;
+  }
+  if (tty && !opt.quiet) std::cout << "\n";
+  finish("completed", "");
+  if (!opt.quiet)
+    std::cout << "done: " << sim.step_index() << " steps to t = " << sim.time() << ", " << frame + 1
+              << " frames in " << opt.out.string() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+template <int Dim>
+GridFrame field_frame(const Simulation<Dim>& s) {
+  const auto& g = s.grid();
+  const Case& c = s.spec();
+  GridFrame f;
+  f.dim = Dim;
+  f.time = s.time();
+  for (int a = 0; a < Dim; ++a) {
+    f.cells[a] = g.n[a];
+    f.origin[a] = g.origin[a] + 0.5 * g.h;
+    f.spacing[a] = g.h;
+  }
+  auto& vel = f.add("velocity", 3);
+  auto& p = f.add("pressure", 1);
+  auto& vort = f.add("vorticity", 3);
+  auto& micro = f.add("microrotation", 3);
+  auto& solid = f.add("solid", 1);
+  Microrotation<Dim> cv = make_microrotation<Dim>(g);
+  curl_of_velocity<Dim>(g, s.constraints().sides, s.velocity(), cv);
+  for (std::size_t l = 0; l < g.cell_count(); ++l) {
+    const Index<Dim> i = GridShape<Dim>::unlinear(g.n, l);
+    for (int a = 0; a < Dim; ++a) vel.values[3 * l + a] = at_cell_centre<Dim>(g, s.velocity()[a], i);
+    p.values[l] = s.pressure().data[l];
+    for (int r = 0; r < Simulation<Dim>::NW; ++r) {
+      vort.values[3 * l + rotation_axis<Dim>(r)] = at_cell_centre<Dim>(g, cv[r], i);
+      micro.values[3 * l + rotation_axis<Dim>(r)] = at_cell_centre<Dim>(g, s.microrotation()[r], i);
+    }
+    std::array<int, 3> cell{0, 0, 0};
+    for (int a = 0; a < Dim; ++a) cell[a] = i[a];
+    solid.values[l] = fluid_cell(c, cell) ? 0.0 : 1.0;
+  }
+  return f;
+}
+
+template GridFrame field_frame<2>(const Simulation<2>&);
+template GridFrame field_frame<3>(const Simulation<3>&);
+
+int run_case(const Case& c, const RunOptions& options) {
+  return c.domain.dim == 2 ? run_dim<2>(c, options) : run_dim<3>(c, options);
+}
+
+}  // namespace mpapic
