@@ -9,7 +9,7 @@
 // A linear field q = a + g.x survives P2G then G2P exactly with c = g (the sign: c is
 // the gradient of q, as the x_i - x_p in both sums says).
 // Stencil nodes outside a non-periodic axis are dropped; G2P renormalises by the weight
-// it kept, so a constant survives next to walls.
+// it kept and takes the least-squares gradient there, so a linear field survives next to walls.
 
 #include <array>
 #include <cmath>
@@ -117,18 +117,32 @@ void grid_to_particles(const GridShape<Dim>& g, std::vector<const StaggeredField
       const StaggeredField<Dim>& q = *fields[ch];
       Stencil<Dim, K> st(g, q.stagger, p.x);
       double value = 0, total = 0;
-      std::array<double, Dim> c{};
+      std::array<double, Dim> c{}, m1{}, m2{}, qd{};
       st.for_each(g, q.dims, [&](std::size_t i, double wt, const std::array<double, Dim>& d,
                                  const std::array<double, Dim>& grad) {
         const double qi = q.data[i];
         value += wt * qi;
         total += wt;
-        for (int a = 0; a < Dim; ++a)
+        for (int a = 0; a < Dim; ++a) {
           c[a] += K::affine_from_gradient ? grad[a] * qi : wt * qi * d[a] * K::inverse_d / (g.h * g.h);
+          m1[a] += wt * d[a];
+          m2[a] += wt * d[a] * d[a];
+          qd[a] += wt * qi * d[a];
+        }
       });
       if (total > 0 && total < 1.0 - 1e-12) {
+        // Stencil cut by a wall: the APIC moments no longer hold, so the affine vector is
+        // the weighted least-squares gradient about the kept nodes' centroid (the same
+        // thing as B D^-1 when the stencil is whole). Per axis, as the weights are a tensor product.
+        // The value is that fit at x_p (the kept nodes' weighted mean sits off x_p).
         value /= total;
-        for (int a = 0; a < Dim; ++a) c[a] /= total;
+        double at_particle = value;
+        for (int a = 0; a < Dim; ++a) {
+          const double mean = m1[a] / total, var = m2[a] / total - mean * mean;
+          c[a] = var > 1e-6 * g.h * g.h ? (qd[a] / total - value * mean) / var : 0.0;
+          at_particle -= c[a] * mean;
+        }
+        value = at_particle;
       }
       p.q[ch] = value;
       p.c[ch] = c;

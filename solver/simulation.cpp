@@ -110,6 +110,9 @@ double Simulation<Dim>::choose_dt(double next_output) const {
   for (int a = 0; a < Dim; ++a)
     for (std::size_t l = 0; l < v_[a].size(); ++l)
       if (constraints_.face_fixed[a][l]) vmax = std::max(vmax, v_[a].data[l] * v_[a].data[l]);
+  for (int side = 0; side < 2 * Dim; ++side)  // a lid moves the fluid next to it
+    if (constraints_.sides.type[side] == SideType::no_slip)
+      for (double u : constraints_.sides.wall_velocity[side]) vmax = std::max(vmax, u * u);
   vmax = std::sqrt(vmax);
   double dt = vmax > 0 ? case_.time.cfl * grid_.h / vmax : case_.time.output_interval;
   if (case_.time.max_dt > 0) dt = std::min(dt, case_.time.max_dt);

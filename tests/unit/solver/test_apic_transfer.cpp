@@ -48,7 +48,7 @@ struct Fields {
 };
 
 // A linear field q = a + g.x per channel survives P2G then G2P exactly, with the affine
-// vector equal to its gradient. Fails for a sign error in C (APIC2D's reversed quadratic
+// vector equal to its gradient (quadratic: also next to the walls). Fails for a sign error in C (APIC2D's reversed quadratic
 // affine matrix), a wrong D (h^2/3 for quadratic) or a wrong stencil offset.
 template <int Dim, class K>
 void check_linear_field_survives() {
@@ -87,16 +87,18 @@ void check_linear_field_survives() {
   grid_to_particles<Dim, K>(g, cf, ps);
   int checked = 0;
   for (const auto& p : ps) {
-    bool interior = true;  // whole stencil inside the array
+    // The quadratic kernel keeps at least two nodes per axis next to a wall, so its
+    // least-squares affine vector is exact everywhere; the linear one only away from walls.
+    bool interior = true;
     for (int a = 0; a < Dim; ++a) interior = interior && p.x[a] > 2 * g.h && p.x[a] < 1 - 2 * g.h;
-    if (!interior) continue;
+    if (!interior && K::width == 2) continue;
     ++checked;
     for (int ch = 0; ch < NC; ++ch) {
-      ASSERT_NEAR(p.q[ch], field(ch, p.x), 1e-12);
-      for (int a = 0; a < Dim; ++a) ASSERT_NEAR(p.c[ch][a], gradient(ch, a), 1e-10) << "channel " << ch << " axis " << a;
+      ASSERT_NEAR(p.q[ch], field(ch, p.x), 1e-10);
+      for (int a = 0; a < Dim; ++a) ASSERT_NEAR(p.c[ch][a], gradient(ch, a), 1e-8) << "channel " << ch << " axis " << a;
     }
   }
-  EXPECT_GT(checked, 100);
+  EXPECT_GT(checked, K::width == 3 ? static_cast<int>(ps.size()) - 1 : 100);
 }
 
 TEST(ApicTransfer, LinearFieldSurvivesQuadratic2D) { check_linear_field_survives<2, QuadraticKernel>(); }

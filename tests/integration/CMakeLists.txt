@@ -1,0 +1,9 @@
+# Integration tests: the mpapic command on shipped cases, checked against references.
+
+# Lid-driven cavity at Re 100, 128^2, against Ghia, Ghia & Shin 1982 (label: slow).
+add_executable(check_cavity_centreline check_cavity_centreline.cpp)
+target_link_libraries(check_cavity_centreline PRIVATE mpapic_data_formats)
+add_test(NAME cavity_2d_ghia
+  COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=1
+          sh -c "$<TARGET_FILE:mpapic> run ${PROJECT_SOURCE_DIR}/cases/cavity_2d.toml --out ${CMAKE_CURRENT_BINARY_DIR}/cavity_2d --set time.end=10 --quiet && $<TARGET_FILE:check_cavity_centreline> ${CMAKE_CURRENT_BINARY_DIR}/cavity_2d ${PROJECT_SOURCE_DIR}/tests/reference/ghia1982_re100_u.csv 0.02")
+set_tests_properties(cavity_2d_ghia PROPERTIES LABELS "integration;slow" TIMEOUT 1200)
