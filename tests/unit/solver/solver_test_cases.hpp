@@ -14,8 +14,9 @@ inline std::string periodic_box(int dim, int n) {
   std::ostringstream s;
   s.precision(17);
   const double L = 6.283185307179586;
-  s << "[domain]\ndim = " << dim << "\nsize = [" << L << ", " << L << (dim == 3 ? ", " + std::to_string(L) : "")
-    << "]\ncells = [" << n << ", " << n << (dim == 3 ? ", " + std::to_string(n) : "") << "]\n"
+  s << "[domain]\ndim = " << dim << "\nsize = [" << L << ", " << L;
+  if (dim == 3) s << ", " << L;
+  s << "]\ncells = [" << n << ", " << n << (dim == 3 ? ", " + std::to_string(n) : "") << "]\n"
     << "boundary = { x_min = \"periodic\", x_max = \"periodic\", y_min = \"periodic\", y_max = \"periodic\""
     << (dim == 3 ? ", z_min = \"periodic\", z_max = \"periodic\"" : "") << " }\n";
   return s.str();
