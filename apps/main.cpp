@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   mpapic::apps::add_case_command(app);
   mpapic::apps::add_compare_command(app);
   mpapic::apps::add_foam_command(app);
+  mpapic::apps::add_run_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
