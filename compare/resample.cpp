@@ -118,25 +118,29 @@ std::vector<double> CellResampler::sample(vtkUnstructuredGrid* mesh, const std::
   if (arr->GetNumberOfTuples() != cells_) throw std::runtime_error("cell-data array '" + name + "' has the wrong length");
   components = arr->GetNumberOfComponents();
   const int nc = components;
+  // One pass through VTK's (virtual) accessors, then plain arrays.
+  std::vector<double> f(std::size_t(cells_) * nc);
+  for (vtkIdType c = 0; c < cells_; ++c) arr->GetTuple(c, &f[std::size_t(c) * nc]);
   std::vector<double> out(grid_.size() * nc, 0.0);
-  std::vector<double> fc(nc), fo(nc);
+  std::vector<double> rhs(3 * nc);
   for (std::size_t p = 0; p < grid_.size(); ++p) {
     vtkIdType c = cell_of_point_[p];
     if (c < 0) continue;
     auto x = grid_.point(p);
     double dx[3];
     for (int a = 0; a < 3; ++a) dx[a] = a < rec_dim_ ? x[a] - centre_[3 * c + a] : 0.0;
-    for (int q = 0; q < nc; ++q) fc[q] = arr->GetComponent(c, q);
+    const double* fc = &f[std::size_t(c) * nc];
     // value = f_c + dx . M^-1 sum_o w_o d_o (f_o - f_c)
-    std::vector<double> rhs(3 * nc, 0.0);
+    std::fill(rhs.begin(), rhs.end(), 0.0);
     for (vtkIdType e = nb_start_[c]; e < nb_start_[c + 1]; ++e) {
       vtkIdType o = nb_[e];
       double d[3], d2 = 0;
       for (int a = 0; a < 3; ++a) d[a] = a < rec_dim_ ? centre_[3 * o + a] - centre_[3 * c + a] : 0.0, d2 += d[a] * d[a];
       double w = 1.0 / std::max(d2, 1e-300);
+      const double* fo = &f[std::size_t(o) * nc];
       for (int q = 0; q < nc; ++q) {
-        double df = arr->GetComponent(o, q) - fc[q];
-        for (int a = 0; a < 3; ++a) rhs[3 * q + a] += w * d[a] * df;
+        double df = w * (fo[q] - fc[q]);
+        for (int a = 0; a < 3; ++a) rhs[3 * q + a] += d[a] * df;
       }
     }
     const double* mi = &minv_[9 * c];  // column-major (Eigen)
