@@ -6,6 +6,7 @@ add_library(mpapic_compare
   vorticity.cpp
   field_images.cpp
   compare_runs.cpp
+  benchmarks.cpp
 )
 target_link_libraries(mpapic_compare
   PUBLIC mpapic_data_formats ${VTK_LIBRARIES}
