@@ -24,7 +24,7 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(VTK REQUIRED COMPONENTS
   CommonCore CommonDataModel IOXML IOLegacy FiltersCore FiltersGeneral
-  ImagingCore IOImage RenderingCore InteractionStyle)
+  ImagingCore IOImage RenderingCore RenderingFreeType InteractionStyle)
 
 # Version and git revision for provenance in run.json / metrics.json.
 execute_process(COMMAND git rev-parse --short=12 HEAD

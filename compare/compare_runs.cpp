@@ -243,6 +243,12 @@ std::string hostname() {
   return buf;
 }
 
+std::string number_tag(double t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", t);
+  return buf;
+}
+
 std::string time_tag(double t) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "t%.4f", t);
@@ -627,7 +633,9 @@ void run_compare(const CompareOptions& opt) {
     std::vector<std::vector<double>> panels;
     for (auto& per_run : image_omega) panels.push_back(per_run[ii]);
     std::string name = "images/vorticity_" + time_tag(t) + ".png";
-    write_panels_png(opt.out / name, grid.n[0], grid.n[1], panels, -wmax, wmax);
+    std::vector<std::string> titles;
+    for (auto& l : labels_in_order) titles.push_back(l + "  t = " + number_tag(t));
+    write_panels_png(opt.out / name, grid.n[0], grid.n[1], panels, -wmax, wmax, titles);
     images.push_back({{"file", name}, {"kind", "vorticity_side_by_side"}, {"time", t}, {"runs", labels_in_order}, {"range", {-wmax, wmax}}});
     char legend[128];
     std::snprintf(legend, sizeof legend, "images/legend_vorticity_%s_%.4g_%.4g.png", time_tag(t).c_str(), -wmax, wmax);
@@ -645,7 +653,7 @@ void run_compare(const CompareOptions& opt) {
       }
       if (dmax == 0) dmax = 1;
       std::string dn = "images/difference_" + runs[r]->label + "_" + time_tag(t) + ".png";
-      write_panels_png(opt.out / dn, grid.n[0], grid.n[1], {d}, -dmax, dmax);
+      write_panels_png(opt.out / dn, grid.n[0], grid.n[1], {d}, -dmax, dmax, {runs[r]->label + " - " + runs[0]->label});
       images.push_back({{"file", dn}, {"kind", "vorticity_difference"}, {"time", t}, {"runs", {runs[r]->label, runs[0]->label}},
                         {"range", {-dmax, dmax}}});
     }

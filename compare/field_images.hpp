@@ -3,14 +3,17 @@
 // vtkImageMapToColors + vtkPNGWriter): no display, no render window.
 
 #include <filesystem>
+#include <string>
 #include <vector>
 
 namespace mpapic::compare {
 
 // Panels (each nx * ny values, x fastest, NaN = masked, drawn grey) side by side on one
 // diverging blue-white-red scale [lo, hi], with a colour bar from lo (left) to hi (right)
-// along the bottom. Small grids are enlarged by whole pixels.
+// along the bottom, its end and middle values printed under it, and `titles` over the
+// panels (text by VTK's FreeType renderer). Small grids are enlarged by whole pixels.
 void write_panels_png(const std::filesystem::path& file, int nx, int ny,
-                      const std::vector<std::vector<double>>& panels, double lo, double hi);
+                      const std::vector<std::vector<double>>& panels, double lo, double hi,
+                      const std::vector<std::string>& titles = {});
 
 }  // namespace mpapic::compare
