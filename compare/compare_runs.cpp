@@ -47,23 +47,28 @@ json read_run_json(const fs::path& dir) {
   return j;
 }
 
-// The case file a run recorded: "case" (a path), "case_file", or "case": {"file"|"source"|"path"}.
-std::optional<fs::path> recorded_case(const json& rj, const fs::path& dir) {
+// The case a run recorded in its run.json: "case_toml" (the resolved case, overrides
+// applied: what the solver wrote), else a path in "case_file" / "case" with "overrides".
+struct RecordedCase {
+  Case c;
+  std::string source;
+};
+std::vector<std::string> recorded_overrides(const json& rj);
+std::optional<RecordedCase> recorded_case(const json& rj, const fs::path& dir) {
   if (!rj.is_object()) return std::nullopt;
-  auto as_path = [&](const json& v) -> std::optional<fs::path> {
-    if (!v.is_string()) return std::nullopt;
-    fs::path p = v.get<std::string>();
-    if (p.is_relative() && !fs::exists(p)) p = dir / p;
-    return p;
-  };
-  for (auto key : {"case_file", "case"})
-    if (rj.contains(key)) {
-      if (auto p = as_path(rj[key])) return p;
-      if (rj[key].is_object())
-        for (auto sub : {"file", "source", "path"})
-          if (rj[key].contains(sub))
-            if (auto p = as_path(rj[key][sub])) return p;
-    }
+  std::string where = (dir / "run.json").string();
+  try {
+    if (rj.contains("case_toml") && rj["case_toml"].is_string())
+      return RecordedCase{parse_case(rj["case_toml"].get<std::string>(), where + ": case_toml"), where + " (case_toml)"};
+    for (auto key : {"case_file", "case"})
+      if (rj.contains(key) && rj[key].is_string()) {
+        fs::path p = rj[key].get<std::string>();
+        if (p.is_relative() && !fs::exists(p)) p = dir / p;
+        if (fs::exists(p) && fs::is_regular_file(p)) return RecordedCase{load_case(p, recorded_overrides(rj)), fs::absolute(p).string()};
+      }
+  } catch (const CaseError& e) {
+    throw InputError(where + ": the recorded case does not load: " + e.what());
+  }
   return std::nullopt;
 }
 
@@ -299,13 +304,26 @@ void run_compare(const CompareOptions& opt) {
     if (!fs::is_directory(d)) throw InputError(d.string() + ": no such run directory");
     run_jsons.push_back(read_run_json(d));
   }
-  std::optional<fs::path> case_path = opt.case_file;
-  for (std::size_t r = 0; !case_path && r < dirs.size(); ++r) case_path = recorded_case(run_jsons[r], dirs[r]);
-  if (!case_path) throw InputError("compare: no --case given and no run.json names its case file");
-  if (!fs::exists(*case_path)) throw InputError(case_path->string() + ": no such case file");
-  Case cs = load_case(*case_path);  // CaseError propagates (exit 2)
+  std::vector<std::optional<RecordedCase>> recorded;
+  for (std::size_t r = 0; r < dirs.size(); ++r) recorded.push_back(recorded_case(run_jsons[r], dirs[r]));
+  Case cs;
+  std::string case_source;
+  if (opt.case_file) {
+    if (!fs::exists(*opt.case_file)) throw InputError(opt.case_file->string() + ": no such case file");
+    cs = load_case(*opt.case_file);  // CaseError propagates (exit 2)
+    case_source = fs::absolute(*opt.case_file).lexically_normal().string();
+  } else {
+    for (auto& rc : recorded)
+      if (rc) {
+        cs = rc->c;
+        case_source = rc->source;
+        break;
+      }
+    if (case_source.empty()) throw InputError("compare: no --case given and no run.json records its case");
+  }
   SampleGrid grid = sample_grid(cs.domain);
   std::vector<std::uint8_t> case_mask = case_fluid_mask(cs);
+  const double fluid_volume = double(std::count(case_mask.begin(), case_mask.end(), 1)) * std::pow(grid.h, grid.dim);
 
   std::vector<std::unique_ptr<RunSeries>> runs;
   std::set<std::string> labels;
@@ -483,7 +501,7 @@ void run_compare(const CompareOptions& opt) {
   json doc;
   doc["schema"] = metrics_schema;
   doc["schema_version"] = metrics_schema_version;
-  doc["case"] = {{"name", cs.name}, {"file", fs::absolute(*case_path).lexically_normal().string()}, {"dim", cs.domain.dim}};
+  doc["case"] = {{"name", cs.name}, {"file", case_source}, {"dim", cs.domain.dim}};
   doc["provenance"] = {{"version", mpapic::version}, {"git_revision", mpapic::git_revision}, {"time", iso_time_now()},
                        {"host", hostname()}, {"command", opt.command_line}};
   json size = json::array();
@@ -527,15 +545,7 @@ void run_compare(const CompareOptions& opt) {
     rd["frames_read"] = run.times.size();
     // Parameters: the case as this run ran it (its recorded case and overrides when known).
     std::vector<std::string> ov = recorded_overrides(run.run_json);
-    Case rc = cs;
-    try {
-      auto own = recorded_case(run.run_json, run.dir);
-      if (own && fs::exists(*own)) rc = load_case(*own, ov);
-      else if (!ov.empty()) rc = load_case(*case_path, ov);
-    } catch (const CaseError& e) {
-      throw InputError(run.dir.string() + "/run.json: its case does not load: " + e.what());
-    }
-    rd["parameters"] = parameters_of(rc, run.solver, ov);
+    rd["parameters"] = parameters_of(recorded[r] ? recorded[r]->c : cs, run.solver, ov);
     rd["frames"] = rr.frames;
     json summary;
     for (auto& k : frame_keys) {
@@ -571,7 +581,7 @@ void run_compare(const CompareOptions& opt) {
       }
       rd["added_turbulence"] = at;
     }
-    json budget = run.solver == "apic" ? energy_budget_from_run_json(run.run_json) : json(nullptr);
+    json budget = run.solver == "apic" ? energy_budget_from_run_json(run.run_json, fluid_volume) : json(nullptr);
     rd["energy_budget"] = budget;
     if (budget.is_object()) {
       put(run.label, "energy_injected_predicted", budget["injected_predicted"]);

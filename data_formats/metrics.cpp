@@ -102,49 +102,60 @@ std::optional<double> number_of(const nlohmann::json& o, std::initializer_list<c
 }
 }  // namespace
 
-nlohmann::json energy_budget_from_run_json(const nlohmann::json& rj) {
-  if (!rj.is_object()) return nullptr;
-  // The per-output list: "outputs" (run_json.md), or an older name.
+nlohmann::json energy_budget_from_run_json(const nlohmann::json& rj, double volume) {
+  if (!rj.is_object() || !(volume > 0)) return nullptr;
+  // The per-output list: "frames" (solver/run_loop.cpp, data_formats/run_json.md).
   const nlohmann::json* list = nullptr;
-  for (auto key : {"outputs", "energy_budget", "budget", "frames"})
+  for (auto key : {"frames", "outputs"})
     if (rj.contains(key) && rj[key].is_array()) {
       list = &rj[key];
       break;
     }
   if (!list || list->empty()) return nullptr;
-  nlohmann::json b;
-  b["source"] = "run.json";
-  b["outputs"] = list->size();
+  // run.json holds domain integrals and running totals since the start; we divide by the
+  // fluid volume (energy per unit mass, comparable with FRAME kinetic_energy) and keep
+  // running totals relative to the first output.
+  auto scaled = [volume](std::optional<double> v) { return v ? std::optional<double>(*v / volume) : std::nullopt; };
+  const nlohmann::json& first = list->front();
+  auto base = [&](std::initializer_list<const char*> names) { return scaled(number_of(first, names)).value_or(0.0); };
+  const double inj0 = base({"injection"}), dis0 = base({"dissipation"}), pred0 = base({"predicted_exchange_change"});
+  std::map<std::string, double> phase0;
+  if (first.contains("measured_change") && first["measured_change"].is_object())
+    for (auto& [k, v] : first["measured_change"].items())
+      if (v.is_number()) phase0[k] = v.get<double>() / volume;
   nlohmann::json per = nlohmann::json::array();
-  std::optional<double> inj_sum, exch_sum;
   for (auto& e : *list) {
-    auto ke = number_of(e, {"kinetic_energy", "ke"});
-    auto me = number_of(e, {"microrotation_energy", "me"});
-    auto inj = number_of(e, {"injected_predicted", "predicted_injection", "injection_predicted", "micropolar_injection"});
+    auto minus = [](std::optional<double> v, double b) { return v ? std::optional<double>(*v - b) : std::nullopt; };
     nlohmann::json phases = nullptr;
-    for (auto key : {"phase_change", "measured_change", "phases", "energy_change"})
-      if (e.contains(key) && e[key].is_object()) phases = e[key];
-    auto exch = phases.is_object() ? number_of(phases, {"exchange", "micropolar"}) : std::nullopt;
-    if (inj) inj_sum = inj_sum.value_or(0) + *inj;
-    if (exch) exch_sum = exch_sum.value_or(0) + *exch;
-    per.push_back({{"time", json_number(number_of(e, {"time", "t"}))},
-                   {"kinetic_energy", json_number(ke)},
-                   {"microrotation_energy", json_number(me)},
-                   {"injected_predicted", json_number(inj)},
+    if (e.contains("measured_change") && e["measured_change"].is_object()) {
+      phases = nlohmann::json::object();
+      for (auto& [k, v] : e["measured_change"].items())
+        if (v.is_number()) phases[k] = v.get<double>() / volume - phase0[k];
+    }
+    per.push_back({{"time", json_number(number_of(e, {"time"}))},
+                   {"kinetic_energy", json_number(scaled(number_of(e, {"kinetic_energy"})))},
+                   {"microrotation_energy", json_number(scaled(number_of(e, {"microrotation_energy"})))},
+                   {"injected_predicted", json_number(minus(scaled(number_of(e, {"injection"})), inj0))},
+                   {"dissipated_predicted", json_number(minus(scaled(number_of(e, {"dissipation"})), dis0))},
+                   {"exchange_change_predicted", json_number(minus(scaled(number_of(e, {"predicted_exchange_change"})), pred0))},
                    {"phase_change", phases}});
   }
-  auto first = per.front(), last = per.back();
+  const nlohmann::json &f = per.front(), &l = per.back();
   auto num = [](const nlohmann::json& v) { return v.is_number() ? std::optional<double>(v.get<double>()) : std::nullopt; };
-  b["kinetic_energy_start"] = first["kinetic_energy"];
-  b["kinetic_energy_end"] = last["kinetic_energy"];
-  b["microrotation_energy_end"] = last["microrotation_energy"];
-  // Cumulative totals, when run.json gives them, take precedence over summing per output.
-  auto cum_inj = number_of(rj, {"injected_predicted_total", "predicted_injection_total"});
-  auto cum_exch = number_of(rj, {"exchange_change_measured_total", "measured_exchange_change_total"});
-  b["injected_predicted"] = json_number(cum_inj ? cum_inj : inj_sum);
-  b["exchange_change_measured"] = json_number(cum_exch ? cum_exch : exch_sum);
-  auto e0 = num(first["kinetic_energy"]), e1 = num(last["kinetic_energy"]);
-  auto m0 = num(first["microrotation_energy"]), m1 = num(last["microrotation_energy"]);
+  nlohmann::json b;
+  b["source"] = "run.json";
+  b["normalisation"] = "run.json domain integrals divided by the fluid volume (fluid cells * h^dim)";
+  b["fluid_volume"] = volume;
+  b["outputs"] = per.size();
+  b["kinetic_energy_start"] = f["kinetic_energy"];
+  b["kinetic_energy_end"] = l["kinetic_energy"];
+  b["microrotation_energy_end"] = l["microrotation_energy"];
+  b["injected_predicted"] = l["injected_predicted"];
+  b["dissipated_predicted"] = l["dissipated_predicted"];
+  b["exchange_change_predicted"] = l["exchange_change_predicted"];
+  b["exchange_change_measured"] = l["phase_change"].is_object() && l["phase_change"].contains("exchange") ? l["phase_change"]["exchange"] : nlohmann::json(nullptr);
+  auto e0 = num(f["kinetic_energy"]), e1 = num(l["kinetic_energy"]);
+  auto m0 = num(f["microrotation_energy"]), m1 = num(l["microrotation_energy"]);
   b["total_change_measured"] = (e0 && e1) ? json_number(*e1 - *e0 + m1.value_or(0) - m0.value_or(0)) : nlohmann::json(nullptr);
   b["per_output"] = per;
   return b;

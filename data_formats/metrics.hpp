@@ -52,8 +52,9 @@ std::map<std::string, double> flat_metrics(const nlohmann::json& doc);
 // "<label>.<metric>" split at the last dot (labels may contain dots, metric names do not).
 std::pair<std::string, std::string> split_metric_key(const std::string& key);
 
-// The energy budget of an APIC run from its run.json (keys in metrics.md, BUDGET);
-// tolerant: missing keys become null; null when run.json has no per-output energies.
-nlohmann::json energy_budget_from_run_json(const nlohmann::json& run_json);
+// The energy budget of an APIC run from its run.json "frames" (metrics.md, BUDGET):
+// energies and running totals divided by `fluid_volume`, totals relative to the first
+// output. Tolerant: missing keys become null; null without per-output energies.
+nlohmann::json energy_budget_from_run_json(const nlohmann::json& run_json, double fluid_volume);
 
 }  // namespace mpapic

@@ -19,6 +19,7 @@
 #include <vtkXMLUnstructuredGridWriter.h>
 
 #include "compare/compare_runs.hpp"
+#include "data_formats/case_file.hpp"
 #include "data_formats/grid_frame.hpp"
 #include "data_formats/metrics.hpp"
 
@@ -125,7 +126,20 @@ void write_test(const fs::path& dir, const fs::path& case_file) {
     entries.push_back({t, name});
   }
   write_pvd(entries, dir / "fields.pvd");
-  std::ofstream(dir / "run.json") << "{\"case\": \"" << case_file.string() << "\", \"overrides\": [\"micropolar.nu_t=0.05\"]}";
+  // run.json as the solver writes it: the resolved case, the overrides, and per output
+  // domain integrals and running totals of the energy budget (volume (2 pi)^2).
+  Case c = load_case(case_file, {"micropolar.nu_t=0.05"});
+  const double V = 4 * pi * pi;
+  nlohmann::json rj;
+  rj["case"] = c.name;
+  rj["case_toml"] = c.resolved_toml;
+  rj["overrides"] = c.overrides;
+  rj["frames"] = {{{"time", 0.0}, {"kinetic_energy", 0.30 * V}, {"microrotation_energy", 0.25 * V}, {"injection", 0.0},
+                   {"dissipation", 0.0}, {"predicted_exchange_change", 0.0}, {"measured_change", {{"exchange", 0.0}, {"viscosity", 0.0}}}},
+                  {{"time", 0.21}, {"kinetic_energy", 0.20 * V}, {"microrotation_energy", 0.20 * V}, {"injection", 0.03 * V},
+                   {"dissipation", 0.01 * V}, {"predicted_exchange_change", 0.02 * V},
+                   {"measured_change", {{"exchange", 0.019 * V}, {"viscosity", -0.1 * V}}}}};
+  std::ofstream(dir / "run.json") << rj.dump(2);
 }
 }  // namespace
 
@@ -156,6 +170,12 @@ TEST(CompareRuns, TaylorGreenPairAgainstKnownAnswers) {
   EXPECT_EQ(doc["runs"][0]["label"], "apic_nut0.05");
   EXPECT_DOUBLE_EQ(doc["runs"][0]["parameters"]["nu_t"].get<double>(), 0.05);
   EXPECT_EQ(doc["grid"]["fluid_points"], N * N);
+  // The energy budget of run.json, per unit mass (integrals / fluid volume).
+  EXPECT_NEAR(m.at("apic_nut0.05.energy_injected_predicted"), 0.03, 1e-12);
+  EXPECT_NEAR(m.at("apic_nut0.05.energy_exchange_change_measured"), 0.019, 1e-12);
+  EXPECT_NEAR(m.at("apic_nut0.05.energy_total_change_measured"), 0.40 - 0.55, 1e-12);
+  EXPECT_NEAR(doc["runs"][0]["energy_budget"]["per_output"][1]["phase_change"]["viscosity"].get<double>(), -0.1, 1e-12);
+  EXPECT_TRUE(doc["reference"]["energy_budget"].is_null());
   // Averaged over t = 0.1, 0.2: KE = A^2/4, sampled at cell centres exactly.
   double ke_ref = (std::pow(amp_ref(0.1), 2) + std::pow(amp_ref(0.2), 2)) / 8;
   EXPECT_NEAR(m.at("openfoam.kinetic_energy"), ke_ref, 1e-12);
