@@ -7,6 +7,7 @@ add_library(mpapic_data_formats
   time_series_csv.cpp
   metrics.cpp
   foam_dictionary.cpp
+  reference.cpp
 )
 target_include_directories(mpapic_data_formats PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(mpapic_data_formats

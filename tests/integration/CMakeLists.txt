@@ -7,3 +7,18 @@ add_test(NAME cavity_2d_ghia
   COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=1
           sh -c "$<TARGET_FILE:mpapic> run ${PROJECT_SOURCE_DIR}/cases/cavity_2d.toml --out ${CMAKE_CURRENT_BINARY_DIR}/cavity_2d --set time.end=10 --quiet && $<TARGET_FILE:check_cavity_centreline> ${CMAKE_CURRENT_BINARY_DIR}/cavity_2d ${PROJECT_SOURCE_DIR}/tests/reference/ghia1982_re100_u.csv 0.02")
 set_tests_properties(cavity_2d_ghia PROPERTIES LABELS "integration;slow" TIMEOUT 1200)
+# Integration tests: the mpapic command run end to end (CTest).
+
+# [pair] check, report, pair (tests/integration/*_cli.sh, tests/integration/pair_ci/).
+add_test(NAME check_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.sh $<TARGET_FILE:mpapic>)
+add_test(NAME report_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_browser.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
+add_test(NAME pair_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_batch.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
+# Small real cases against stored references (tests/reference/NAME.json, written by
+# MPAPIC_UPDATE_REFERENCES=1 ctest -R pair_ci). Each uses both cores: one at a time.
+foreach(name vortex_sheet_2d_ci channel_2d_ci)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/tests/reference/${name}.json)
+    add_test(NAME pair_ci_${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_ci.sh $<TARGET_FILE:mpapic>
+             ${PROJECT_SOURCE_DIR} ${name} ${PROJECT_BINARY_DIR}/tests/pair_ci)
+    set_tests_properties(pair_ci_${name} PROPERTIES TIMEOUT 900 PROCESSORS 2 RESOURCE_LOCK mpapic_cores)
+  endif()
+endforeach()
