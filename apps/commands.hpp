@@ -6,6 +6,7 @@ namespace mpapic::apps {
 void add_case_command(CLI::App& app);  // mpapic case CASE.toml [--set k=v]: validate and print
 void add_compare_command(CLI::App& app);  // mpapic compare --ref R --test T... --out O [--case C]
 void add_foam_command(CLI::App& app);  // mpapic foam CASE.toml --out RUN: the OpenFOAM reference run
+void add_run_command(CLI::App& app);   // mpapic run CASE.toml --out DIR [--set k=v] [--quiet]: the APIC solver
 void add_check_command(CLI::App& app);   // mpapic check METRICS.json --reference REF.json [--update]
 void add_report_command(CLI::App& app);  // mpapic report RUN: RUN/report/index.html
 void add_pair_command(CLI::App& app);    // mpapic pair CASE.toml --nu-t ... --out RUN

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <vtkUnstructuredGrid.h>
 
+#include "compare/benchmarks.hpp"
 #include "compare/field_images.hpp"
 #include "compare/resample.hpp"
 #include "compare/sampled_field.hpp"
@@ -46,23 +47,28 @@ json read_run_json(const fs::path& dir) {
   return j;
 }
 
-// The case file a run recorded: "case" (a path), "case_file", or "case": {"file"|"source"|"path"}.
-std::optional<fs::path> recorded_case(const json& rj, const fs::path& dir) {
+// The case a run recorded in its run.json: "case_toml" (the resolved case, overrides
+// applied: what the solver wrote), else a path in "case_file" / "case" with "overrides".
+struct RecordedCase {
+  Case c;
+  std::string source;
+};
+std::vector<std::string> recorded_overrides(const json& rj);
+std::optional<RecordedCase> recorded_case(const json& rj, const fs::path& dir) {
   if (!rj.is_object()) return std::nullopt;
-  auto as_path = [&](const json& v) -> std::optional<fs::path> {
-    if (!v.is_string()) return std::nullopt;
-    fs::path p = v.get<std::string>();
-    if (p.is_relative() && !fs::exists(p)) p = dir / p;
-    return p;
-  };
-  for (auto key : {"case_file", "case"})
-    if (rj.contains(key)) {
-      if (auto p = as_path(rj[key])) return p;
-      if (rj[key].is_object())
-        for (auto sub : {"file", "source", "path"})
-          if (rj[key].contains(sub))
-            if (auto p = as_path(rj[key][sub])) return p;
-    }
+  std::string where = (dir / "run.json").string();
+  try {
+    if (rj.contains("case_toml") && rj["case_toml"].is_string())
+      return RecordedCase{parse_case(rj["case_toml"].get<std::string>(), where + ": case_toml"), where + " (case_toml)"};
+    for (auto key : {"case_file", "case"})
+      if (rj.contains(key) && rj[key].is_string()) {
+        fs::path p = rj[key].get<std::string>();
+        if (p.is_relative() && !fs::exists(p)) p = dir / p;
+        if (fs::exists(p) && fs::is_regular_file(p)) return RecordedCase{load_case(p, recorded_overrides(rj)), fs::absolute(p).string()};
+      }
+  } catch (const CaseError& e) {
+    throw InputError(where + ": the recorded case does not load: " + e.what());
+  }
   return std::nullopt;
 }
 
@@ -242,6 +248,12 @@ std::string hostname() {
   return buf;
 }
 
+std::string number_tag(double t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", t);
+  return buf;
+}
+
 std::string time_tag(double t) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "t%.4f", t);
@@ -277,80 +289,6 @@ json parameters_of(const Case& c, const std::string& solver, const std::vector<s
   return p;
 }
 
-// Benchmark quantities from forces.csv over t >= from; probe peak frequencies.
-json benchmark_of(const fs::path& dir, const Case& c, double from, const std::string& label, std::vector<SpectrumRow>& rows) {
-  fs::path f = dir / "forces.csv";
-  if (!fs::exists(f)) return nullptr;
-  TimeSeriesTable t;
-  try {
-    t = read_time_series_csv(f);
-  } catch (const std::exception& e) {
-    throw InputError(e.what());
-  }
-  for (auto& ob : c.obstacles) {
-    auto* cd = t.find(ob.name + "_cd");
-    auto* cl = t.find(ob.name + "_cl");
-    if (!cd || !cl) continue;
-    std::vector<double> tt, d, l;
-    for (std::size_t i = 0; i < t.time.size(); ++i)
-      if (t.time[i] >= from) tt.push_back(t.time[i]), d.push_back((*cd)[i]), l.push_back((*cl)[i]);
-    if (tt.size() < 2) return nullptr;
-    json b;
-    b["obstacle"] = ob.name;
-    b["from"] = tt.front();
-    b["to"] = tt.back();
-    b["samples"] = tt.size();
-    double sum = 0;
-    for (double x : d) sum += x;
-    b["cd_mean"] = sum / d.size();
-    b["cd_max"] = *std::max_element(d.begin(), d.end());
-    double lmax = *std::max_element(l.begin(), l.end()), lmin = *std::min_element(l.begin(), l.end());
-    b["cl_max"] = lmax;
-    b["cl_min"] = lmin;
-    b["cl_amplitude"] = 0.5 * (lmax - lmin);
-    b["lift_frequency"] = nullptr;
-    b["strouhal"] = nullptr;
-    if (tt.size() >= 8 && lmax > lmin) {
-      Spectrum psd = temporal_spectrum(tt, l);
-      double fpk = peak_frequency(psd);
-      b["lift_frequency"] = fpk;
-      b["strouhal"] = fpk * ob.reference_length / ob.reference_velocity;
-      for (std::size_t i = 0; i < psd.k.size(); ++i) rows.push_back({label, "temporal", ob.name + "_cl", std::nullopt, psd.k[i], psd.E[i]});
-    }
-    return b;
-  }
-  return nullptr;
-}
-
-json probes_of(const fs::path& dir, const Case& c, double from, const std::string& label, std::vector<SpectrumRow>& rows) {
-  json out = json::object();
-  fs::path f = dir / "probes.csv";
-  if (!fs::exists(f)) return out;
-  TimeSeriesTable t;
-  try {
-    t = read_time_series_csv(f);
-  } catch (const std::exception& e) {
-    throw InputError(e.what());
-  }
-  for (std::size_t col = 0; col < t.columns.size(); ++col) {
-    std::vector<double> tt, s;
-    for (std::size_t i = 0; i < t.time.size(); ++i)
-      if (t.time[i] >= from) tt.push_back(t.time[i]), s.push_back(t.values[col][i]);
-    if (tt.size() < 8 || !(tt.back() > tt.front())) continue;
-    auto [mn, mx] = std::minmax_element(s.begin(), s.end());
-    if (!(*mx > *mn)) continue;
-    Spectrum psd = temporal_spectrum(tt, s);
-    double fpk = peak_frequency(psd);
-    json p;
-    p["peak_frequency"] = fpk;
-    p["strouhal"] = c.obstacles.empty() ? json(nullptr)
-                                        : json(fpk * c.obstacles[0].reference_length / c.obstacles[0].reference_velocity);
-    out[t.columns[col]] = p;
-    for (std::size_t i = 0; i < psd.k.size(); ++i) rows.push_back({label, "temporal", t.columns[col], std::nullopt, psd.k[i], psd.E[i]});
-  }
-  return out;
-}
-
 }  // namespace
 
 void run_compare(const CompareOptions& opt) {
@@ -366,13 +304,26 @@ void run_compare(const CompareOptions& opt) {
     if (!fs::is_directory(d)) throw InputError(d.string() + ": no such run directory");
     run_jsons.push_back(read_run_json(d));
   }
-  std::optional<fs::path> case_path = opt.case_file;
-  for (std::size_t r = 0; !case_path && r < dirs.size(); ++r) case_path = recorded_case(run_jsons[r], dirs[r]);
-  if (!case_path) throw InputError("compare: no --case given and no run.json names its case file");
-  if (!fs::exists(*case_path)) throw InputError(case_path->string() + ": no such case file");
-  Case cs = load_case(*case_path);  // CaseError propagates (exit 2)
+  std::vector<std::optional<RecordedCase>> recorded;
+  for (std::size_t r = 0; r < dirs.size(); ++r) recorded.push_back(recorded_case(run_jsons[r], dirs[r]));
+  Case cs;
+  std::string case_source;
+  if (opt.case_file) {
+    if (!fs::exists(*opt.case_file)) throw InputError(opt.case_file->string() + ": no such case file");
+    cs = load_case(*opt.case_file);  // CaseError propagates (exit 2)
+    case_source = fs::absolute(*opt.case_file).lexically_normal().string();
+  } else {
+    for (auto& rc : recorded)
+      if (rc) {
+        cs = rc->c;
+        case_source = rc->source;
+        break;
+      }
+    if (case_source.empty()) throw InputError("compare: no --case given and no run.json records its case");
+  }
   SampleGrid grid = sample_grid(cs.domain);
   std::vector<std::uint8_t> case_mask = case_fluid_mask(cs);
+  const double fluid_volume = double(std::count(case_mask.begin(), case_mask.end(), 1)) * std::pow(grid.h, grid.dim);
 
   std::vector<std::unique_ptr<RunSeries>> runs;
   std::set<std::string> labels;
@@ -550,7 +501,7 @@ void run_compare(const CompareOptions& opt) {
   json doc;
   doc["schema"] = metrics_schema;
   doc["schema_version"] = metrics_schema_version;
-  doc["case"] = {{"name", cs.name}, {"file", fs::absolute(*case_path).lexically_normal().string()}, {"dim", cs.domain.dim}};
+  doc["case"] = {{"name", cs.name}, {"file", case_source}, {"dim", cs.domain.dim}};
   doc["provenance"] = {{"version", mpapic::version}, {"git_revision", mpapic::git_revision}, {"time", iso_time_now()},
                        {"host", hostname()}, {"command", opt.command_line}};
   json size = json::array();
@@ -594,15 +545,7 @@ void run_compare(const CompareOptions& opt) {
     rd["frames_read"] = run.times.size();
     // Parameters: the case as this run ran it (its recorded case and overrides when known).
     std::vector<std::string> ov = recorded_overrides(run.run_json);
-    Case rc = cs;
-    try {
-      auto own = recorded_case(run.run_json, run.dir);
-      if (own && fs::exists(*own)) rc = load_case(*own, ov);
-      else if (!ov.empty()) rc = load_case(*case_path, ov);
-    } catch (const CaseError& e) {
-      throw InputError(run.dir.string() + "/run.json: its case does not load: " + e.what());
-    }
-    rd["parameters"] = parameters_of(rc, run.solver, ov);
+    rd["parameters"] = parameters_of(recorded[r] ? recorded[r]->c : cs, run.solver, ov);
     rd["frames"] = rr.frames;
     json summary;
     for (auto& k : frame_keys) {
@@ -638,7 +581,7 @@ void run_compare(const CompareOptions& opt) {
       }
       rd["added_turbulence"] = at;
     }
-    json budget = run.solver == "apic" ? energy_budget_from_run_json(run.run_json) : json(nullptr);
+    json budget = run.solver == "apic" ? energy_budget_from_run_json(run.run_json, fluid_volume) : json(nullptr);
     rd["energy_budget"] = budget;
     if (budget.is_object()) {
       put(run.label, "energy_injected_predicted", budget["injected_predicted"]);
@@ -700,7 +643,9 @@ void run_compare(const CompareOptions& opt) {
     std::vector<std::vector<double>> panels;
     for (auto& per_run : image_omega) panels.push_back(per_run[ii]);
     std::string name = "images/vorticity_" + time_tag(t) + ".png";
-    write_panels_png(opt.out / name, grid.n[0], grid.n[1], panels, -wmax, wmax);
+    std::vector<std::string> titles;
+    for (auto& l : labels_in_order) titles.push_back(l + "  t = " + number_tag(t));
+    write_panels_png(opt.out / name, grid.n[0], grid.n[1], panels, -wmax, wmax, titles);
     images.push_back({{"file", name}, {"kind", "vorticity_side_by_side"}, {"time", t}, {"runs", labels_in_order}, {"range", {-wmax, wmax}}});
     char legend[128];
     std::snprintf(legend, sizeof legend, "images/legend_vorticity_%s_%.4g_%.4g.png", time_tag(t).c_str(), -wmax, wmax);
@@ -718,7 +663,7 @@ void run_compare(const CompareOptions& opt) {
       }
       if (dmax == 0) dmax = 1;
       std::string dn = "images/difference_" + runs[r]->label + "_" + time_tag(t) + ".png";
-      write_panels_png(opt.out / dn, grid.n[0], grid.n[1], {d}, -dmax, dmax);
+      write_panels_png(opt.out / dn, grid.n[0], grid.n[1], {d}, -dmax, dmax, {runs[r]->label + " - " + runs[0]->label});
       images.push_back({{"file", dn}, {"kind", "vorticity_difference"}, {"time", t}, {"runs", {runs[r]->label, runs[0]->label}},
                         {"range", {-dmax, dmax}}});
     }
