@@ -24,6 +24,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 
 
 class BadInput(Exception):
@@ -233,6 +234,8 @@ def spectrum_figure(d, figs, cols):
     ratios = [y for line in axr.lines[1:] for y in line.get_ydata() if y > 0]
     if ratios and max(ratios) / min(ratios) > 20:  # log only when the ratios span decades
         axr.set_yscale("log")
+        axr.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+        axr.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     axr.set_ylabel("E_run(k) / E_reference(k)")
     axr.set_title("Spectrum relative to the reference")
     ax.legend(fontsize=8)
@@ -334,11 +337,15 @@ def budget_figure(d, figs, cols):
         po = b["per_output"]
         t = [p.get("time") for p in po]
         inj = cumulative([p.get("injected_predicted") for p in po], b.get("injected_predicted"))
+        dis = cumulative([p.get("dissipated_predicted") for p in po], b.get("dissipated_predicted"))
+        net = cumulative([p.get("exchange_change_predicted") for p in po], b.get("exchange_change_predicted"))
         exch = cumulative([(p.get("phase_change") or {}).get("exchange") for p in po], b.get("exchange_change_measured"))
         e0 = b.get("kinetic_energy_start") or 0.0
         tot = [(p.get("kinetic_energy") or 0.0) + (p.get("microrotation_energy") or 0.0) - e0 for p in po]
-        ax.plot(t, inj, color="tab:red", lw=2, label="micropolar injection (predicted)")
-        ax.plot(t, exch, color="tab:orange", ls="--", lw=1.5, label="exchange phase (measured)")
+        ax.plot(t, inj, color="tab:red", lw=1.2, label="injection (nu_t/2)|curl v|²")
+        ax.plot(t, [-x for x in dis], color="tab:purple", lw=1.2, label="− dissipation (nu_t/2)|curl v − 2w|²")
+        ax.plot(t, net, color="tab:orange", lw=2.2, label="exchange net, predicted")
+        ax.plot(t, exch, color="black", ls="--", lw=1.2, label="exchange net, measured")
         ax.plot(t, tot, color="tab:blue", lw=1.5, label="total energy change")
         ax.axhline(0, color="black", lw=0.8)
         ax.set_title(r.get("label", "?"))
@@ -405,12 +412,13 @@ def findings_html(d):
             parts.append(f" and {fmt_ratio(ratio(s.get('high_k_energy'), bs.get('high_k_energy')))} the nu_t = 0 run's")
         parts.append(f"; enstrophy {fmt_ratio(at.get('enstrophy'))}, vortex count {fmt_ratio(at.get('vortex_count'))} the reference's")
         b = r.get("energy_budget") or {}
-        inj, tot = b.get("injected_predicted"), b.get("total_change_measured")
-        if inj is not None and tot is not None:
-            parts.append(f"; micropolar injection {fmt(inj)} against a total energy change of {fmt(tot)}")
+        exch, tot = b.get("exchange_change_measured"), b.get("total_change_measured")
+        if exch is not None and tot is not None and (b.get("injected_predicted") or 0) > 0:
+            parts.append(f"; the micropolar exchange added a net {fmt(exch)} of energy (injection "
+                         f"{fmt(b.get('injected_predicted'))} minus its own dissipation {fmt(b.get('dissipated_predicted'))})")
             if base_change is not None and r is not base and tot != base_change:
-                parts.append(f" ({fmt(tot - base_change)} above the nu_t = 0 run: the injection is "
-                             f"{fmt(inj / (tot - base_change), 3)} of that)")
+                parts.append(f", against a total energy change {fmt(tot - base_change)} above the nu_t = 0 run's: "
+                             f"the exchange accounts for {fmt(exch / (tot - base_change), 3)} of that surplus")
         items.append("<li>" + "".join(parts) + ".</li>")
     return "<ul class=\"findings\">" + "".join(items) + "</ul>" if items else ""
 
@@ -442,28 +450,32 @@ def budget_section(d, fig):
     phase_rows = []
     for r in runs:
         b = r["energy_budget"]
-        inj, exch, tot = b.get("injected_predicted"), b.get("exchange_change_measured"), b.get("total_change_measured")
-        extra = tot - base_change if (tot is not None and base_change is not None and r is not base) else None
+        inj, dis, tot = b.get("injected_predicted"), b.get("dissipated_predicted"), b.get("total_change_measured")
+        net_pred, exch = b.get("exchange_change_predicted"), b.get("exchange_change_measured")
+        if net_pred is None and inj is not None and dis is not None:
+            net_pred = inj - dis
+        surplus = tot - base_change if (tot is not None and base_change is not None and r is not base) else None
         rows.append([html.escape(r.get("label", "?")), fmt(b.get("kinetic_energy_start")), fmt(b.get("kinetic_energy_end")),
-                     fmt(b.get("microrotation_energy_end")), fmt(tot), fmt(inj), fmt(exch),
-                     fmt_ratio(ratio(exch, inj)) if inj else "&ndash;", fmt(extra),
-                     fmt(ratio(inj, extra)) if extra else "&ndash;"])
+                     fmt(b.get("microrotation_energy_end")), fmt(tot), fmt(inj), fmt(dis), fmt(net_pred), fmt(exch),
+                     fmt(ratio(exch, net_pred), 3) if net_pred else "&ndash;", fmt(surplus),
+                     fmt(ratio(exch, surplus), 3) if surplus else "&ndash;"])
         sums = {}
         po = b.get("per_output") or []
         for ph in phases:
             vals = [(p.get("phase_change") or {}).get(ph) for p in po]
-            total = exch if ph == "exchange" else None
-            c = cumulative(vals, total)
+            c = cumulative(vals, exch if ph == "exchange" else None)
             sums[ph] = c[-1] if c else None
         phase_rows.append([html.escape(r.get("label", "?"))] + [fmt(sums.get(ph)) for ph in phases])
     headers = ["run", "E start", "E end (kinetic)", "microrotation E end", "total change (measured)",
-               "micropolar injection (predicted)", "exchange phase (measured)", "measured / predicted",
-               "change minus nu_t = 0 run's", "injection / that difference"]
-    intro = ("The graphics model (nu_v = nu < nu_t/2) injects energy: dE/dt = -(nu_v - nu_t/2)|curl v|² - "
-             "(nu_t/2)|curl v - 2w|² - γ|grad w|². 'Predicted' is that injection summed over the steps, "
-             "'measured' the energy change of the exchange substep. Growth of the equations themselves is part of the "
-             "'added turbulence': the last two columns compare the run's total energy change with the plain APIC run's "
-             "and say how much of the difference the injection accounts for (1 = all of it).")
+               "injection (nu_t/2)|curl v|² (predicted)", "dissipation (nu_t/2)|curl v − 2w|² (predicted)",
+               "exchange net (predicted)", "exchange net (measured)", "measured / predicted",
+               "total change minus the nu_t = 0 run's", "exchange net / that surplus"]
+    intro = ("The micropolar exchange changes the energy E = ½|v|² + Θ/2|w|² by "
+             "dE/dt = (nu_t/2)|curl v|² − (nu_t/2)|curl v − 2w|² (the graphics model adds no viscosity to balance "
+             "the first term, so it grows unless nu ≥ nu_t/2). 'Predicted' sums both terms over the steps; "
+             "'measured' is the energy change of the exchange substep itself. The last two columns compare the run's "
+             "total energy change with the plain APIC run's and say how much of the surplus the exchange accounts for "
+             "(1 = all of it): energy the equations inject, not turbulence the model resolves. Energies per unit mass.")
     body = table(headers, rows, "num")
     if phases:
         body += "<h3>Energy change per phase (summed over the run)</h3>" + table(["run"] + [html.escape(p) for p in phases], phase_rows, "num")
