@@ -201,8 +201,14 @@ def spectrum_figure(d, figs, cols):
     have = [lab for lab in d.labels if (lab, kind, "velocity", "mean") in d.spectra]
     if not have:
         return None
-    fig, (ax, axr) = plt.subplots(1, 2, figsize=(12, 4.6))
+    base = d.baseline()
+    base_spec = d.spectra.get((base.get("label"), kind, "velocity", "mean")) if base else None
+    fig, axs = plt.subplots(1, 3 if base_spec else 2, figsize=(17 if base_spec else 12, 4.6))
+    ax, axr = axs[0], axs[1]
     ref = d.spectra.get((d.labels[0], kind, "velocity", "mean"))
+    kmax = d.settings.get("k_nyquist") or float("inf")
+    kc = d.settings.get("k_cut")
+    in_band = []
     for lab in have:
         k, e = d.spectra[(lab, kind, "velocity", "mean")]
         pts = [(a, b) for a, b in zip(k, e) if a > 0 and b > 0]
@@ -210,10 +216,31 @@ def spectrum_figure(d, figs, cols):
             continue
         ax.loglog([p[0] for p in pts], [p[1] for p in pts], color=cols[lab], lw=2.2 if lab == d.labels[0] else 1.5,
                   label=lab)
+        in_band += [p[1] for p in pts if p[0] <= kmax * (1 + 1e-9)]
+        if base_spec and lab not in (d.labels[0], base.get("label")):
+            bk = dict(zip(*base_spec))
+            rb = [(a, b / bk[a]) for a, b in pts if bk.get(a, 0) > 0 and a <= kmax * (1 + 1e-9)]
+            axs[2].semilogx([p[0] for p in rb], [p[1] for p in rb], color=cols[lab], label=f"{lab} / {base.get('label')}")
         if ref and lab != d.labels[0]:
+            # Shells beyond the Nyquist wavenumber are incomplete corners of k-space where
+            # the reference falls by orders of magnitude: their ratios say nothing.
+            kmax = d.settings.get("k_nyquist") or float("inf")
             rk = dict(zip(*ref))
-            rr = [(a, b / rk[a]) for a, b in pts if rk.get(a, 0) > 0]
+            rr = [(a, b / rk[a]) for a, b in pts if rk.get(a, 0) > 0 and a <= kmax * (1 + 1e-9)]
             axr.semilogx([p[0] for p in rr], [p[1] for p in rr], color=cols[lab], label=f"{lab} / {d.labels[0]}")
+    if in_band:
+        ax.set_ylim(bottom=min(in_band) / 10)  # the corners beyond k_Nyquist would squash the rest
+    if base_spec:
+        a3 = axs[2]
+        a3.axhline(1, color="black", lw=1)
+        if kc:
+            a3.axvline(kc, color="tab:red", ls=":", lw=1.2)
+        a3.grid(True, which="both", alpha=0.25)
+        a3.set_xlabel("k (rad / length)")
+        a3.set_ylabel("E_run(k) / E_nu_t=0(k)")
+        a3.set_title("What nu_t adds: relative to the nu_t = 0 run")
+        if a3.lines[2:]:
+            a3.legend(fontsize=8)
     # Guide slope through the reference's spectrum at a quarter of the shells.
     slope, slope_text = (-3.0, "k$^{-3}$ (2D enstrophy cascade)") if d.dim == 2 else (-5.0 / 3.0, "k$^{-5/3}$ (3D inertial range)")
     base = ref or d.spectra[(have[0], kind, "velocity", "mean")]
@@ -222,7 +249,6 @@ def spectrum_figure(d, figs, cols):
         k0, e0 = pts[len(pts) // 8]
         k1 = pts[min(len(pts) - 1, len(pts) // 2)][0]
         ax.loglog([k0, k1], [3 * e0, 3 * e0 * (k1 / k0) ** slope], "k--", lw=1, label=slope_text)
-    kc = d.settings.get("k_cut")
     for a in (ax, axr):
         if kc:
             a.axvline(kc, color="tab:red", ls=":", lw=1.2, label="k_cut (high-k band)" if a is ax else None)
@@ -314,17 +340,9 @@ def pdf_figure(d, figs, cols):
     return figs.save(fig, "vorticity_pdf.png", "vorticity PDFs")
 
 
-def cumulative(values, total):
-    """per_output entries may hold per-interval amounts or running totals: take whichever
-    reading matches the run's total (the sum for intervals, the last entry for totals)."""
-    vals = [v if v is not None else 0.0 for v in values]
-    run, acc = [], 0.0
-    for v in vals:
-        acc += v
-        run.append(acc)
-    if total is not None and vals and abs(vals[-1] - total) < abs(run[-1] - total):
-        return vals
-    return run
+def running_total(values):
+    """per_output entries are running totals from the first output (metrics.md, BUDGET)."""
+    return [v if v is not None else 0.0 for v in values]
 
 
 def budget_figure(d, figs, cols):
@@ -336,10 +354,10 @@ def budget_figure(d, figs, cols):
         b = r["energy_budget"]
         po = b["per_output"]
         t = [p.get("time") for p in po]
-        inj = cumulative([p.get("injected_predicted") for p in po], b.get("injected_predicted"))
-        dis = cumulative([p.get("dissipated_predicted") for p in po], b.get("dissipated_predicted"))
-        net = cumulative([p.get("exchange_change_predicted") for p in po], b.get("exchange_change_predicted"))
-        exch = cumulative([(p.get("phase_change") or {}).get("exchange") for p in po], b.get("exchange_change_measured"))
+        inj = running_total([p.get("injected_predicted") for p in po])
+        dis = running_total([p.get("dissipated_predicted") for p in po])
+        net = running_total([p.get("exchange_change_predicted") for p in po])
+        exch = running_total([(p.get("phase_change") or {}).get("exchange") for p in po])
         e0 = b.get("kinetic_energy_start") or 0.0
         tot = [(p.get("kinetic_energy") or 0.0) + (p.get("microrotation_energy") or 0.0) - e0 for p in po]
         ax.plot(t, inj, color="tab:red", lw=1.2, label="injection (nu_t/2)|curl v|²")
@@ -463,7 +481,7 @@ def budget_section(d, fig):
         po = b.get("per_output") or []
         for ph in phases:
             vals = [(p.get("phase_change") or {}).get(ph) for p in po]
-            c = cumulative(vals, exch if ph == "exchange" else None)
+            c = running_total(vals)
             sums[ph] = c[-1] if c else None
         phase_rows.append([html.escape(r.get("label", "?"))] + [fmt(sums.get(ph)) for ph in phases])
     headers = ["run", "E start", "E end (kinetic)", "microrotation E end", "total change (measured)",

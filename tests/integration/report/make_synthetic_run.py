@@ -79,16 +79,18 @@ def budget(label):
     inj_total = exch_total = 0.0
     for i, t in enumerate([0.1 * j for j in range(1, 41)]):
         inj = 3e-4 * nt * 100 * (1 + 0.05 * i)
-        exch = 0.9 * inj
-        visc = -2.5e-4
         inj_total += inj
-        exch_total += exch
+        exch_total += 0.1 * inj
+        # Running totals from the first output, as metrics.md's BUDGET defines per_output.
         per.append({"time": round(t, 10), "kinetic_energy": ke0 + exch_total - 2.5e-4 * (i + 1),
-                    "microrotation_energy": 1e-5 * nt * 100, "injected_predicted": inj,
-                    "phase_change": {"advection": -1e-5, "exchange": exch, "viscosity": visc, "pressure": -2e-6}})
+                    "microrotation_energy": 1e-5 * nt * 100, "injected_predicted": inj_total,
+                    "dissipated_predicted": 0.9 * inj_total, "exchange_change_predicted": 0.1 * inj_total,
+                    "phase_change": {"advection": -1e-5 * (i + 1), "exchange": exch_total,
+                                     "viscosity": -2.5e-4 * (i + 1), "projection": -2e-6 * (i + 1)}})
     return {"source": "run.json", "outputs": len(per), "kinetic_energy_start": ke0,
             "kinetic_energy_end": per[-1]["kinetic_energy"], "microrotation_energy_end": per[-1]["microrotation_energy"],
-            "injected_predicted": inj_total, "exchange_change_measured": exch_total,
+            "injected_predicted": inj_total, "dissipated_predicted": 0.9 * inj_total,
+            "exchange_change_predicted": 0.1 * inj_total, "exchange_change_measured": exch_total,
             "total_change_measured": per[-1]["kinetic_energy"] + per[-1]["microrotation_energy"] - ke0,
             "per_output": per}
 
