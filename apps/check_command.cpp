@@ -31,7 +31,8 @@ int run_check(const std::string& metrics_path, const std::string& reference_path
   if (ref.metrics.empty()) throw ReferenceError(reference_path + ": metrics: names no metric");
 
   const auto rows = check_metrics(m, ref);
-  std::cout << "mpapic check " << metrics_path << " against " << reference_path << "\n"
+  std::cout << "mpapic check " << metrics_path << " against " << reference_path
+            << (update ? " (as it was before --update)" : "") << "\n"
             << format_check_table(rows);
   int failed = 0, bad = 0;
   for (const auto& r : rows) {
