@@ -17,8 +17,10 @@ struct CgResult {
 
 namespace cg_vector {
 
-// Below this size the OpenMP fork/join costs more than the loop itself.
-inline constexpr std::ptrdiff_t parallel_threshold = 8192;
+// Below this many entries a loop runs serially: the OpenMP fork/join costs about as much as
+// the loop, and every parallel region is a barrier that stalls when a thread is descheduled
+// on a shared machine.
+inline constexpr std::ptrdiff_t parallel_threshold = 32768;
 
 inline double dot(const std::vector<double>& a, const std::vector<double>& b) {
   const auto n = static_cast<std::ptrdiff_t>(a.size());

@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "solver/conjugate_gradient.hpp"
 #include "solver/mac_grid.hpp"
 
 namespace mpapic {
@@ -127,7 +128,7 @@ class PoissonLevel {
     for (std::ptrdiff_t c = 0; c < n; ++c) x[c] += omega * inv_diag_[c] * scratch[c];
   }
 
-  static constexpr std::ptrdiff_t parallel_threshold = 4096;
+  static constexpr std::ptrdiff_t parallel_threshold = cg_vector::parallel_threshold;
 
  private:
   // One row of cells along axis 0: base index and, for axes >= 1, the bases of the

@@ -211,11 +211,11 @@ void PressureProjection<Dim>::remove_null_space(std::vector<double>& v) const {
   const auto n = static_cast<std::ptrdiff_t>(v.size());
   if (region_size_.size() == 1) {
     double s = 0;
-#pragma omp parallel for reduction(+ : s) schedule(static) if (n > 8192)
+#pragma omp parallel for reduction(+ : s) schedule(static) if (n > cg_vector::parallel_threshold)
     for (std::ptrdiff_t c = 0; c < n; ++c)
       if (region_[c] == 0) s += v[c];
     const double mean = s / static_cast<double>(region_size_[0]);
-#pragma omp parallel for schedule(static) if (n > 8192)
+#pragma omp parallel for schedule(static) if (n > cg_vector::parallel_threshold)
     for (std::ptrdiff_t c = 0; c < n; ++c)
       if (region_[c] == 0) v[c] -= mean;
     return;
@@ -258,14 +258,14 @@ void PressureProjection<Dim>::divergence_into(const std::array<StaggeredField<Di
     const double* u = velocity[a].data.data();
     const double* us = solid_velocity[a].data.data();
     double* F = flux[a].data();
-#pragma omp parallel for schedule(static) if (faces > 8192)
+#pragma omp parallel for schedule(static) if (faces > cg_vector::parallel_threshold)
     for (std::ptrdiff_t l = 0; l < faces; ++l) F[l] = f[l] * u[l] + (1.0 - f[l]) * us[l];
   }
   div.resize(grid_.cell_count());
   const double inv_h = 1.0 / grid_.h;
   const int n0 = grid_.n[0];
   const auto rows = static_cast<std::ptrdiff_t>(div.size() / static_cast<std::size_t>(n0));
-#pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(div.size()) > 8192)
+#pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(div.size()) > cg_vector::parallel_threshold)
   for (std::ptrdiff_t r = 0; r < rows; ++r) {
     Index<Dim> i = GridShape<Dim>::unlinear(grid_.n, static_cast<std::size_t>(r) * n0);
     double* d = div.data() + static_cast<std::size_t>(r) * n0;
@@ -343,7 +343,7 @@ ProjectionStats PressureProjection<Dim>::project(std::array<StaggeredField<Dim>,
     const auto rows = static_cast<std::ptrdiff_t>(u.size() / static_cast<std::size_t>(n0));
     // Cell offsets: the face with index i sits between cells i - e_a (lo) and i (hi).
     const std::size_t stride_a = a == 0 ? 1 : GridShape<Dim>::linear(grid_.n, unit(a));
-#pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(u.size()) > 8192)
+#pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(u.size()) > cg_vector::parallel_threshold)
     for (std::ptrdiff_t r = 0; r < rows; ++r) {
       const Index<Dim> first = GridShape<Dim>::unlinear(fd, static_cast<std::size_t>(r) * n0);
       double* ur = u.data.data() + static_cast<std::size_t>(r) * n0;
