@@ -303,6 +303,12 @@ class PoissonMultigrid {
       Index<Dim> nc = fine.n();
       bool coarsened = false;
       std::array<double, Dim> hc = fine.h();
+      // All axes together while every one can be halved; after that only as long as the
+      // level is too big for the dense coarse solve (semi-coarsening makes the levels
+      // anisotropic, which point smoothers handle poorly).
+      bool all = true;
+      for (int a = 0; a < Dim; ++a) all = all && fine.n()[a] >= 4;
+      if (!all && fine.cells() <= max_coarsest_cells) break;
       for (int a = 0; a < Dim; ++a)
         if (fine.n()[a] >= 4) {
           nc[a] = (fine.n()[a] + 1) / 2;
@@ -324,6 +330,9 @@ class PoissonMultigrid {
       work_[l].r.assign(levels_[l].cells(), 0.0);
     }
   }
+
+  // Largest coarsest level solved densely (its pseudo-inverse costs cells^3 once).
+  static constexpr std::size_t max_coarsest_cells = 512;
 
   const PoissonLevel<Dim>& finest() const { return levels_.front(); }
   const PoissonLevel<Dim>& level(int l) const { return levels_[l]; }

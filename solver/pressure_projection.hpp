@@ -129,10 +129,11 @@ PressureProjection<Dim>::PressureProjection(const ProjectionSetup<Dim>& setup)
       throw std::invalid_argument("PressureProjection: face_fraction[" + std::to_string(a) +
                                   "] does not have the face dims of axis " + std::to_string(a));
     for (double& f : fraction_[a].data) {
-      if (!(f >= 0.0 && f <= 1.0))
+      // Round-off in a geometric fraction is clamped; anything beyond is a caller's bug.
+      if (!(f >= -1e-9 && f <= 1.0 + 1e-9))
         throw std::invalid_argument("PressureProjection: face_fraction[" + std::to_string(a) +
-                                    "] has a value outside [0, 1]");
-      if (f < min_open_fraction) f = 0.0;
+                                    "] has a value outside [0, 1]: " + std::to_string(f));
+      f = f < min_open_fraction ? 0.0 : std::min(f, 1.0);
     }
     h[a] = grid_.h;
   }

@@ -349,3 +349,56 @@ TEST(PressureProjection, MultigridIterationsFlatWithResolution) {
 }
 
 }  // namespace
+
+namespace {
+
+// The Schaefer-Turek channel layout: parabolic inflow through closed x_min faces (u_solid),
+// no-slip walls, outflow (p = 0) at x_max, a cylinder by fractional faces; odd cell counts.
+// Incompressibility must hold, and the multigrid must stay effective on these odd,
+// elongated grids (iterations nearly flat over two resolutions).
+TEST(PressureProjection, ChannelWithInflowCylinderAndOutflow) {
+  std::vector<int> iterations;
+  for (int ny : {41, 82}) {
+    const double height = 0.41, h = height / ny;
+    ProjectionSetup<2> s;
+    s.grid.n = {static_cast<int>(std::lround(2.2 / h)), ny};
+    s.grid.h = h;
+    s.dirichlet[0][1] = true;
+    FaceFields<2> u = random_faces(s.grid, 17);
+    FaceFields<2> solid = zero_faces(s.grid);
+    const double cx = 0.2, cy = 0.2, r = 0.05;
+    for (int a = 0; a < 2; ++a) {
+      s.face_fraction[a] = StaggeredField<2>(s.grid, GridShape<2>::face_staggering(a), 1.0);
+      auto& frac = s.face_fraction[a];
+      for (std::size_t f = 0; f < frac.size(); ++f) {
+        const auto i = GridShape<2>::unlinear(frac.dims, f);
+        const auto x = s.grid.position(GridShape<2>::face_staggering(a), i);
+        if (a == 1 && (i[1] == 0 || i[1] == ny)) frac.data[f] = 0;  // walls
+        if (a == 0 && i[0] == 0) {                                   // inflow
+          frac.data[f] = 0;
+          solid[0].data[f] = 6 * x[1] * (height - x[1]) / (height * height);
+        }
+        const double across = i[a] * h - (a == 0 ? cx : cy);
+        const double lo = i[1 - a] * h - (a == 0 ? cy : cx), hi = lo + h;
+        if (std::abs(across) < r) {
+          const double half = std::sqrt(r * r - across * across);
+          frac.data[f] *= 1 - std::max(0.0, std::min(hi, half) - std::max(lo, -half)) / h;
+        }
+      }
+    }
+    PressureProjection<2> p(s);
+    const double tol = 1e-9;
+    const ProjectionStats st = p.project(u, solid, tol, 200);
+    EXPECT_TRUE(st.converged);
+    EXPECT_EQ(st.incompatible_divergence, 0.0);  // the outflow pins the pressure
+    EXPECT_LE(max_abs(p.divergence(u, solid).data) * h / max_speed(u), 10 * tol);
+    // The inflow profile is imposed exactly.
+    for (int j = 0; j < ny; ++j) ASSERT_EQ(u[0]({0, j}), solid[0]({0, j}));
+    std::printf("channel %dx%d: %d iterations (%d levels)\n", s.grid.n[0], ny, st.iterations, p.multigrid_levels());
+    iterations.push_back(st.iterations);
+  }
+  EXPECT_LE(iterations[1], iterations[0] + 3);
+  EXPECT_LE(iterations[1], 20);
+}
+
+}  // namespace
