@@ -30,18 +30,25 @@ inline double dot(const std::vector<double>& a, const std::vector<double>& b) {
   return s;
 }
 
-// y += alpha x
-inline void axpy(double alpha, const std::vector<double>& x, std::vector<double>& y) {
-  const auto n = static_cast<std::ptrdiff_t>(x.size());
-#pragma omp parallel for schedule(static) if (n > parallel_threshold)
-  for (std::ptrdiff_t i = 0; i < n; ++i) y[i] += alpha * x[i];
-}
-
 // y = x + beta y
 inline void xpby(const std::vector<double>& x, double beta, std::vector<double>& y) {
   const auto n = static_cast<std::ptrdiff_t>(x.size());
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
   for (std::ptrdiff_t i = 0; i < n; ++i) y[i] = x[i] + beta * y[i];
+}
+
+// x += alpha p, r -= alpha q in one pass; returns |r|^2.
+inline double update_solution_and_residual(double alpha, const std::vector<double>& p, const std::vector<double>& q,
+                                           std::vector<double>& x, std::vector<double>& r) {
+  const auto n = static_cast<std::ptrdiff_t>(x.size());
+  double rr = 0;
+#pragma omp parallel for reduction(+ : rr) schedule(static) if (n > parallel_threshold)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    x[i] += alpha * p[i];
+    r[i] -= alpha * q[i];
+    rr += r[i] * r[i];
+  }
+  return rr;
 }
 
 inline void remove_mean(std::vector<double>& v) {
@@ -111,9 +118,7 @@ CgResult conjugate_gradient_projected(ApplyA&& apply_a, ApplyM&& apply_m, Projec
     const double pq = dot(p, q);
     if (!(pq > 0.0)) break;  // breakdown: A not positive definite on p (or NaN)
     const double alpha = rz / pq;
-    axpy(alpha, p, x);
-    axpy(-alpha, q, r);
-    r_norm = std::sqrt(dot(r, r));
+    r_norm = std::sqrt(update_solution_and_residual(alpha, p, q, x, r));
     result.iterations = k;
     result.relative_residual = r_norm / b_norm;
     if (result.relative_residual <= relative_tolerance) {

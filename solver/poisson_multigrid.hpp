@@ -340,9 +340,8 @@ class PoissonMultigrid {
 
   // z = M^-1 r: one V-cycle from a zero guess.
   void apply(const std::vector<double>& r, std::vector<double>& z) const {
-    work_[0].b = r;
-    vcycle(0);
-    z = work_[0].x;
+    z.resize(levels_[0].cells());
+    vcycle(0, r, z);
   }
 
  private:
@@ -434,25 +433,27 @@ class PoissonMultigrid {
     }
   }
 
-  void vcycle(std::size_t l) const {
+  // x = V-cycle applied to b on level l (levels below l use their own work vectors).
+  void vcycle(std::size_t l, const std::vector<double>& b, std::vector<double>& x) const {
     const PoissonLevel<Dim>& L = levels_[l];
     Work& w = work_[l];
     if (l + 1 == levels_.size()) {
       const auto m = static_cast<Eigen::Index>(active_.size());
       Eigen::VectorXd rhs(m);
-      for (Eigen::Index i = 0; i < m; ++i) rhs(i) = w.b[active_[i]];
+      for (Eigen::Index i = 0; i < m; ++i) rhs(i) = b[active_[i]];
       const Eigen::VectorXd sol = coarse_inverse_ * rhs;
-      std::fill(w.x.begin(), w.x.end(), 0.0);
-      for (Eigen::Index i = 0; i < m; ++i) w.x[active_[i]] = sol(i);
+      std::fill(x.begin(), x.end(), 0.0);
+      for (Eigen::Index i = 0; i < m; ++i) x[active_[i]] = sol(i);
       return;
     }
-    std::fill(w.x.begin(), w.x.end(), 0.0);
-    for (int s = 0; s < sweeps_; ++s) L.smooth(w.b, w.x, true, w.r);
-    L.residual(w.b, w.x, w.r);
-    restrict_to(l, w.r, work_[l + 1].b);
-    vcycle(l + 1);
-    prolong_add(l, work_[l + 1].x, w.x);
-    for (int s = 0; s < sweeps_; ++s) L.smooth(w.b, w.x, false, w.r);
+    std::fill(x.begin(), x.end(), 0.0);
+    for (int s = 0; s < sweeps_; ++s) L.smooth(b, x, true, w.r);
+    L.residual(b, x, w.r);
+    Work& coarse = work_[l + 1];
+    restrict_to(l, w.r, coarse.b);
+    vcycle(l + 1, coarse.b, coarse.x);
+    prolong_add(l, coarse.x, x);
+    for (int s = 0; s < sweeps_; ++s) L.smooth(b, x, false, w.r);
   }
 
   // coarse = s P^T fine, s = 2^-(coarsened axes).

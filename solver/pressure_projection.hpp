@@ -44,6 +44,8 @@ struct ProjectionStats {
   double incompatible_divergence = 0;
 };
 
+// One object per fluid domain; it keeps scratch vectors and the last phi, so calls on one
+// object must not run concurrently (the loops inside are OpenMP-parallel already).
 template <int Dim>
 class PressureProjection {
  public:
