@@ -216,6 +216,15 @@ void write_checkpoint(const Checkpoint& c, const fs::path& file) {
   for (const auto& [name, v] : c.integers) check_name(file, name);
   for (const auto& [name, v] : c.attributes) check_name(file, name);
   const fs::path tmp = temporary_for(file);
+  // A failed write leaves neither a partial file nor the old checkpoint damaged.
+  struct RemoveOnFailure {
+    const fs::path& path;
+    bool done = false;
+    ~RemoveOnFailure() {
+      std::error_code ec;
+      if (!done) fs::remove(path, ec);
+    }
+  } cleanup{tmp};
   {
     Handle f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
     if (!f.valid()) fail(file, "cannot create " + tmp.string());
@@ -231,6 +240,7 @@ void write_checkpoint(const Checkpoint& c, const fs::path& file) {
     if (H5Fflush(f.get(), H5F_SCOPE_GLOBAL) < 0) fail(file, "cannot flush " + tmp.string());
   }
   replace_file(tmp, file);
+  cleanup.done = true;
 }
 
 Checkpoint read_checkpoint(const fs::path& file) {

@@ -60,6 +60,8 @@ class PressureProjection {
   // by u <- u - grad(phi) on faces with frac > 0 (phi per unit density, including dt: p = phi / dt),
   // and u <- u_solid on faces with frac == 0. `solid_velocity` holds the velocity of whatever closes
   // a face (a moving wall, an inflow profile, a rotating obstacle): it is read where frac < 1.
+  // (frac < min_open_fraction counts as 0; an open boundary face that is not Dirichlet has no
+  // pressure behind it and keeps its u.)
   ProjectionStats project(std::array<StaggeredField<Dim>, Dim>& velocity,
                           const std::array<StaggeredField<Dim>, Dim>& solid_velocity,
                           double relative_tolerance, int max_iterations);
@@ -85,12 +87,12 @@ class PressureProjection {
                        const std::array<StaggeredField<Dim>, Dim>& solid_velocity, std::vector<double>& div) const;
   void check_velocity(const std::array<StaggeredField<Dim>, Dim>& v, const char* what) const;
   void find_floating_regions();
-  // Face index of the face on the max side of cell i along axis a (wraps on periodic axes).
   static Index<Dim> unit(int a) {
     Index<Dim> e{};
     e[a] = 1;
     return e;
   }
+  // Face index of the face on the max side of cell i along axis a (wraps on periodic axes).
   Index<Dim> upper_face(Index<Dim> i, int a) const {
     i[a] += 1;
     if (grid_.periodic[a] && i[a] == grid_.n[a]) i[a] = 0;

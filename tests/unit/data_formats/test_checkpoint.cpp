@@ -113,6 +113,7 @@ TEST(Checkpoint, RejectsBadNamesAndForeignFiles) {
   c.arrays["a//b"] = {1.0};
   EXPECT_THROW(write_checkpoint(c, file), std::runtime_error);
   c.arrays.clear();
+  EXPECT_FALSE(fs::exists(file.string() + ".tmp"));
   c.arrays["a"] = {1.0};
   c.arrays["a/b"] = {2.0};  // "a" both a value and a group
   try {
@@ -121,6 +122,7 @@ TEST(Checkpoint, RejectsBadNamesAndForeignFiles) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos);
   }
+  EXPECT_FALSE(fs::exists(file.string() + ".tmp"));  // a failed write leaves nothing behind
   // A frame file is HDF5 but not a checkpoint.
   GridFrame frame;
   frame.cells = {2, 2, 1};
@@ -172,12 +174,13 @@ TEST(Hdf5Frames, XdmfNamesTheDatasetsAndReadsBack) {
     }
   }
   // A broken sidecar is reported with its name.
-  std::ofstream(xmf) << "<Xdmf><Domain>";
+  const fs::path broken = scratch("broken.xmf");
+  std::ofstream(broken) << "<Xdmf><Domain>";
   try {
-    read_hdf5_frames(xmf);
+    read_hdf5_frames(broken);
     ADD_FAILURE() << "malformed XML accepted";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find(xmf.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(broken.string()), std::string::npos) << e.what();
   }
 }
 
