@@ -7,7 +7,6 @@ add_test(NAME cavity_2d_ghia
   COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=1
           sh -c "$<TARGET_FILE:mpapic> run ${PROJECT_SOURCE_DIR}/cases/cavity_2d.toml --out ${CMAKE_CURRENT_BINARY_DIR}/cavity_2d --set time.end=10 --quiet && $<TARGET_FILE:check_cavity_centreline> ${CMAKE_CURRENT_BINARY_DIR}/cavity_2d ${PROJECT_SOURCE_DIR}/tests/reference/ghia1982_re100_u.csv 0.02")
 set_tests_properties(cavity_2d_ghia PROPERTIES LABELS "integration;slow" TIMEOUT 1200)
-# Integration tests: the mpapic command run end to end (CTest).
 
 # [pair] check, report, pair (tests/integration/*_cli.sh, tests/integration/pair_ci/).
 add_test(NAME check_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.sh $<TARGET_FILE:mpapic>)
