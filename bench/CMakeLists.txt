@@ -6,3 +6,7 @@ foreach(src ${bench_sources})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE mpapic_solver mpapic_openfoam_cases mpapic_compare mpapic_data_formats benchmark::benchmark)
 endforeach()
+# bench_solver_step reads the shipped cases.
+if(TARGET bench_solver_step)
+  target_compile_definitions(bench_solver_step PRIVATE MPAPIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
