@@ -7,3 +7,8 @@ add_test(NAME cavity_2d_ghia
   COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=1
           sh -c "$<TARGET_FILE:mpapic> run ${PROJECT_SOURCE_DIR}/cases/cavity_2d.toml --out ${CMAKE_CURRENT_BINARY_DIR}/cavity_2d --set time.end=10 --quiet && $<TARGET_FILE:check_cavity_centreline> ${CMAKE_CURRENT_BINARY_DIR}/cavity_2d ${PROJECT_SOURCE_DIR}/tests/reference/ghia1982_re100_u.csv 0.02")
 set_tests_properties(cavity_2d_ghia PROPERTIES LABELS "integration;slow" TIMEOUT 1200)
+
+# Bad case input: a message naming the key and exit status 2.
+add_test(NAME run_bad_input_exits_2
+  COMMAND sh -c "$<TARGET_FILE:mpapic> run ${PROJECT_SOURCE_DIR}/cases/taylor_green_2d.toml --out ${CMAKE_CURRENT_BINARY_DIR}/bad --set micropolar.nu_t=-1 --quiet 2> ${CMAKE_CURRENT_BINARY_DIR}/bad.err; test $? -eq 2 && grep -q micropolar.nu_t ${CMAKE_CURRENT_BINARY_DIR}/bad.err")
+set_tests_properties(run_bad_input_exits_2 PROPERTIES LABELS integration)
