@@ -106,12 +106,27 @@ center = [0.5, 0.25]
 radius = 0.1
 angular_velocity = 3.0
 )";
-  const Case c = parse_case(toml, "channel_test");
-  Simulation<2> s(c);
-  for (int n = 0; n < 5; ++n) {
-    const StepReport r = s.advance(s.choose_dt(c.time.end));
-    EXPECT_LT(r.max_divergence, 1e-6) << "step " << n;
-    EXPECT_GT(r.pressure_iterations, 0);
+  // Every option of the solver keeps the projected field divergence-free and the energy
+  // bounded by what the inflow and the spinning disc can supply over 5 steps.
+  const std::vector<std::vector<std::string>> options = {
+      {},
+      {"pressure.solids=voxels"},
+      {"micropolar.wall_microrotation=half-vorticity", "micropolar.model=eringen"},
+      {"micropolar.wall_microrotation=rigid", "micropolar.gamma=0.001"},
+      {"micropolar.scheme=implicit"},
+      {"micropolar.scheme=explicit", "micropolar.exchange_on=particle"},
+      {"apic.kernel=linear", "apic.advection=rk3"},
+  };
+  for (const auto& extra : options) {
+    const Case c = parse_case(toml, "channel_test", extra);
+    Simulation<2> s(c);
+    const double e0 = s.kinetic_energy() + 1.0;
+    for (int n = 0; n < 5; ++n) {
+      const StepReport r = s.advance(s.choose_dt(c.time.end));
+      EXPECT_LT(r.max_divergence, 1e-6) << "step " << n << " with " << (extra.empty() ? "defaults" : extra[0]);
+      EXPECT_GT(r.pressure_iterations, 0);
+    }
+    EXPECT_LT(s.kinetic_energy(), 2 * e0);
   }
 }
 
