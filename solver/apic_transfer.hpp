@@ -42,35 +42,53 @@ struct Stencil {
   template <class Visit>
   void for_each(const GridShape<Dim>& g, const Index<Dim>& dims, Visit&& visit) const {
     constexpr int W = K::width;
-    constexpr int total = Dim == 2 ? W * W : W * W * W;
-    for (int l = 0; l < total; ++l) {
-      int o[Dim];
-      int rest = l;
-      for (int a = 0; a < Dim; ++a) { o[a] = rest % W; rest /= W; }
-      Index<Dim> idx;
-      bool inside = true;
-      for (int a = 0; a < Dim; ++a) {
-        int i = base[a] + o[a];
+    // Per axis: the wrapped index of each stencil offset, or -1 outside a non-periodic axis.
+    int idx[Dim][W];
+    for (int a = 0; a < Dim; ++a)
+      for (int o = 0; o < W; ++o) {
+        int i = base[a] + o;
         if (g.periodic[a]) {
           i %= g.n[a];
           if (i < 0) i += g.n[a];
         } else if (i < 0 || i >= dims[a]) {
-          inside = false;
+          i = -1;
         }
-        idx[a] = i;
+        idx[a][o] = i;
       }
-      if (!inside) continue;
-      double weight = 1.0;
-      for (int a = 0; a < Dim; ++a) weight *= w[a][o[a]];
-      std::array<double, Dim> offset, grad;
-      for (int a = 0; a < Dim; ++a) {
-        offset[a] = (o[a] - f[a]) * g.h;
-        double gr = dw[a][o[a]] / g.h;
-        for (int b = 0; b < Dim; ++b)
-          if (b != a) gr *= w[b][o[b]];
-        grad[a] = gr;
+    const double ih = 1.0 / g.h;
+    std::array<double, Dim> offset, grad;
+    if constexpr (Dim == 2) {
+      for (int oy = 0; oy < W; ++oy) {
+        if (idx[1][oy] < 0) continue;
+        offset[1] = (oy - f[1]) * g.h;
+        const std::size_t row = static_cast<std::size_t>(idx[1][oy]) * dims[0];
+        for (int ox = 0; ox < W; ++ox) {
+          if (idx[0][ox] < 0) continue;
+          offset[0] = (ox - f[0]) * g.h;
+          grad[0] = dw[0][ox] * w[1][oy] * ih;
+          grad[1] = w[0][ox] * dw[1][oy] * ih;
+          visit(row + idx[0][ox], w[0][ox] * w[1][oy], offset, grad);
+        }
       }
-      visit(GridShape<Dim>::linear(dims, idx), weight, offset, grad);
+    } else {
+      for (int oz = 0; oz < W; ++oz) {
+        if (idx[2][oz] < 0) continue;
+        offset[2] = (oz - f[2]) * g.h;
+        for (int oy = 0; oy < W; ++oy) {
+          if (idx[1][oy] < 0) continue;
+          offset[1] = (oy - f[1]) * g.h;
+          const std::size_t row = (static_cast<std::size_t>(idx[2][oz]) * dims[1] + idx[1][oy]) * dims[0];
+          const double wyz = w[1][oy] * w[2][oz];
+          for (int ox = 0; ox < W; ++ox) {
+            if (idx[0][ox] < 0) continue;
+            offset[0] = (ox - f[0]) * g.h;
+            grad[0] = dw[0][ox] * wyz * ih;
+            grad[1] = w[0][ox] * dw[1][oy] * w[2][oz] * ih;
+            grad[2] = w[0][ox] * w[1][oy] * dw[2][oz] * ih;
+            visit(row + idx[0][ox], w[0][ox] * wyz, offset, grad);
+          }
+        }
+      }
     }
   }
 };
