@@ -118,9 +118,10 @@ double Simulation<Dim>::choose_dt(double next_output) const {
   if (case_.time.max_dt > 0) dt = std::min(dt, case_.time.max_dt);
   dt = std::min(dt, case_.time.output_interval);
   const double left = next_output - time_;
-  // Land exactly on the output time; avoid a sliver of a step just before it.
-  if (dt >= left * (1 - 1e-12)) dt = left;
-  else if (dt > 0.5 * left) dt = 0.5 * left;
+  // Land exactly on the output time with equal steps: a short last step would divide the
+  // projection's transfer-noise part of phi by a small dt and spike the pressure (forces).
+  const double steps = std::ceil(left / dt * (1 - 1e-9));
+  dt = left / std::max(steps, 1.0);
   return dt;
 }
 
