@@ -21,3 +21,7 @@ foreach(name vortex_sheet_2d_ci channel_2d_ci)
     set_tests_properties(pair_ci_${name} PROPERTIES TIMEOUT 900 PROCESSORS 2 RESOURCE_LOCK mpapic_cores)
   endif()
 endforeach()
+# Bad case input: a message naming the key and exit status 2.
+add_test(NAME run_bad_input_exits_2
+  COMMAND sh -c "$<TARGET_FILE:mpapic> run ${PROJECT_SOURCE_DIR}/cases/taylor_green_2d.toml --out ${CMAKE_CURRENT_BINARY_DIR}/bad --set micropolar.nu_t=-1 --quiet 2> ${CMAKE_CURRENT_BINARY_DIR}/bad.err; test $? -eq 2 && grep -q micropolar.nu_t ${CMAKE_CURRENT_BINARY_DIR}/bad.err")
+set_tests_properties(run_bad_input_exits_2 PROPERTIES LABELS integration)
