@@ -7,7 +7,8 @@
 #     c_L over the last periodic part (t >= 5).
 #  2. cavity_2d (Re 100, matched 128 x 128 mesh) to steady state: u on the vertical
 #     centreline against Ghia, Ghia & Shin 1982 (tests/reference/ghia1982_re100_u.csv).
-# Usage: bench/validate_openfoam.sh [OUT] [NP...]   (default OUT=build/validate, NP="1 2")
+# Usage: bench/validate_openfoam.sh [OUT] [NP...]   (default OUT=build/validate, NP="1 2";
+#        SKIP_CAVITY=1 runs the channel only)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-build/validate}
@@ -24,26 +25,40 @@ for np in $NPS; do
   "$MPAPIC" foam cases/channel_2d.toml --out "$run" --mesh bodyfitted --np "$np" --quiet
   python3 - "$run/openfoam" <<'PY' || status=1
 import csv, json, math, sys
-import numpy as np
 d = sys.argv[1]
 rows = list(csv.DictReader(open(d + "/forces.csv")))
-t = np.array([float(r["time"]) for r in rows]); cd = np.array([float(r["cylinder_cd"]) for r in rows])
-cl = np.array([float(r["cylinder_cl"]) for r in rows])
 run = json.load(open(d + "/foam_run.json"))
-last = t >= 5.0                      # the wake is periodic well before t = 5
-tt, ll = t[last], cl[last]
-# Dominant frequency: uniform resampling, Hann window, 64x zero padding, parabolic peak.
-n = 1 << 16
-tu = np.linspace(tt[0], tt[-1], 4096); lu = np.interp(tu, tt, ll); lu -= lu.mean()
-spec = np.abs(np.fft.rfft(lu * np.hanning(lu.size), n)); freq = np.fft.rfftfreq(n, tu[1] - tu[0])
-k = int(np.argmax(spec[1:])) + 1
-a, b, c = np.log(spec[k - 1:k + 2]); shift = 0.5 * (a - c) / (a - 2 * b + c)
-f = (k + shift) * (freq[1] - freq[0])
+t = [float(r["time"]) for r in rows]; cd = [float(r["cylinder_cd"]) for r in rows]; cl = [float(r["cylinder_cl"]) for r in rows]
+last = [i for i in range(len(t)) if t[i] >= 5.0]   # the wake is periodic well before t = 5
+tt = [t[i] for i in last]; ll = [cl[i] for i in last]
+# Dominant frequency of c_L: uniform resampling, Hann window, the Fourier sum maximised
+# over f (a coarse scan, then golden-section refinement; plain Python, no numpy).
+n = 2048
+tu = [tt[0] + (tt[-1] - tt[0]) * k / (n - 1) for k in range(n)]
+lu, j = [], 0
+for x in tu:
+    while j < len(tt) - 2 and tt[j + 1] < x: j += 1
+    w = (x - tt[j]) / (tt[j + 1] - tt[j]); lu.append(ll[j] + w * (ll[j + 1] - ll[j]))
+mean = sum(lu) / n
+lu = [(v - mean) * 0.5 * (1 - math.cos(2 * math.pi * k / (n - 1))) for k, v in enumerate(lu)]
+def power(f):
+    c = sum(v * math.cos(2 * math.pi * f * x) for v, x in zip(lu, tu)); s = sum(v * math.sin(2 * math.pi * f * x) for v, x in zip(lu, tu))
+    return c * c + s * s
+grid = [0.5 + 0.02 * k for k in range(400)]
+f0 = max(grid, key=power)
+a, b = f0 - 0.02, f0 + 0.02
+g = (math.sqrt(5) - 1) / 2
+for _ in range(40):
+    x1, x2 = b - g * (b - a), a + g * (b - a)
+    if power(x1) > power(x2): b = x2
+    else: a = x1
+f = 0.5 * (a + b)
 St = f * 0.1 / 1.0
 # Cross-check: mean period between successive lift maxima.
-peaks = [i for i in range(1, ll.size - 1) if ll[i] > ll[i - 1] and ll[i] >= ll[i + 1] and ll[i] > 0]
-period = np.mean(np.diff(tt[peaks])) if len(peaks) > 2 else float("nan")
-checks = {"St": (St, 0.295, 0.305), "cd_max": (cd[last].max(), 3.22, 3.24), "cl_max": (cl[last].max(), 0.99, 1.01)}
+peaks = [tt[i] for i in range(1, len(ll) - 1) if ll[i] > ll[i - 1] and ll[i] >= ll[i + 1] and ll[i] > 0]
+period = (peaks[-1] - peaks[0]) / (len(peaks) - 1) if len(peaks) > 2 else float("nan")
+cdl = [cd[i] for i in last]
+checks = {"St": (St, 0.295, 0.305), "cd_max": (max(cdl), 3.22, 3.24), "cl_max": (max(ll), 0.99, 1.01)}
 ok = True
 for name, (v, lo, hi) in checks.items():
     inside = lo * 0.99 <= v <= hi * 1.01
@@ -56,6 +71,7 @@ sys.exit(0 if ok else 1)
 PY
 done
 
+if [ "${SKIP_CAVITY:-0}" = 1 ]; then exit $status; fi
 run="$OUT/cavity_2d"
 echo "== cavity_2d matched 128 x 128 (Re 100) -> $run"
 # Probes at Ghia's interior centreline points (x = 0.5): probes.csv holds u there.

@@ -46,7 +46,8 @@ void write_value(std::ostringstream& s, const FoamValue& v, int indent) {
     case FoamValue::Kind::tokens: s << v.text; break;
     case FoamValue::Kind::list: write_list(s, v, indent); break;
     case FoamValue::Kind::dictionary:
-      s << v.text << "\n" << pad(indent) << "{\n" << v.dict->body(indent + 1) << pad(indent) << "}";
+      if (!v.text.empty()) s << v.text << "\n" << pad(indent);
+      s << "{\n" << v.dict->body(indent + 1) << pad(indent) << "}";
       break;
   }
 }

@@ -110,8 +110,9 @@ FoamDictionary fv_solution(const Case& c, const FoamCase& fc) {
   // PISO: one outer corrector, two pressure correctors per step (pimpleFoam in PISO mode).
   auto& algo = d.sub(fc.solver == "icoFoam" ? "PISO" : "PIMPLE");
   algo.set("momentumPredictor", "yes").set("nOuterCorrectors", 1).set("nCorrectors", 2);
-  // The O-grid stays below 45 degrees non-orthogonality: the corrected laplacian needs no extra loops.
-  algo.set("nNonOrthogonalCorrectors", 0);
+  // The O-grid's ring corners reach ~43 degrees non-orthogonality, right where the flow
+  // separates: one extra loop makes the corrected laplacian implicit there.
+  algo.set("nNonOrthogonalCorrectors", fc.options.mesh == FoamMesh::bodyfitted ? 1 : 0);
   // Without an outflow p is fixed only up to a constant: pin it in one cell.
   if (!has_outflow(c)) algo.set("pRefCell", 0).set("pRefValue", 0);
   return d;
@@ -215,7 +216,14 @@ FoamCase write_foam_case(const Case& c, const FoamOptions& options, const fs::pa
   write_foam_file(dir / "system/fvSchemes", "dictionary", "fvSchemes", fv_schemes(c, fc), "system");
   write_foam_file(dir / "system/fvSolution", "dictionary", "fvSolution", fv_solution(c, fc), "system");
   FoamDictionary decompose;
-  decompose.set("numberOfSubdomains", options.np).set("method", "scotch");
+  // Debian's OpenFOAM has only the scotch stub: split along the longest axis (simple).
+  int longest = 0;
+  for (int a = 1; a < c.domain.dim; ++a)
+    if (c.domain.size[a] > c.domain.size[longest]) longest = a;
+  std::array<int, 3> split{1, 1, 1};
+  split[longest] = options.np;
+  decompose.set("numberOfSubdomains", options.np).set("method", "simple");
+  decompose.sub("simpleCoeffs").set("n", foam::list({split[0], split[1], split[2]})).set("delta", 0.001);
   write_foam_file(dir / "system/decomposeParDict", "dictionary", "decomposeParDict", decompose, "system");
 
   FoamDictionary transport;

@@ -181,8 +181,8 @@ MeshPlan bodyfitted_plan(const Case& c) {
   auto corner = [&](int q, int layer) { return lattice(corner_of[q][0], corner_of[q][1], layer); };
 
   // Outer columns/rows: uniform at the box, growing to `far` away from it.
-  // Growth of at most 2 % per cell keeps the wake smooth (and short gaps near uniform).
-  auto away = [&](double length) { return graded_edge(length, ds, far, 1.02); };
+  // Growth of at most 1 % per cell keeps the near wake resolved (and short gaps uniform).
+  auto away = [&](double length) { return graded_edge(length, ds, far, 1.01); };
   const GradedEdge left = away(xs[1] - xs[0]), right = away(xs[3] - xs[2]);
   const GradedEdge below = away(ys[1] - ys[0]), above = away(ys[3] - ys[2]);
   const std::array<int, 3> ncol{left.cells, nq, right.cells}, nrow{below.cells, nq, above.cells};

@@ -1,0 +1,42 @@
+# Integration tests: the mpapic command run end to end (CTest).
+
+# ---- mpapic foam: every shipped case, each mesh mode that applies, a few time steps ----
+set(FOAM_RUN ${CMAKE_CURRENT_SOURCE_DIR}/foam_case_runs.sh)
+set(FOAM_OUT ${PROJECT_BINARY_DIR}/test_scratch/integration_foam)
+function(foam_case_test name case mesh forces probes)
+  add_test(NAME foam_${name}
+    COMMAND bash ${FOAM_RUN} $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR} ${FOAM_OUT}/${name} ${case} ${mesh} ${forces} ${probes} ${ARGN})
+  set_tests_properties(foam_${name} PROPERTIES TIMEOUT 300 ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
+endfunction()
+set(SHORT --set time.output_interval=0.005 --set time.end=0.01)
+foam_case_test(cavity_2d_matched cavity_2d matched - - --set domain.cells=[16,16] ${SHORT})
+foam_case_test(taylor_green_2d_matched taylor_green_2d matched - "time,quarter_ux,quarter_uy,quarter_p"
+  --set domain.cells=[16,16] ${SHORT})
+foam_case_test(taylor_green_3d_matched taylor_green_3d matched - - --set domain.cells=[8,8,8] ${SHORT})
+foam_case_test(channel_2d_matched channel_2d matched "time,cylinder_fx,cylinder_fy,cylinder_cd,cylinder_cl"
+  "time,wake_ux,wake_uy,wake_p" --set domain.cells=[220,41] --set time.output_interval=0.002 --set time.end=0.004)
+foam_case_test(channel_2d_bodyfitted channel_2d bodyfitted "time,cylinder_fx,cylinder_fy,cylinder_cd,cylinder_cl"
+  "time,wake_ux,wake_uy,wake_p" --set openfoam.obstacle_faces=32 --set time.output_interval=0.001 --set time.end=0.002)
+foam_case_test(vortex_sheet_2d_matched vortex_sheet_2d matched "time,disc_fx,disc_fy,disc_cd,disc_cl"
+  "time,downstream_ux,downstream_uy,downstream_p" --set domain.cells=[64,32] ${SHORT})
+foam_case_test(vortex_sheet_2d_bodyfitted vortex_sheet_2d bodyfitted "time,disc_fx,disc_fy,disc_cd,disc_cl"
+  "time,downstream_ux,downstream_uy,downstream_p" --set domain.cells=[64,32] --set openfoam.obstacle_faces=32 ${SHORT})
+# OpenFOAM's MPI path: decomposePar, mpirun -np 2 ... -parallel, reconstructPar.
+foam_case_test(vortex_sheet_2d_np2 vortex_sheet_2d matched "time,disc_fx,disc_fy,disc_cd,disc_cl"
+  "time,downstream_ux,downstream_uy,downstream_p" --set domain.cells=[64,32] --np 2 ${SHORT})
+
+# Bad cases are refused before OpenFOAM starts (exit 2, the key named, nothing written).
+set(FOAM_REFUSED ${CMAKE_CURRENT_SOURCE_DIR}/foam_refused.sh)
+function(foam_refused_test name rc text case)
+  add_test(NAME foam_refused_${name}
+    COMMAND bash ${FOAM_REFUSED} ${rc} ${text} $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR}/cases/${case}.toml ${FOAM_OUT}/refused_${name} ${ARGN})
+endfunction()
+foam_refused_test(obstacle_outside 2 obstacle[0].center channel_2d --set obstacle.0.center=[2.5,0.2])
+foam_refused_test(inflow_without_profile 2 inflow cavity_2d --set domain.boundary.x_min=inflow)
+foam_refused_test(periodic_one_side 2 domain.boundary taylor_green_2d --set domain.boundary.x_max=no-slip)
+foam_refused_test(bodyfitted_without_disc 2 openfoam.mesh taylor_green_2d --mesh bodyfitted)
+foam_refused_test(bodyfitted_3d 2 openfoam.mesh taylor_green_3d --mesh bodyfitted)
+# OpenFOAM missing from PATH: a clear message and a non-zero exit.
+add_test(NAME foam_refused_openfoam_missing
+  COMMAND bash ${FOAM_REFUSED} 1 "OpenFOAM is missing" $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR}/cases/cavity_2d.toml ${FOAM_OUT}/refused_missing)
+set_tests_properties(foam_refused_openfoam_missing PROPERTIES ENVIRONMENT "FOAM_TEST_PATH=/nonexistent")

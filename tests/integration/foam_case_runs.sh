@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Integration test: `mpapic foam` on a shipped case (shrunk with --set) writes an OpenFOAM
+# case that passes checkMesh, runs a few time steps, and leaves VTK output and the csv
+# files with the agreed columns. Fails (never skips) when OpenFOAM is missing.
+# Usage: foam_case_runs.sh MPAPIC SOURCE_DIR OUT CASE MESH FORCES_HEADER PROBES_HEADER [--set k=v ...]
+set -euo pipefail
+mpapic=$1 src=$2 out=$3 case=$4 mesh=$5 forces_header=$6 probes_header=$7
+shift 7
+rm -rf "$out"
+"$mpapic" foam "$src/cases/$case.toml" --out "$out" --mesh "$mesh" --quiet "$@"
+d="$out/openfoam"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+grep -q "Mesh OK." "$d/log.checkMesh" || fail "checkMesh did not pass"
+[ -x "$d/Allrun" ] || fail "no executable Allrun"
+[ -f "$d/VTK/openfoam.vtm.series" ] || fail "no VTK/openfoam.vtm.series"
+n_vtu=$(find "$d/VTK" -name internal.vtu | wc -l)
+[ "$n_vtu" -ge 2 ] || fail "expected internal.vtu for t = 0 and later times, found $n_vtu"
+last_vtu=$(ls -d "$d"/VTK/openfoam_*/ | sort -t_ -k2 -n | tail -1)
+for f in U p vorticity; do
+  grep -q "Name=\"$f\"" "$last_vtu/internal.vtu" || fail "field $f missing in $last_vtu/internal.vtu"
+done
+# A csv: the header as agreed, then rows of finite numbers with that many columns and
+# increasing time.
+check_csv() {
+  local file=$1 header=$2
+  [ -f "$file" ] || fail "no $file"
+  [ "$(head -1 "$file")" = "$header" ] || fail "$file header is '$(head -1 "$file")', expected '$header'"
+  awk -F, -v n="$(echo "$header" | awk -F, '{print NF}')" '
+    NR == 1 { next }
+    { if (NF != n) { print "row " NR " has " NF " columns"; bad = 1; exit 1 }
+      for (i = 1; i <= NF; i++) if ($i !~ /^-?[0-9.]+([eE][-+]?[0-9]+)?$/) { print "row " NR ": not a number: " $i; bad = 1; exit 1 }
+      if (NR > 2 && $1 <= prev) { print "time not increasing at row " NR; bad = 1; exit 1 }
+      prev = $1; rows++ }
+    END { if (!bad && rows < 2) { print "fewer than 2 rows"; exit 1 } }' "$file" || fail "$file does not parse"
+}
+if [ "$forces_header" != "-" ]; then check_csv "$d/forces.csv" "$forces_header"; fi
+if [ "$probes_header" != "-" ]; then check_csv "$d/probes.csv" "$probes_header"; fi
+python3 -c "import json,sys; r=json.load(open('$d/foam_run.json')); assert r['cells'] > 0 and r['openfoam_version'] and r['ran'], r" \
+  || fail "foam_run.json incomplete"
+echo "ok: $case $mesh ($(python3 -c "import json; print(json.load(open('$d/foam_run.json'))['cells'])") cells)"
