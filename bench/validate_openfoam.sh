@@ -54,9 +54,10 @@ for _ in range(40):
     else: a = x1
 f = 0.5 * (a + b)
 St = f * 0.1 / 1.0
-# Cross-check: mean period between successive lift maxima.
-peaks = [tt[i] for i in range(1, len(ll) - 1) if ll[i] > ll[i - 1] and ll[i] >= ll[i + 1] and ll[i] > 0]
-period = (peaks[-1] - peaks[0]) / (len(peaks) - 1) if len(peaks) > 2 else float("nan")
+# Cross-check: mean period between upward crossings of the mean lift.
+ml = sum(ll) / len(ll)
+ups = [tt[i] + (tt[i + 1] - tt[i]) * (ml - ll[i]) / (ll[i + 1] - ll[i]) for i in range(len(ll) - 1) if ll[i] < ml <= ll[i + 1]]
+period = (ups[-1] - ups[0]) / (len(ups) - 1) if len(ups) > 2 else float("nan")
 cdl = [cd[i] for i in last]
 checks = {"St": (St, 0.295, 0.305), "cd_max": (max(cdl), 3.22, 3.24), "cl_max": (max(ll), 0.99, 1.01)}
 ok = True
@@ -64,7 +65,7 @@ for name, (v, lo, hi) in checks.items():
     inside = lo * 0.99 <= v <= hi * 1.01
     ok &= inside
     print(f"  {name:7s} = {v:.4f}   published [{lo}, {hi}] (+-1 %: {'pass' if inside else 'FAIL'})")
-print(f"  St from peak-to-peak period: {0.1 / period:.4f}")
+print(f"  St from the mean period between lift upcrossings ({len(ups) - 1} periods): {0.1 / period:.4f}")
 print(f"  mesh: {run['cells']} cells, np = {run['np']}, wall time: " +
       ", ".join(f"{k} {v:.1f} s" for k, v in run["wall_seconds"].items()))
 sys.exit(0 if ok else 1)

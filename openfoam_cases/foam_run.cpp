@@ -256,16 +256,30 @@ FoamFieldValues mesh_centres(const FoamCase& fc) {
 }
 
 std::string foam_version(const fs::path& log) {
+  // ESI banners: "| Version:  v1912 |" (empty in Debian's build) and "Build  : OPENFOAM=1912 patch=200626".
   std::ifstream in(log);
+  std::string version, build;
   for (std::string line; std::getline(in, line);) {
-    auto at = line.find("Version:");
-    if (at == std::string::npos) continue;
-    std::stringstream s(line.substr(at + 8));
-    std::string v;
-    s >> v;
-    if (!v.empty() && v != "|") return v;
+    if (auto at = line.find("Version:"); at != std::string::npos && version.empty()) {
+      std::stringstream s(line.substr(at + 8));
+      std::string v;
+      s >> v;
+      if (!v.empty() && v != "|") version = v;
+    }
+    if (line.rfind("Build", 0) == 0 && build.empty()) {
+      auto at = line.find("OPENFOAM=");
+      if (at != std::string::npos) {
+        std::stringstream s(line.substr(at + 9));
+        std::string number, patch;
+        s >> number >> patch;
+        build = "v" + number + (patch.rfind("patch=", 0) == 0 ? " (patch " + patch.substr(6) + ")" : "");
+      } else {
+        build = line.substr(line.find(':') + 1);
+        build.erase(0, build.find_first_not_of(' '));
+      }
+    }
   }
-  return "";
+  return version.empty() ? build : version;
 }
 
 std::size_t write_forces_csv(const Case& c, const FoamCase& fc) {

@@ -15,9 +15,11 @@ grep -q "Mesh OK." "$d/log.checkMesh" || fail "checkMesh did not pass"
 [ -f "$d/VTK/openfoam.vtm.series" ] || fail "no VTK/openfoam.vtm.series"
 n_vtu=$(find "$d/VTK" -name internal.vtu | wc -l)
 [ "$n_vtu" -ge 2 ] || fail "expected internal.vtu for t = 0 and later times, found $n_vtu"
-last_vtu=$(ls -d "$d"/VTK/openfoam_*/ | sort -t_ -k2 -n | tail -1)
+last_vtu="$d/VTK/openfoam_$(cd "$d/VTK" && ls -d openfoam_*/ | sed 's/openfoam_//; s/\///' | sort -n | tail -1)"
+# The solution is cell data (foamToVTK adds interpolated point data too).
+cell_data=$(sed -n '/<CellData/,/<\/CellData>/p' "$last_vtu/internal.vtu" | grep -ao "Name=['\"][A-Za-z]*['\"]" || true)
 for f in U p vorticity; do
-  grep -q "Name=\"$f\"" "$last_vtu/internal.vtu" || fail "field $f missing in $last_vtu/internal.vtu"
+  echo "$cell_data" | grep -qE "Name=['\"]$f['\"]" || fail "cell field $f missing in $last_vtu/internal.vtu"
 done
 # A csv: the header as agreed, then rows of finite numbers with that many columns and
 # increasing time.

@@ -284,3 +284,18 @@ TEST(FoamRun, SolverLogParsingFindsTimeCourantAndNaN) {
 
 }  // namespace
 }  // namespace mpapic::openfoam
+
+namespace mpapic::openfoam {
+namespace {
+// foam_run.json names the OpenFOAM that ran: Debian's banner has an empty Version field.
+TEST(FoamRun, VersionFromTheLogBanner) {
+  auto dir = scratch("version");
+  fs::create_directories(dir);
+  std::ofstream(dir / "log.blockMesh") << "|  \\\\    /   O peration     | Version:                                        |\n"
+                                          "Build  : OPENFOAM=1912 patch=200626\nArch   : \"LSB;label=32;scalar=64\"\n";
+  EXPECT_EQ(foam_version(dir / "log.blockMesh"), "v1912 (patch 200626)");
+  std::ofstream(dir / "log.other") << "|  \\\\    /   O peration     | Version:  v2012                                 |\n";
+  EXPECT_EQ(foam_version(dir / "log.other"), "v2012");
+}
+}  // namespace
+}  // namespace mpapic::openfoam
