@@ -232,6 +232,14 @@ StepTiming run_step(const FoamCase& fc, const FoamStep& step, double end_time, d
   }
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::string text = read_file(log);
+  if (solver && failure.empty()) {
+    // The solver may have crashed (SIGFPE) between two polls: read the log to its end.
+    SolverProgress whole;
+    parse_solver_log(text, whole);
+    if (whole.nan || whole.courant_max > 100 * max_courant)
+      failure = whole.nan ? "the solution diverged (NaN in the solver log at t = " + number_text(whole.time) + ")"
+                          : "the solution diverged (Courant number " + number_text(whole.courant_max) + " at t = " + number_text(whole.time) + ")";
+  }
   if (failure.empty()) {
     if (text.find("FOAM FATAL") != std::string::npos) failure = step.utility + " stopped with a FOAM FATAL ERROR";
     else if (WIFSIGNALED(status)) failure = step.utility + " was killed by signal " + std::to_string(WTERMSIG(status));

@@ -40,3 +40,8 @@ foam_refused_test(bodyfitted_3d 2 openfoam.mesh taylor_green_3d --mesh bodyfitte
 add_test(NAME foam_refused_openfoam_missing
   COMMAND bash ${FOAM_REFUSED} 1 "OpenFOAM is missing" $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR}/cases/cavity_2d.toml ${FOAM_OUT}/refused_missing)
 set_tests_properties(foam_refused_openfoam_missing PROPERTIES ENVIRONMENT "FOAM_TEST_PATH=/nonexistent")
+# A run that blows up (Courant 5, no viscosity) stops with "diverged", the log's tail, exit 1.
+add_test(NAME foam_diverged
+  COMMAND bash ${FOAM_REFUSED} 1 "diverged" $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR}/cases/vortex_sheet_2d.toml ${FOAM_OUT}/diverged
+    --set domain.cells=[64,32] --set time.end=1 --set time.output_interval=0.5 --set openfoam.max_courant=5 --set fluid.nu=0)
+set_tests_properties(foam_diverged PROPERTIES ENVIRONMENT "FOAM_TEST_STARTED=1" TIMEOUT 300)
