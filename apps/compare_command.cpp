@@ -12,7 +12,7 @@ namespace mpapic::apps {
 void add_compare_command(CLI::App& app) {
   struct Options {
     std::string ref, out, case_file;
-    std::vector<std::string> tests;
+    std::vector<std::string> tests, overrides;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("compare", "Compare runs against a reference: spectra, vorticity statistics, benchmarks");
@@ -20,6 +20,7 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("--test", opt->tests, "test run directory (repeatable, e.g. RUN/apic)")->required();
   cmd->add_option("--out", opt->out, "output directory (metrics.json, series.csv, spectra.csv, pdf.csv, images/)")->required();
   cmd->add_option("--case", opt->case_file, "case file (default: the case recorded in a run.json)");
+  cmd->add_option("--set", opt->overrides, "override a key of --case: --set domain.cells=[64,32]");
   cmd->callback([opt] {
     compare::CompareOptions o;
     o.reference = opt->ref;
@@ -30,6 +31,8 @@ void add_compare_command(CLI::App& app) {
     for (auto& t : opt->tests) o.command_line += " --test " + t;
     o.command_line += " --out " + opt->out;
     if (!opt->case_file.empty()) o.command_line += " --case " + opt->case_file;
+    o.overrides = opt->overrides;
+    for (auto& s : opt->overrides) o.command_line += " --set " + s;
     o.progress = &std::cerr;
     try {
       compare::run_compare(o);

@@ -310,7 +310,7 @@ void run_compare(const CompareOptions& opt) {
   std::string case_source;
   if (opt.case_file) {
     if (!fs::exists(*opt.case_file)) throw InputError(opt.case_file->string() + ": no such case file");
-    cs = load_case(*opt.case_file);  // CaseError propagates (exit 2)
+    cs = load_case(*opt.case_file, opt.overrides);  // CaseError propagates (exit 2)
     case_source = fs::absolute(*opt.case_file).lexically_normal().string();
   } else {
     for (auto& rc : recorded)
@@ -320,6 +320,7 @@ void run_compare(const CompareOptions& opt) {
         break;
       }
     if (case_source.empty()) throw InputError("compare: no --case given and no run.json records its case");
+    if (!opt.overrides.empty()) throw InputError("compare: --set needs --case");
   }
   SampleGrid grid = sample_grid(cs.domain);
   std::vector<std::uint8_t> case_mask = case_fluid_mask(cs);
