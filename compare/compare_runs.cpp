@@ -358,6 +358,9 @@ void run_compare(const CompareOptions& opt) {
     any = any || averaged[i];
   }
   if (!any) std::fill(averaged.begin(), averaged.end(), true);
+  // Time averages (and force / probe statistics) start here: average_from, or the first
+  // comparison time when no frame reaches it.
+  const double average_start = times[std::find(averaged.begin(), averaged.end(), true) - averaged.begin()];
   std::set<std::size_t> image_frames = {times.size() - 1};
   for (std::size_t i = 0; i < times.size(); ++i)
     if (averaged[i]) {
@@ -589,11 +592,11 @@ void run_compare(const CompareOptions& opt) {
       put(run.label, "energy_exchange_change_measured", budget["exchange_change_measured"]);
       put(run.label, "energy_total_change_measured", budget["total_change_measured"]);
     }
-    json bench = benchmark_of(run.dir, cs, cs.compare.average_from, run.label, spectrum_rows);
+    json bench = benchmark_of(run.dir, cs, average_start - eps, run.label, spectrum_rows);
     rd["benchmark"] = bench;
     if (bench.is_object())
       for (auto k : {"cd_mean", "cd_max", "cl_max", "cl_amplitude", "strouhal"}) put(run.label, k, bench[k]);
-    rd["probes"] = probes_of(run.dir, cs, cs.compare.average_from, run.label, spectrum_rows);
+    rd["probes"] = probes_of(run.dir, cs, average_start - eps, run.label, spectrum_rows);
     if (r == 0)
       doc["reference"] = rd;
     else

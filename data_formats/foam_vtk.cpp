@@ -50,6 +50,18 @@ std::vector<FoamSeriesEntry> read_series(const fs::path& series, const std::stri
   return out;
 }
 
+// A VTK XML file starts with "<?xml" or "<VTKFile": checked first, so a truncated or
+// foreign file gets our message instead of a page of VTK parser errors.
+void require_xml(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string head(64, '\0');
+  in.read(head.data(), head.size());
+  head.resize(in.gcount());
+  auto b = head.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos || (head.compare(b, 5, "<?xml") != 0 && head.compare(b, 8, "<VTKFile") != 0))
+    throw std::runtime_error(file.string() + ": not a VTK XML file");
+}
+
 vtkSmartPointer<vtkUnstructuredGrid> cells_only(vtkUnstructuredGrid* grid, const fs::path& file) {
   if (!grid || grid->GetNumberOfCells() == 0)
     throw std::runtime_error(file.string() + ": no cells (not a readable unstructured grid)");
@@ -88,6 +100,7 @@ vtkSmartPointer<vtkUnstructuredGrid> read_foam_internal(const fs::path& file) {
     reader->Update();
     return cells_only(reader->GetOutput(), file);
   }
+  require_xml(file);
   vtkXMLDataElement* root = vtkXMLUtilities::ReadElementFromFile(file.c_str());
   if (!root) throw std::runtime_error(file.string() + ": not a readable .vtm (XML) file");
   std::string internal;
@@ -105,6 +118,7 @@ vtkSmartPointer<vtkUnstructuredGrid> read_foam_internal(const fs::path& file) {
   if (internal.empty()) throw std::runtime_error(file.string() + ": no 'internal' data set in the multiblock");
   fs::path vtu = file.parent_path() / internal;
   if (!fs::exists(vtu)) throw std::runtime_error(file.string() + ": refers to " + vtu.string() + ", which does not exist");
+  require_xml(vtu);
   vtkNew<vtkXMLUnstructuredGridReader> reader;
   reader->SetFileName(vtu.c_str());
   reader->Update();
