@@ -47,6 +47,13 @@ void write_abc_run(const fs::path& dir, double scale, const std::vector<std::uin
     entries.push_back({0.5 * s, name});
   }
   write_pvd(entries, dir / "fields.pvd");
+  // Forces on the ball: c_D = 2.5 scale + 0.1 sin(2 pi t), c_L = sin(2 pi t) / 2.
+  std::ofstream forces(dir / "forces.csv");
+  forces << "time,ball_fx,ball_fy,ball_fz,ball_cd,ball_cl\n";
+  for (int i = 0; i <= 500; ++i) {
+    double t = i * 0.001;
+    forces << t << ",0,0,0," << 2.5 * scale + 0.1 * std::sin(2 * pi * t) << "," << 0.5 * std::sin(2 * pi * t) << "\n";
+  }
 }
 }  // namespace
 
@@ -70,6 +77,8 @@ center = [3.14159, 3.14159, 3.14159]
 radius = 1.0
 [compare]
 window = [0.5, 5.5, 0.5, 5.5, 0.5, 5.5]
+[benchmark]
+cd_max = [2.5, 2.7]
 )";
   Case c = load_case(root / "case.toml");
   auto fluid = compare::case_fluid_mask(c);
@@ -91,6 +100,15 @@ window = [0.5, 5.5, 0.5, 5.5, 0.5, 5.5]
   EXPECT_NEAR(m.at("test.ratio_high_k_energy"), 1.44, 1e-9);
   EXPECT_NEAR(m.at("test.ratio_vortex_count"), 1.0, 1e-12);
   EXPECT_GT(m.at("ref.vortex_count"), 0);
+  // [benchmark] cd_max = [2.5, 2.7]: the reference (2.6) passes, the test (3.1) fails.
+  ASSERT_EQ(doc["benchmark_checks"].size(), 2u);
+  EXPECT_EQ(doc["benchmark_checks"][0]["run"], "ref");
+  EXPECT_NEAR(doc["benchmark_checks"][0]["value"].get<double>(), 2.6, 1e-6);
+  EXPECT_TRUE(doc["benchmark_checks"][0]["pass"].get<bool>());
+  EXPECT_EQ(doc["benchmark_checks"][1]["run"], "test");
+  EXPECT_FALSE(doc["benchmark_checks"][1]["pass"].get<bool>());
+  // Half a period of c_L = sin(2 pi t) / 2 over [0, 0.5]: max 0.5, min 0, amplitude 0.25.
+  EXPECT_NEAR(m.at("test.cl_amplitude"), 0.25, 1e-6);
   // The reference's shell spectrum at t = 0 integrates to its KE over the fluid points.
   std::ifstream sp(root / "out" / "spectra.csv");
   std::string line;
