@@ -24,6 +24,7 @@
 #include "data_formats/case_file.hpp"
 #include "data_formats/foam_vtk.hpp"
 #include "data_formats/grid_frame.hpp"
+#include "data_formats/json_file.hpp"
 #include "data_formats/metrics.hpp"
 #include "data_formats/time_series_csv.hpp"
 #include "mpapic_version.hpp"
@@ -37,14 +38,11 @@ namespace {
 json read_run_json(const fs::path& dir) {
   fs::path f = dir / "run.json";
   if (!fs::exists(f)) return nullptr;
-  std::ifstream in(f);
-  json j;
   try {
-    in >> j;
+    return read_json_file(f);
   } catch (const std::exception& e) {
-    throw InputError(f.string() + ": not valid JSON: " + e.what());
+    throw InputError(e.what());
   }
-  return j;
 }
 
 // The case a run recorded in its run.json: "case_toml" (the resolved case, overrides

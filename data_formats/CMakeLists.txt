@@ -6,6 +6,7 @@ add_library(mpapic_data_formats
   foam_vtk.cpp
   time_series_csv.cpp
   metrics.cpp
+  json_file.cpp
   foam_dictionary.cpp
 )
 target_include_directories(mpapic_data_formats PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)

@@ -5,7 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <nlohmann/json.hpp>
+#include "data_formats/json_file.hpp"
 #include <vtkCellData.h>
 #include <vtkPointData.h>
 #include <vtkUnstructuredGrid.h>
@@ -21,14 +21,7 @@ namespace {
 
 // <case>.vtm.series / <case>.vtk.series are JSON: {"files": [{"name": ..., "time": ...}]}.
 std::vector<FoamSeriesEntry> read_series(const fs::path& series, const std::string& ext) {
-  std::ifstream in(series);
-  if (!in) throw std::runtime_error(series.string() + ": cannot open");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const std::exception& e) {
-    throw std::runtime_error(series.string() + ": not a JSON file series: " + e.what());
-  }
+  nlohmann::json j = read_json_file(series);
   if (!j.contains("files") || !j["files"].is_array())
     throw std::runtime_error(series.string() + ": expected a \"files\" array");
   // "<case>" from "<case>.vtk.series": OpenFOAM v1912 writes legacy names without it ("_20").

@@ -1,5 +1,7 @@
 #include "data_formats/metrics.hpp"
 
+#include "data_formats/json_file.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -29,12 +31,6 @@ std::ofstream open_out(const fs::path& file) {
 std::string time_cell(std::optional<double> t) { return t ? csv_number(t) : "mean"; }
 }  // namespace
 
-void write_json_file(const nlohmann::json& j, const fs::path& file) {
-  auto out = open_out(file);
-  out << j.dump(2) << "\n";
-  if (!out) throw std::runtime_error(file.string() + ": write failed");
-}
-
 void write_series_csv(const fs::path& file, const std::vector<std::string>& columns, const std::vector<SeriesRow>& rows) {
   auto out = open_out(file);
   out << "run,time";
@@ -62,14 +58,7 @@ void write_pdf_csv(const fs::path& file, const std::vector<PdfRow>& rows) {
 }
 
 nlohmann::json read_metrics_json(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file.string() + ": cannot open");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const std::exception& e) {
-    throw std::runtime_error(file.string() + ": not JSON: " + e.what());
-  }
+  nlohmann::json j = read_json_file(file);
   if (!j.is_object() || j.value("schema", "") != metrics_schema)
     throw std::runtime_error(file.string() + ": schema: expected \"" + std::string(metrics_schema) + "\"");
   if (j.value("schema_version", 0) != metrics_schema_version)

@@ -11,6 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "data_formats/json_file.hpp"  // read_json_file, write_json_file
+
 namespace mpapic {
 
 inline constexpr const char* metrics_schema = "mpapic.metrics";
@@ -20,8 +22,6 @@ inline constexpr int metrics_schema_version = 1;
 std::string csv_number(std::optional<double> v);
 // JSON number, or null for nullopt / non-finite.
 nlohmann::json json_number(std::optional<double> v);
-
-void write_json_file(const nlohmann::json& j, const std::filesystem::path& file);
 
 struct SeriesRow {
   std::string run;
