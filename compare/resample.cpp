@@ -28,47 +28,48 @@ CellResampler::CellResampler(vtkUnstructuredGrid* mesh, const SampleGrid& grid) 
   rec_dim_ = grid.dim;
   double z2d = 0.5 * (b[4] + b[5]);
 
+  // Connectivity once as flat arrays (VTK's per-cell accessors are slow in loops).
+  std::vector<vtkIdType> conn_start(cells_ + 1, 0), conn;
+  {
+    vtkNew<vtkIdList> ids;
+    for (vtkIdType c = 0; c < cells_; ++c) {
+      mesh->GetCellPoints(c, ids);
+      conn.insert(conn.end(), ids->GetPointer(0), ids->GetPointer(0) + ids->GetNumberOfIds());
+      conn_start[c + 1] = conn.size();
+    }
+  }
   // Cell centres: the mean of the vertices (the centre of an affine cell; OpenFOAM's
   // volume centroid differs by O(h^2) on distorted cells, within the scheme's order).
   centre_.assign(3 * cells_, 0.0);
-  vtkNew<vtkIdList> ids;
   for (vtkIdType c = 0; c < cells_; ++c) {
-    mesh->GetCellPoints(c, ids);
-    double x[3];
-    for (vtkIdType q = 0; q < ids->GetNumberOfIds(); ++q) {
-      mesh->GetPoint(ids->GetId(q), x);
-      for (int a = 0; a < 3; ++a) centre_[3 * c + a] += x[a] / ids->GetNumberOfIds();
+    double x[3], n = double(conn_start[c + 1] - conn_start[c]);
+    for (vtkIdType q = conn_start[c]; q < conn_start[c + 1]; ++q) {
+      mesh->GetPoint(conn[q], x);
+      for (int a = 0; a < 3; ++a) centre_[3 * c + a] += x[a] / n;
     }
   }
 
   // Vertex neighbours through point -> cell links built here (CSR), so the mesh is not changed.
-  std::vector<vtkIdType> pc_start(points_ + 1, 0), pc;
-  for (vtkIdType c = 0; c < cells_; ++c) {
-    mesh->GetCellPoints(c, ids);
-    for (vtkIdType q = 0; q < ids->GetNumberOfIds(); ++q) ++pc_start[ids->GetId(q) + 1];
-  }
+  std::vector<vtkIdType> pc_start(points_ + 1, 0), pc(conn.size());
+  for (vtkIdType p : conn) ++pc_start[p + 1];
   for (vtkIdType p = 0; p < points_; ++p) pc_start[p + 1] += pc_start[p];
-  pc.resize(pc_start[points_]);
   {
     std::vector<vtkIdType> fill(pc_start.begin(), pc_start.end() - 1);
-    for (vtkIdType c = 0; c < cells_; ++c) {
-      mesh->GetCellPoints(c, ids);
-      for (vtkIdType q = 0; q < ids->GetNumberOfIds(); ++q) pc[fill[ids->GetId(q)]++] = c;
-    }
+    for (vtkIdType c = 0; c < cells_; ++c)
+      for (vtkIdType q = conn_start[c]; q < conn_start[c + 1]; ++q) pc[fill[conn[q]]++] = c;
   }
   nb_start_.assign(cells_ + 1, 0);
+  nb_.reserve(conn.size() * 4);
   minv_.assign(9 * cells_, 0.0);
-  std::vector<vtkIdType> local;
+  std::vector<vtkIdType> local, seen(cells_, -1);  // seen[o] == c: o already listed for c
   for (vtkIdType c = 0; c < cells_; ++c) {
-    mesh->GetCellPoints(c, ids);
     local.clear();
-    for (vtkIdType q = 0; q < ids->GetNumberOfIds(); ++q) {
-      vtkIdType p = ids->GetId(q);
+    seen[c] = c;
+    for (vtkIdType q = conn_start[c]; q < conn_start[c + 1]; ++q) {
+      vtkIdType p = conn[q];
       for (vtkIdType e = pc_start[p]; e < pc_start[p + 1]; ++e)
-        if (pc[e] != c) local.push_back(pc[e]);
+        if (seen[pc[e]] != c) seen[pc[e]] = c, local.push_back(pc[e]);
     }
-    std::sort(local.begin(), local.end());
-    local.erase(std::unique(local.begin(), local.end()), local.end());
     // Weighted least squares, weights 1/|d|^2: M = sum w d d^T over the used axes.
     Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
     for (vtkIdType o : local) {
