@@ -71,3 +71,9 @@ add_test(NAME foam_diverged
   COMMAND bash ${FOAM_REFUSED} 1 "diverged" $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR}/cases/vortex_sheet_2d.toml ${FOAM_OUT}/diverged
     --set domain.cells=[64,32] --set time.end=1 --set time.output_interval=0.5 --set openfoam.max_courant=5 --set fluid.nu=0)
 set_tests_properties(foam_diverged PROPERTIES ENVIRONMENT "FOAM_TEST_STARTED=1" TIMEOUT 300)
+
+# [compare] mpapic compare on real OpenFOAM output (matched vs body-fitted mesh) and its
+# exit status 2 on bad input.
+add_test(NAME compare_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/compare_cli.sh $<TARGET_FILE:mpapic>
+         ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/test_scratch/integration_compare)
+set_tests_properties(compare_cli PROPERTIES TIMEOUT 300 ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
