@@ -24,6 +24,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 
 
 class BadInput(Exception):
@@ -200,8 +201,14 @@ def spectrum_figure(d, figs, cols):
     have = [lab for lab in d.labels if (lab, kind, "velocity", "mean") in d.spectra]
     if not have:
         return None
-    fig, (ax, axr) = plt.subplots(1, 2, figsize=(12, 4.6))
+    base = d.baseline()
+    base_spec = d.spectra.get((base.get("label"), kind, "velocity", "mean")) if base else None
+    fig, axs = plt.subplots(1, 3 if base_spec else 2, figsize=(17 if base_spec else 12, 4.6))
+    ax, axr = axs[0], axs[1]
     ref = d.spectra.get((d.labels[0], kind, "velocity", "mean"))
+    kmax = d.settings.get("k_nyquist") or float("inf")
+    kc = d.settings.get("k_cut")
+    in_band = []
     for lab in have:
         k, e = d.spectra[(lab, kind, "velocity", "mean")]
         pts = [(a, b) for a, b in zip(k, e) if a > 0 and b > 0]
@@ -209,10 +216,31 @@ def spectrum_figure(d, figs, cols):
             continue
         ax.loglog([p[0] for p in pts], [p[1] for p in pts], color=cols[lab], lw=2.2 if lab == d.labels[0] else 1.5,
                   label=lab)
+        in_band += [p[1] for p in pts if p[0] <= kmax * (1 + 1e-9)]
+        if base_spec and lab not in (d.labels[0], base.get("label")):
+            bk = dict(zip(*base_spec))
+            rb = [(a, b / bk[a]) for a, b in pts if bk.get(a, 0) > 0 and a <= kmax * (1 + 1e-9)]
+            axs[2].semilogx([p[0] for p in rb], [p[1] for p in rb], color=cols[lab], label=f"{lab} / {base.get('label')}")
         if ref and lab != d.labels[0]:
+            # Shells beyond the Nyquist wavenumber are incomplete corners of k-space where
+            # the reference falls by orders of magnitude: their ratios say nothing.
+            kmax = d.settings.get("k_nyquist") or float("inf")
             rk = dict(zip(*ref))
-            rr = [(a, b / rk[a]) for a, b in pts if rk.get(a, 0) > 0]
+            rr = [(a, b / rk[a]) for a, b in pts if rk.get(a, 0) > 0 and a <= kmax * (1 + 1e-9)]
             axr.semilogx([p[0] for p in rr], [p[1] for p in rr], color=cols[lab], label=f"{lab} / {d.labels[0]}")
+    if in_band:
+        ax.set_ylim(bottom=min(in_band) / 10)  # the corners beyond k_Nyquist would squash the rest
+    if base_spec:
+        a3 = axs[2]
+        a3.axhline(1, color="black", lw=1)
+        if kc:
+            a3.axvline(kc, color="tab:red", ls=":", lw=1.2)
+        a3.grid(True, which="both", alpha=0.25)
+        a3.set_xlabel("k (rad / length)")
+        a3.set_ylabel("E_run(k) / E_nu_t=0(k)")
+        a3.set_title("What nu_t adds: relative to the nu_t = 0 run")
+        if a3.lines[2:]:
+            a3.legend(fontsize=8)
     # Guide slope through the reference's spectrum at a quarter of the shells.
     slope, slope_text = (-3.0, "k$^{-3}$ (2D enstrophy cascade)") if d.dim == 2 else (-5.0 / 3.0, "k$^{-5/3}$ (3D inertial range)")
     base = ref or d.spectra[(have[0], kind, "velocity", "mean")]
@@ -221,7 +249,6 @@ def spectrum_figure(d, figs, cols):
         k0, e0 = pts[len(pts) // 8]
         k1 = pts[min(len(pts) - 1, len(pts) // 2)][0]
         ax.loglog([k0, k1], [3 * e0, 3 * e0 * (k1 / k0) ** slope], "k--", lw=1, label=slope_text)
-    kc = d.settings.get("k_cut")
     for a in (ax, axr):
         if kc:
             a.axvline(kc, color="tab:red", ls=":", lw=1.2, label="k_cut (high-k band)" if a is ax else None)
@@ -233,6 +260,8 @@ def spectrum_figure(d, figs, cols):
     ratios = [y for line in axr.lines[1:] for y in line.get_ydata() if y > 0]
     if ratios and max(ratios) / min(ratios) > 20:  # log only when the ratios span decades
         axr.set_yscale("log")
+        axr.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+        axr.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     axr.set_ylabel("E_run(k) / E_reference(k)")
     axr.set_title("Spectrum relative to the reference")
     ax.legend(fontsize=8)
@@ -311,17 +340,9 @@ def pdf_figure(d, figs, cols):
     return figs.save(fig, "vorticity_pdf.png", "vorticity PDFs")
 
 
-def cumulative(values, total):
-    """per_output entries may hold per-interval amounts or running totals: take whichever
-    reading matches the run's total (the sum for intervals, the last entry for totals)."""
-    vals = [v if v is not None else 0.0 for v in values]
-    run, acc = [], 0.0
-    for v in vals:
-        acc += v
-        run.append(acc)
-    if total is not None and vals and abs(vals[-1] - total) < abs(run[-1] - total):
-        return vals
-    return run
+def running_total(values):
+    """per_output entries are running totals from the first output (metrics.md, BUDGET)."""
+    return [v if v is not None else 0.0 for v in values]
 
 
 def budget_figure(d, figs, cols):
@@ -333,12 +354,16 @@ def budget_figure(d, figs, cols):
         b = r["energy_budget"]
         po = b["per_output"]
         t = [p.get("time") for p in po]
-        inj = cumulative([p.get("injected_predicted") for p in po], b.get("injected_predicted"))
-        exch = cumulative([(p.get("phase_change") or {}).get("exchange") for p in po], b.get("exchange_change_measured"))
+        inj = running_total([p.get("injected_predicted") for p in po])
+        dis = running_total([p.get("dissipated_predicted") for p in po])
+        net = running_total([p.get("exchange_change_predicted") for p in po])
+        exch = running_total([(p.get("phase_change") or {}).get("exchange") for p in po])
         e0 = b.get("kinetic_energy_start") or 0.0
         tot = [(p.get("kinetic_energy") or 0.0) + (p.get("microrotation_energy") or 0.0) - e0 for p in po]
-        ax.plot(t, inj, color="tab:red", lw=2, label="micropolar injection (predicted)")
-        ax.plot(t, exch, color="tab:orange", ls="--", lw=1.5, label="exchange phase (measured)")
+        ax.plot(t, inj, color="tab:red", lw=1.2, label="injection (nu_t/2)|curl v|²")
+        ax.plot(t, [-x for x in dis], color="tab:purple", lw=1.2, label="− dissipation (nu_t/2)|curl v − 2w|²")
+        ax.plot(t, net, color="tab:orange", lw=2.2, label="exchange net, predicted")
+        ax.plot(t, exch, color="black", ls="--", lw=1.2, label="exchange net, measured")
         ax.plot(t, tot, color="tab:blue", lw=1.5, label="total energy change")
         ax.axhline(0, color="black", lw=0.8)
         ax.set_title(r.get("label", "?"))
@@ -405,12 +430,13 @@ def findings_html(d):
             parts.append(f" and {fmt_ratio(ratio(s.get('high_k_energy'), bs.get('high_k_energy')))} the nu_t = 0 run's")
         parts.append(f"; enstrophy {fmt_ratio(at.get('enstrophy'))}, vortex count {fmt_ratio(at.get('vortex_count'))} the reference's")
         b = r.get("energy_budget") or {}
-        inj, tot = b.get("injected_predicted"), b.get("total_change_measured")
-        if inj is not None and tot is not None:
-            parts.append(f"; micropolar injection {fmt(inj)} against a total energy change of {fmt(tot)}")
+        exch, tot = b.get("exchange_change_measured"), b.get("total_change_measured")
+        if exch is not None and tot is not None and (b.get("injected_predicted") or 0) > 0:
+            parts.append(f"; the micropolar exchange added a net {fmt(exch)} of energy (injection "
+                         f"{fmt(b.get('injected_predicted'))} minus its own dissipation {fmt(b.get('dissipated_predicted'))})")
             if base_change is not None and r is not base and tot != base_change:
-                parts.append(f" ({fmt(tot - base_change)} above the nu_t = 0 run: the injection is "
-                             f"{fmt(inj / (tot - base_change), 3)} of that)")
+                parts.append(f", against a total energy change {fmt(tot - base_change)} above the nu_t = 0 run's: "
+                             f"the exchange accounts for {fmt(exch / (tot - base_change), 3)} of that surplus")
         items.append("<li>" + "".join(parts) + ".</li>")
     return "<ul class=\"findings\">" + "".join(items) + "</ul>" if items else ""
 
@@ -442,28 +468,32 @@ def budget_section(d, fig):
     phase_rows = []
     for r in runs:
         b = r["energy_budget"]
-        inj, exch, tot = b.get("injected_predicted"), b.get("exchange_change_measured"), b.get("total_change_measured")
-        extra = tot - base_change if (tot is not None and base_change is not None and r is not base) else None
+        inj, dis, tot = b.get("injected_predicted"), b.get("dissipated_predicted"), b.get("total_change_measured")
+        net_pred, exch = b.get("exchange_change_predicted"), b.get("exchange_change_measured")
+        if net_pred is None and inj is not None and dis is not None:
+            net_pred = inj - dis
+        surplus = tot - base_change if (tot is not None and base_change is not None and r is not base) else None
         rows.append([html.escape(r.get("label", "?")), fmt(b.get("kinetic_energy_start")), fmt(b.get("kinetic_energy_end")),
-                     fmt(b.get("microrotation_energy_end")), fmt(tot), fmt(inj), fmt(exch),
-                     fmt_ratio(ratio(exch, inj)) if inj else "&ndash;", fmt(extra),
-                     fmt(ratio(inj, extra)) if extra else "&ndash;"])
+                     fmt(b.get("microrotation_energy_end")), fmt(tot), fmt(inj), fmt(dis), fmt(net_pred), fmt(exch),
+                     fmt(ratio(exch, net_pred), 3) if net_pred else "&ndash;", fmt(surplus),
+                     fmt(ratio(exch, surplus), 3) if surplus else "&ndash;"])
         sums = {}
         po = b.get("per_output") or []
         for ph in phases:
             vals = [(p.get("phase_change") or {}).get(ph) for p in po]
-            total = exch if ph == "exchange" else None
-            c = cumulative(vals, total)
+            c = running_total(vals)
             sums[ph] = c[-1] if c else None
         phase_rows.append([html.escape(r.get("label", "?"))] + [fmt(sums.get(ph)) for ph in phases])
     headers = ["run", "E start", "E end (kinetic)", "microrotation E end", "total change (measured)",
-               "micropolar injection (predicted)", "exchange phase (measured)", "measured / predicted",
-               "change minus nu_t = 0 run's", "injection / that difference"]
-    intro = ("The graphics model (nu_v = nu < nu_t/2) injects energy: dE/dt = -(nu_v - nu_t/2)|curl v|² - "
-             "(nu_t/2)|curl v - 2w|² - γ|grad w|². 'Predicted' is that injection summed over the steps, "
-             "'measured' the energy change of the exchange substep. Growth of the equations themselves is part of the "
-             "'added turbulence': the last two columns compare the run's total energy change with the plain APIC run's "
-             "and say how much of the difference the injection accounts for (1 = all of it).")
+               "injection (nu_t/2)|curl v|² (predicted)", "dissipation (nu_t/2)|curl v − 2w|² (predicted)",
+               "exchange net (predicted)", "exchange net (measured)", "measured / predicted",
+               "total change minus the nu_t = 0 run's", "exchange net / that surplus"]
+    intro = ("The micropolar exchange changes the energy E = ½|v|² + Θ/2|w|² by "
+             "dE/dt = (nu_t/2)|curl v|² − (nu_t/2)|curl v − 2w|² (the graphics model adds no viscosity to balance "
+             "the first term, so it grows unless nu ≥ nu_t/2). 'Predicted' sums both terms over the steps; "
+             "'measured' is the energy change of the exchange substep itself. The last two columns compare the run's "
+             "total energy change with the plain APIC run's and say how much of the surplus the exchange accounts for "
+             "(1 = all of it): energy the equations inject, not turbulence the model resolves. Energies per unit mass.")
     body = table(headers, rows, "num")
     if phases:
         body += "<h3>Energy change per phase (summed over the run)</h3>" + table(["run"] + [html.escape(p) for p in phases], phase_rows, "num")
@@ -507,7 +537,7 @@ def images_section(d, times_filter):
     for t in sorted(by_time, key=lambda x: (x is None, x)):
         group = by_time[t]
         body.append(f"<h3>t = {fmt(t)}</h3>")
-        order = {"vorticity_side_by_side": 0, "legend": 1, "difference": 2}
+        order = {"vorticity_side_by_side": 0, "legend": 1, "vorticity_difference": 2, "difference": 2}
         for im in sorted(group, key=lambda i: order.get(i.get("kind"), 3)):
             path = os.path.join(d.compare_dir, im.get("file", ""))
             if not os.path.exists(path):
@@ -518,6 +548,12 @@ def images_section(d, times_filter):
             cap = f"{html.escape(im.get('kind', ''))}: {html.escape(runs)}"
             if rng:
                 cap += f" (colour range {fmt(rng[0])} to {fmt(rng[1])})"
+            if im.get("kind") == "legend" and rng:
+                # The colour bar carries no numbers: put its range under it.
+                body.append(f'<figure class="field legend">{img_tag(path, cap, "legendimg")}'
+                            f'<div class="ticks"><span>{fmt(rng[0])}</span><span>0</span><span>{fmt(rng[1])}</span></div>'
+                            f'<figcaption>colour scale of the panels above (ω_z)</figcaption></figure>')
+                continue
             cls = "field wide" if im.get("kind") == "vorticity_side_by_side" else "field"
             body.append(f'<figure class="{cls}">{img_tag(path, cap, "fieldimg")}<figcaption>{cap}</figcaption></figure>')
     intro = ("Vorticity ω_z from compare (reference left, then each run, one colour scale; masked points grey), "
@@ -608,7 +644,9 @@ th{background:#eef} table.num td{text-align:right} table.num td:first-child{text
 img.fig{max-width:100%;display:block;margin:0.5em 0}
 figure.field{display:inline-block;margin:0.4em 0.8em 0.8em 0;vertical-align:top}
 figure.field.wide{display:block} figure.field img{max-width:100%}
-figure.field:not(.wide) img{max-width:420px} ul.findings li{margin:0.3em 0} figcaption{font-size:0.85em;color:#444}
+figure.field:not(.wide) img{max-width:420px} ul.findings li{margin:0.3em 0}
+figure.field.legend{display:block;width:420px} figure.field.legend img{width:100%;max-width:none;height:16px;display:block}
+.ticks{display:flex;justify-content:space-between;font-size:0.85em} figcaption{font-size:0.85em;color:#444}
 """
 
 # Records how many images the browser decoded (used by the browser test; harmless otherwise).
