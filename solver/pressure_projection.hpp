@@ -87,11 +87,6 @@ class PressureProjection {
                        const std::array<StaggeredField<Dim>, Dim>& solid_velocity, std::vector<double>& div) const;
   void check_velocity(const std::array<StaggeredField<Dim>, Dim>& v, const char* what) const;
   void find_floating_regions();
-  static Index<Dim> unit(int a) {
-    Index<Dim> e{};
-    e[a] = 1;
-    return e;
-  }
   // Face index of the face on the max side of cell i along axis a (wraps on periodic axes).
   Index<Dim> upper_face(Index<Dim> i, int a) const {
     i[a] += 1;
@@ -347,7 +342,8 @@ ProjectionStats PressureProjection<Dim>::project(std::array<StaggeredField<Dim>,
     const int n0 = fd[0];
     const auto rows = static_cast<std::ptrdiff_t>(u.size() / static_cast<std::size_t>(n0));
     // Cell offsets: the face with index i sits between cells i - e_a (lo) and i (hi).
-    const std::size_t stride_a = a == 0 ? 1 : GridShape<Dim>::linear(grid_.n, unit(a));
+    std::size_t stride_a = 1;
+    for (int b = 0; b < a; ++b) stride_a *= static_cast<std::size_t>(grid_.n[b]);
 #pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(u.size()) > cg_vector::parallel_threshold)
     for (std::ptrdiff_t r = 0; r < rows; ++r) {
       const Index<Dim> first = GridShape<Dim>::unlinear(fd, static_cast<std::size_t>(r) * n0);
