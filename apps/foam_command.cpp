@@ -131,7 +131,8 @@ int run_foam(const Options& opt) {
     if (!opt.no_run) {
       for (auto& st : fc.solve_steps) step(st);
       std::size_t f = write_forces_csv(c, fc), p = write_probes_csv(c, fc);
-      say("  forces.csv: " + std::to_string(f) + " rows, probes.csv: " + std::to_string(p) + " rows\n");
+      if (!c.obstacles.empty()) say("  forces.csv: " + std::to_string(f) + " rows\n");
+      if (!c.probes.empty()) say("  probes.csv: " + std::to_string(p) + " rows\n");
     }
     report["wall_seconds"] = wall;
     std::ofstream(dir / "foam_run.json") << report.dump(2) << "\n";

@@ -10,6 +10,8 @@ function(foam_case_test name case mesh forces probes)
 endfunction()
 set(SHORT --set time.output_interval=0.005 --set time.end=0.01)
 foam_case_test(cavity_2d_matched cavity_2d matched - - --set domain.cells=[16,16] ${SHORT})
+foam_case_test(cavity_2d_icofoam cavity_2d matched - "time,centre_ux,centre_uy,centre_p" --set domain.cells=[16,16] ${SHORT}
+  --set openfoam.solver=icoFoam --set "probe=[{name=\"centre\",position=[0.5,0.5]}]")
 foam_case_test(taylor_green_2d_matched taylor_green_2d matched - "time,quarter_ux,quarter_uy,quarter_p"
   --set domain.cells=[16,16] ${SHORT})
 foam_case_test(taylor_green_3d_matched taylor_green_3d matched - - --set domain.cells=[8,8,8] ${SHORT})
