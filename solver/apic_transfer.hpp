@@ -123,21 +123,27 @@ void particles_to_grid(const GridShape<Dim>& g, const std::vector<Particle<Dim>>
   }
 }
 
-// G2P of every channel: value and affine vector of each particle.
+// G2P of every channel: value and affine vector of each particle. `solid[ch]` (optional)
+// marks samples inside solids (>= 0): they are left out like samples beyond a wall, so a
+// particle next to a solid gets the fluid's fit rather than a kernel average with the
+// solid's velocity (which smears the no-slip layer over the kernel width).
 template <int Dim, class K>
 void grid_to_particles(const GridShape<Dim>& g, std::vector<const StaggeredField<Dim>*> fields,
-                       std::vector<Particle<Dim>>& particles) {
+                       std::vector<Particle<Dim>>& particles,
+                       const std::vector<const std::vector<int>*>& solid = {}) {
   const int nch = static_cast<int>(fields.size());
 #pragma omp parallel for schedule(static)
   for (std::size_t pi = 0; pi < particles.size(); ++pi) {
     auto& p = particles[pi];
     for (int ch = 0; ch < nch; ++ch) {
       const StaggeredField<Dim>& q = *fields[ch];
+      const std::vector<int>* inside = solid.empty() ? nullptr : solid[ch];
       Stencil<Dim, K> st(g, q.stagger, p.x);
       double value = 0, total = 0;
       std::array<double, Dim> c{}, m1{}, m2{}, qd{};
       st.for_each(g, q.dims, [&](std::size_t i, double wt, const std::array<double, Dim>& d,
                                  const std::array<double, Dim>& grad) {
+        if (inside && (*inside)[i] >= 0) return;  // samples inside a solid: left out, as a wall
         const double qi = q.data[i];
         value += wt * qi;
         total += wt;

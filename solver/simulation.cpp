@@ -273,8 +273,13 @@ template <int Dim>
 void Simulation<Dim>::transfer_to_particles() {
   std::vector<const StaggeredField<Dim>*> ch;
   for (auto* f : channels()) ch.push_back(f);
-  if (case_.apic.kernel == Kernel::linear) grid_to_particles<Dim, LinearKernel>(grid_, ch, particles_);
-  else grid_to_particles<Dim, QuadraticKernel>(grid_, ch, particles_);
+  std::vector<const std::vector<int>*> solid;
+  if (constraints_.any_solid) {
+    for (int a = 0; a < Dim; ++a) solid.push_back(&constraints_.face_solid[a]);
+    for (int r = 0; r < NW; ++r) solid.push_back(&constraints_.rot_solid[r]);
+  }
+  if (case_.apic.kernel == Kernel::linear) grid_to_particles<Dim, LinearKernel>(grid_, ch, particles_, solid);
+  else grid_to_particles<Dim, QuadraticKernel>(grid_, ch, particles_, solid);
 }
 
 template <int Dim>
