@@ -108,9 +108,12 @@ ExchangeBudget exchange_on_grid(const GridShape<Dim>& g, const GridConstraints<D
   impose_wall_microrotation(k, obstacles, mp.wall, cv, w);
   Microrotation<Dim> w_new = w;
   if (mp.scheme == ExchangeScheme::explicit_euler) {
+    Microrotation<Dim> lap = make_microrotation<Dim>(g);  // -lap w, for gamma > 0
+    if (mp.gamma > 0) negative_laplacian(g, w, lap);
     for (int r = 0; r < NW; ++r)
       for (std::size_t l = 0; l < w[r].size(); ++l)
-        if (!k.rot_fixed[r][l]) w_new[r].data[l] = w[r].data[l] + dt * nt / th * (cv[r].data[l] - 2 * w[r].data[l]);
+        if (!k.rot_fixed[r][l])
+          w_new[r].data[l] = w[r].data[l] + dt / th * (nt * (cv[r].data[l] - 2 * w[r].data[l]) - mp.gamma * lap[r].data[l]);
   } else {
     const double diag = th + 2 * dt * nt;
     for (int r = 0; r < NW; ++r)

@@ -102,6 +102,21 @@ INSTANTIATE_TEST_SUITE_P(Models, TaylorGreen,
                                            TgParams{"eringen", 0.01, 0.01, 0.5}, TgParams{"eringen", 0.01, 0.05, 0.5},
                                            TgParams{"graphics", 0.0, 0.05, 0.0}));
 
+// Angular viscosity: with gamma > 0 the w update is the SPD solve
+// ((Theta + 2 dt nu_t) I - dt gamma lap) w = ..., and B gains the -2 gamma B / Theta term
+// (lap of sin x sin y is -2 times it). Both schemes that handle gamma, against the ODE.
+TEST(TaylorGreenGamma, AngularViscosityDampsB) {
+  for (const char* scheme : {"semi-implicit", "explicit"}) {
+    const std::vector<std::string> extra = {"time.cfl=0.25", "micropolar.gamma=0.2", std::string("micropolar.scheme=") + scheme};
+    const Case c = test_cases::taylor_green(2, 64, "graphics", 0.0, 0.05, 1.0, 0.5, 1.0, extra);
+    const Case plain = test_cases::taylor_green(2, 64, "graphics", 0.0, 0.0, 1.0, 0.5, 1.0, {"time.cfl=0.25"});
+    const Amplitudes got = run(c), want = exact(c, 1.0), got0 = run(plain), want0 = exact(plain, 1.0);
+    std::printf("%s: B %.6f (exact %.6f), plain %.6f\n", scheme, got.b, want.b, got0.b);
+    EXPECT_NEAR(got.b, want.b, 0.01 * want.b);
+    EXPECT_NEAR(got.b - got0.b, want.b - want0.b, 0.05 * std::abs(want.b - want0.b));
+  }
+}
+
 // Convergence: error of A(1) over 32^2, 64^2, 128^2 with dt ~ h^2 (CFL 0.5, 0.25, 0.125),
 // since the projection splitting is first order in dt (see above); order >= 1.8.
 // (With dt ~ h the same runs converge at first order: the splitting error dominates.)
