@@ -310,11 +310,11 @@ void Simulation<Dim>::advect(double dt) {
 template <int Dim>
 void Simulation<Dim>::fix_boundaries() {
   const double h = grid_.h;
-  std::vector<Particle<Dim>> kept;
-  kept.reserve(particles_.size());
+  std::size_t kept = 0;  // compacted in place
   std::array<bool, 2 * Dim> inflow{};
   for (int s = 0; s < 2 * Dim; ++s) inflow[s] = !grid_.periodic[s / 2] && constraints_.sides.type[s] == SideType::inflow;
-  for (auto& p : particles_) {
+  for (std::size_t pi = 0; pi < particles_.size(); ++pi) {
+    Particle<Dim>& p = particles_[pi];
     bool keep = true;
     for (int a = 0; a < Dim && keep; ++a) {
       const double lo = grid_.origin[a], hi = lo + grid_.n[a] * h;
@@ -353,9 +353,9 @@ void Simulation<Dim>::fix_boundaries() {
           for (int a = 0; a < Dim; ++a) p.x[a] += (-d + 0.05 * h) * n[a] / norm;
       }
     }
-    kept.push_back(p);
+    particles_[kept++] = p;
   }
-  particles_ = std::move(kept);
+  particles_.resize(kept);
   // Inflow: the first cell layer is refilled every step with particles of the profile.
   for (int s = 0; s < 2 * Dim; ++s) {
     if (!inflow[s]) continue;
