@@ -10,6 +10,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   mpapic::apps::add_case_command(app);
   mpapic::apps::add_run_command(app);
+  mpapic::apps::add_compare_command(app);
+  mpapic::apps::add_foam_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

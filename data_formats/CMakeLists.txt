@@ -3,9 +3,17 @@ add_library(mpapic_data_formats
   case_file.cpp
   case_geometry.cpp
   grid_frame_vtk.cpp
+  foam_vtk.cpp
+  time_series_csv.cpp
+  metrics.cpp
+  foam_dictionary.cpp
 )
 target_include_directories(mpapic_data_formats PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(mpapic_data_formats
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::TOMLPP ${VTK_LIBRARIES})
 vtk_module_autoinit(TARGETS mpapic_data_formats MODULES ${VTK_LIBRARIES})
+
+# HDF5 checkpoints and field frames with XDMF sidecars (checkpoint.cpp, checkpoint.md).
+target_sources(mpapic_data_formats PRIVATE checkpoint.cpp)
+target_link_libraries(mpapic_data_formats PRIVATE HDF5::HDF5)

@@ -17,8 +17,10 @@ struct CgResult {
 
 namespace cg_vector {
 
-// Below this size the OpenMP fork/join costs more than the loop itself.
-inline constexpr std::ptrdiff_t parallel_threshold = 8192;
+// Below this many entries a loop runs serially: the OpenMP fork/join costs about as much as
+// the loop, and every parallel region is a barrier that stalls when a thread is descheduled
+// on a shared machine.
+inline constexpr std::ptrdiff_t parallel_threshold = 32768;
 
 inline double dot(const std::vector<double>& a, const std::vector<double>& b) {
   const auto n = static_cast<std::ptrdiff_t>(a.size());
@@ -28,18 +30,25 @@ inline double dot(const std::vector<double>& a, const std::vector<double>& b) {
   return s;
 }
 
-// y += alpha x
-inline void axpy(double alpha, const std::vector<double>& x, std::vector<double>& y) {
-  const auto n = static_cast<std::ptrdiff_t>(x.size());
-#pragma omp parallel for schedule(static) if (n > parallel_threshold)
-  for (std::ptrdiff_t i = 0; i < n; ++i) y[i] += alpha * x[i];
-}
-
 // y = x + beta y
 inline void xpby(const std::vector<double>& x, double beta, std::vector<double>& y) {
   const auto n = static_cast<std::ptrdiff_t>(x.size());
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
   for (std::ptrdiff_t i = 0; i < n; ++i) y[i] = x[i] + beta * y[i];
+}
+
+// x += alpha p, r -= alpha q in one pass; returns |r|^2.
+inline double update_solution_and_residual(double alpha, const std::vector<double>& p, const std::vector<double>& q,
+                                           std::vector<double>& x, std::vector<double>& r) {
+  const auto n = static_cast<std::ptrdiff_t>(x.size());
+  double rr = 0;
+#pragma omp parallel for reduction(+ : rr) schedule(static) if (n > parallel_threshold)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    x[i] += alpha * p[i];
+    r[i] -= alpha * q[i];
+    rr += r[i] * r[i];
+  }
+  return rr;
 }
 
 inline void remove_mean(std::vector<double>& v) {
@@ -55,17 +64,25 @@ inline void remove_mean(std::vector<double>& v) {
 
 }  // namespace cg_vector
 
+// The vectors of one solve; keep one across solves to avoid reallocating (and page-faulting)
+// them every time.
+struct CgWorkspace {
+  std::vector<double> b, r, z, p, q;
+};
+
 // General form: project_null(v) removes the null space of A from v in place (identity for a
 // non-singular A). Solves A x = P b; the relative residual is ||P b - A x|| / ||P b||.
 template <class ApplyA, class ApplyM, class ProjectNull>
 CgResult conjugate_gradient_projected(ApplyA&& apply_a, ApplyM&& apply_m, ProjectNull&& project_null,
                                       const std::vector<double>& b_in, std::vector<double>& x,
-                                      double relative_tolerance, int max_iterations) {
+                                      double relative_tolerance, int max_iterations,
+                                      CgWorkspace& work) {
   using namespace cg_vector;
   CgResult result;
   const std::size_t n = b_in.size();
   x.resize(n, 0.0);
-  std::vector<double> b = b_in;
+  std::vector<double>& b = work.b;
+  b = b_in;
   project_null(b);
   const double b_norm = std::sqrt(dot(b, b));
   if (b_norm == 0.0) {
@@ -74,7 +91,10 @@ CgResult conjugate_gradient_projected(ApplyA&& apply_a, ApplyM&& apply_m, Projec
     return result;
   }
   project_null(x);
-  std::vector<double> r(n), z(n), p(n), q(n);
+  std::vector<double>& r = work.r, &z = work.z, &p = work.p, &q = work.q;
+  r.resize(n);
+  z.resize(n);
+  q.resize(n);
   apply_a(x, q);
   // r = b - A x
   {
@@ -98,9 +118,7 @@ CgResult conjugate_gradient_projected(ApplyA&& apply_a, ApplyM&& apply_m, Projec
     const double pq = dot(p, q);
     if (!(pq > 0.0)) break;  // breakdown: A not positive definite on p (or NaN)
     const double alpha = rz / pq;
-    axpy(alpha, p, x);
-    axpy(-alpha, q, r);
-    r_norm = std::sqrt(dot(r, r));
+    r_norm = std::sqrt(update_solution_and_residual(alpha, p, q, x, r));
     result.iterations = k;
     result.relative_residual = r_norm / b_norm;
     if (result.relative_residual <= relative_tolerance) {
@@ -128,8 +146,9 @@ CgResult conjugate_gradient(ApplyA&& apply_a, ApplyM&& apply_m, const std::vecto
   auto project = [remove_mean](std::vector<double>& v) {
     if (remove_mean) cg_vector::remove_mean(v);
   };
+  CgWorkspace work;
   return conjugate_gradient_projected(apply_a, apply_m, project, b, x, relative_tolerance,
-                                      max_iterations);
+                                      max_iterations, work);
 }
 
 }  // namespace mpapic
