@@ -24,6 +24,7 @@
 #include "data_formats/case_file.hpp"
 #include "data_formats/foam_vtk.hpp"
 #include "data_formats/grid_frame.hpp"
+#include "data_formats/json_file.hpp"
 #include "data_formats/metrics.hpp"
 #include "data_formats/time_series_csv.hpp"
 #include "mpapic_version.hpp"
@@ -37,14 +38,11 @@ namespace {
 json read_run_json(const fs::path& dir) {
   fs::path f = dir / "run.json";
   if (!fs::exists(f)) return nullptr;
-  std::ifstream in(f);
-  json j;
   try {
-    in >> j;
+    return read_json_file(f);
   } catch (const std::exception& e) {
-    throw InputError(f.string() + ": not valid JSON: " + e.what());
+    throw InputError(e.what());
   }
-  return j;
 }
 
 // The case a run recorded in its run.json: "case_toml" (the resolved case, overrides
@@ -310,7 +308,7 @@ void run_compare(const CompareOptions& opt) {
   std::string case_source;
   if (opt.case_file) {
     if (!fs::exists(*opt.case_file)) throw InputError(opt.case_file->string() + ": no such case file");
-    cs = load_case(*opt.case_file);  // CaseError propagates (exit 2)
+    cs = load_case(*opt.case_file, opt.overrides);  // CaseError propagates (exit 2)
     case_source = fs::absolute(*opt.case_file).lexically_normal().string();
   } else {
     for (auto& rc : recorded)
@@ -320,6 +318,7 @@ void run_compare(const CompareOptions& opt) {
         break;
       }
     if (case_source.empty()) throw InputError("compare: no --case given and no run.json records its case");
+    if (!opt.overrides.empty()) throw InputError("compare: --set needs --case");
   }
   SampleGrid grid = sample_grid(cs.domain);
   std::vector<std::uint8_t> case_mask = case_fluid_mask(cs);
@@ -357,6 +356,9 @@ void run_compare(const CompareOptions& opt) {
     any = any || averaged[i];
   }
   if (!any) std::fill(averaged.begin(), averaged.end(), true);
+  // Time averages (and force / probe statistics) start here: average_from, or the first
+  // comparison time when no frame reaches it.
+  const double average_start = times[std::find(averaged.begin(), averaged.end(), true) - averaged.begin()];
   std::set<std::size_t> image_frames = {times.size() - 1};
   for (std::size_t i = 0; i < times.size(); ++i)
     if (averaged[i]) {
@@ -588,11 +590,11 @@ void run_compare(const CompareOptions& opt) {
       put(run.label, "energy_exchange_change_measured", budget["exchange_change_measured"]);
       put(run.label, "energy_total_change_measured", budget["total_change_measured"]);
     }
-    json bench = benchmark_of(run.dir, cs, cs.compare.average_from, run.label, spectrum_rows);
+    json bench = benchmark_of(run.dir, cs, average_start - eps, run.label, spectrum_rows);
     rd["benchmark"] = bench;
     if (bench.is_object())
       for (auto k : {"cd_mean", "cd_max", "cl_max", "cl_amplitude", "strouhal"}) put(run.label, k, bench[k]);
-    rd["probes"] = probes_of(run.dir, cs, cs.compare.average_from, run.label, spectrum_rows);
+    rd["probes"] = probes_of(run.dir, cs, average_start - eps, run.label, spectrum_rows);
     if (r == 0)
       doc["reference"] = rd;
     else

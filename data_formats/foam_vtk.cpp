@@ -5,7 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <nlohmann/json.hpp>
+#include "data_formats/json_file.hpp"
 #include <vtkCellData.h>
 #include <vtkPointData.h>
 #include <vtkUnstructuredGrid.h>
@@ -21,14 +21,7 @@ namespace {
 
 // <case>.vtm.series / <case>.vtk.series are JSON: {"files": [{"name": ..., "time": ...}]}.
 std::vector<FoamSeriesEntry> read_series(const fs::path& series, const std::string& ext) {
-  std::ifstream in(series);
-  if (!in) throw std::runtime_error(series.string() + ": cannot open");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const std::exception& e) {
-    throw std::runtime_error(series.string() + ": not a JSON file series: " + e.what());
-  }
+  nlohmann::json j = read_json_file(series);
   if (!j.contains("files") || !j["files"].is_array())
     throw std::runtime_error(series.string() + ": expected a \"files\" array");
   // "<case>" from "<case>.vtk.series": OpenFOAM v1912 writes legacy names without it ("_20").
@@ -48,6 +41,18 @@ std::vector<FoamSeriesEntry> read_series(const fs::path& series, const std::stri
   std::sort(out.begin(), out.end(), [](auto& a, auto& b) { return a.time < b.time; });
   if (out.empty()) throw std::runtime_error(series.string() + ": lists no files");
   return out;
+}
+
+// A VTK XML file starts with "<?xml" or "<VTKFile": checked first, so a truncated or
+// foreign file gets our message instead of a page of VTK parser errors.
+void require_xml(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string head(64, '\0');
+  in.read(head.data(), head.size());
+  head.resize(in.gcount());
+  auto b = head.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos || (head.compare(b, 5, "<?xml") != 0 && head.compare(b, 8, "<VTKFile") != 0))
+    throw std::runtime_error(file.string() + ": not a VTK XML file");
 }
 
 vtkSmartPointer<vtkUnstructuredGrid> cells_only(vtkUnstructuredGrid* grid, const fs::path& file) {
@@ -88,6 +93,7 @@ vtkSmartPointer<vtkUnstructuredGrid> read_foam_internal(const fs::path& file) {
     reader->Update();
     return cells_only(reader->GetOutput(), file);
   }
+  require_xml(file);
   vtkXMLDataElement* root = vtkXMLUtilities::ReadElementFromFile(file.c_str());
   if (!root) throw std::runtime_error(file.string() + ": not a readable .vtm (XML) file");
   std::string internal;
@@ -105,6 +111,7 @@ vtkSmartPointer<vtkUnstructuredGrid> read_foam_internal(const fs::path& file) {
   if (internal.empty()) throw std::runtime_error(file.string() + ": no 'internal' data set in the multiblock");
   fs::path vtu = file.parent_path() / internal;
   if (!fs::exists(vtu)) throw std::runtime_error(file.string() + ": refers to " + vtu.string() + ", which does not exist");
+  require_xml(vtu);
   vtkNew<vtkXMLUnstructuredGridReader> reader;
   reader->SetFileName(vtu.c_str());
   reader->Update();

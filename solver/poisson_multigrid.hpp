@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "solver/conjugate_gradient.hpp"
 #include "solver/mac_grid.hpp"
 
 namespace mpapic {
@@ -127,7 +128,7 @@ class PoissonLevel {
     for (std::ptrdiff_t c = 0; c < n; ++c) x[c] += omega * inv_diag_[c] * scratch[c];
   }
 
-  static constexpr std::ptrdiff_t parallel_threshold = 4096;
+  static constexpr std::ptrdiff_t parallel_threshold = cg_vector::parallel_threshold;
 
  private:
   // One row of cells along axis 0: base index and, for axes >= 1, the bases of the
@@ -302,6 +303,12 @@ class PoissonMultigrid {
       Index<Dim> nc = fine.n();
       bool coarsened = false;
       std::array<double, Dim> hc = fine.h();
+      // All axes together while every one can be halved; after that only as long as the
+      // level is too big for the dense coarse solve (semi-coarsening makes the levels
+      // anisotropic, which point smoothers handle poorly).
+      bool all = true;
+      for (int a = 0; a < Dim; ++a) all = all && fine.n()[a] >= 4;
+      if (!all && fine.cells() <= max_coarsest_cells) break;
       for (int a = 0; a < Dim; ++a)
         if (fine.n()[a] >= 4) {
           nc[a] = (fine.n()[a] + 1) / 2;
@@ -324,15 +331,17 @@ class PoissonMultigrid {
     }
   }
 
+  // Largest coarsest level solved densely (its pseudo-inverse costs cells^3 once).
+  static constexpr std::size_t max_coarsest_cells = 512;
+
   const PoissonLevel<Dim>& finest() const { return levels_.front(); }
   const PoissonLevel<Dim>& level(int l) const { return levels_[l]; }
   int levels() const { return static_cast<int>(levels_.size()); }
 
   // z = M^-1 r: one V-cycle from a zero guess.
   void apply(const std::vector<double>& r, std::vector<double>& z) const {
-    work_[0].b = r;
-    vcycle(0);
-    z = work_[0].x;
+    z.resize(levels_[0].cells());
+    vcycle(0, r, z);
   }
 
  private:
@@ -424,25 +433,27 @@ class PoissonMultigrid {
     }
   }
 
-  void vcycle(std::size_t l) const {
+  // x = V-cycle applied to b on level l (levels below l use their own work vectors).
+  void vcycle(std::size_t l, const std::vector<double>& b, std::vector<double>& x) const {
     const PoissonLevel<Dim>& L = levels_[l];
     Work& w = work_[l];
     if (l + 1 == levels_.size()) {
       const auto m = static_cast<Eigen::Index>(active_.size());
       Eigen::VectorXd rhs(m);
-      for (Eigen::Index i = 0; i < m; ++i) rhs(i) = w.b[active_[i]];
+      for (Eigen::Index i = 0; i < m; ++i) rhs(i) = b[active_[i]];
       const Eigen::VectorXd sol = coarse_inverse_ * rhs;
-      std::fill(w.x.begin(), w.x.end(), 0.0);
-      for (Eigen::Index i = 0; i < m; ++i) w.x[active_[i]] = sol(i);
+      std::fill(x.begin(), x.end(), 0.0);
+      for (Eigen::Index i = 0; i < m; ++i) x[active_[i]] = sol(i);
       return;
     }
-    std::fill(w.x.begin(), w.x.end(), 0.0);
-    for (int s = 0; s < sweeps_; ++s) L.smooth(w.b, w.x, true, w.r);
-    L.residual(w.b, w.x, w.r);
-    restrict_to(l, w.r, work_[l + 1].b);
-    vcycle(l + 1);
-    prolong_add(l, work_[l + 1].x, w.x);
-    for (int s = 0; s < sweeps_; ++s) L.smooth(w.b, w.x, false, w.r);
+    std::fill(x.begin(), x.end(), 0.0);
+    for (int s = 0; s < sweeps_; ++s) L.smooth(b, x, true, w.r);
+    L.residual(b, x, w.r);
+    Work& coarse = work_[l + 1];
+    restrict_to(l, w.r, coarse.b);
+    vcycle(l + 1, coarse.b, coarse.x);
+    prolong_add(l, coarse.x, x);
+    for (int s = 0; s < sweeps_; ++s) L.smooth(b, x, false, w.r);
   }
 
   // coarse = s P^T fine, s = 2^-(coarsened axes).

@@ -44,6 +44,8 @@ struct ProjectionStats {
   double incompatible_divergence = 0;
 };
 
+// One object per fluid domain; it keeps scratch vectors and the last phi, so calls on one
+// object must not run concurrently (the loops inside are OpenMP-parallel already).
 template <int Dim>
 class PressureProjection {
  public:
@@ -58,6 +60,8 @@ class PressureProjection {
   // by u <- u - grad(phi) on faces with frac > 0 (phi per unit density, including dt: p = phi / dt),
   // and u <- u_solid on faces with frac == 0. `solid_velocity` holds the velocity of whatever closes
   // a face (a moving wall, an inflow profile, a rotating obstacle): it is read where frac < 1.
+  // (frac < min_open_fraction counts as 0; an open boundary face that is not Dirichlet has no
+  // pressure behind it and keeps its u.)
   ProjectionStats project(std::array<StaggeredField<Dim>, Dim>& velocity,
                           const std::array<StaggeredField<Dim>, Dim>& solid_velocity,
                           double relative_tolerance, int max_iterations);
@@ -84,11 +88,6 @@ class PressureProjection {
   void check_velocity(const std::array<StaggeredField<Dim>, Dim>& v, const char* what) const;
   void find_floating_regions();
   // Face index of the face on the max side of cell i along axis a (wraps on periodic axes).
-  static Index<Dim> unit(int a) {
-    Index<Dim> e{};
-    e[a] = 1;
-    return e;
-  }
   Index<Dim> upper_face(Index<Dim> i, int a) const {
     i[a] += 1;
     if (grid_.periodic[a] && i[a] == grid_.n[a]) i[a] = 0;
@@ -129,10 +128,11 @@ PressureProjection<Dim>::PressureProjection(const ProjectionSetup<Dim>& setup)
       throw std::invalid_argument("PressureProjection: face_fraction[" + std::to_string(a) +
                                   "] does not have the face dims of axis " + std::to_string(a));
     for (double& f : fraction_[a].data) {
-      if (!(f >= 0.0 && f <= 1.0))
+      // Round-off in a geometric fraction is clamped; anything beyond is a caller's bug.
+      if (!(f >= -1e-9 && f <= 1.0 + 1e-9))
         throw std::invalid_argument("PressureProjection: face_fraction[" + std::to_string(a) +
-                                    "] has a value outside [0, 1]");
-      if (f < min_open_fraction) f = 0.0;
+                                    "] has a value outside [0, 1]: " + std::to_string(f));
+      f = f < min_open_fraction ? 0.0 : std::min(f, 1.0);
     }
     h[a] = grid_.h;
   }
@@ -211,11 +211,11 @@ void PressureProjection<Dim>::remove_null_space(std::vector<double>& v) const {
   const auto n = static_cast<std::ptrdiff_t>(v.size());
   if (region_size_.size() == 1) {
     double s = 0;
-#pragma omp parallel for reduction(+ : s) schedule(static) if (n > 8192)
+#pragma omp parallel for reduction(+ : s) schedule(static) if (n > cg_vector::parallel_threshold)
     for (std::ptrdiff_t c = 0; c < n; ++c)
       if (region_[c] == 0) s += v[c];
     const double mean = s / static_cast<double>(region_size_[0]);
-#pragma omp parallel for schedule(static) if (n > 8192)
+#pragma omp parallel for schedule(static) if (n > cg_vector::parallel_threshold)
     for (std::ptrdiff_t c = 0; c < n; ++c)
       if (region_[c] == 0) v[c] -= mean;
     return;
@@ -258,14 +258,14 @@ void PressureProjection<Dim>::divergence_into(const std::array<StaggeredField<Di
     const double* u = velocity[a].data.data();
     const double* us = solid_velocity[a].data.data();
     double* F = flux[a].data();
-#pragma omp parallel for schedule(static) if (faces > 8192)
+#pragma omp parallel for schedule(static) if (faces > cg_vector::parallel_threshold)
     for (std::ptrdiff_t l = 0; l < faces; ++l) F[l] = f[l] * u[l] + (1.0 - f[l]) * us[l];
   }
   div.resize(grid_.cell_count());
   const double inv_h = 1.0 / grid_.h;
   const int n0 = grid_.n[0];
   const auto rows = static_cast<std::ptrdiff_t>(div.size() / static_cast<std::size_t>(n0));
-#pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(div.size()) > 8192)
+#pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(div.size()) > cg_vector::parallel_threshold)
   for (std::ptrdiff_t r = 0; r < rows; ++r) {
     Index<Dim> i = GridShape<Dim>::unlinear(grid_.n, static_cast<std::size_t>(r) * n0);
     double* d = div.data() + static_cast<std::size_t>(r) * n0;
@@ -342,8 +342,9 @@ ProjectionStats PressureProjection<Dim>::project(std::array<StaggeredField<Dim>,
     const int n0 = fd[0];
     const auto rows = static_cast<std::ptrdiff_t>(u.size() / static_cast<std::size_t>(n0));
     // Cell offsets: the face with index i sits between cells i - e_a (lo) and i (hi).
-    const std::size_t stride_a = a == 0 ? 1 : GridShape<Dim>::linear(grid_.n, unit(a));
-#pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(u.size()) > 8192)
+    std::size_t stride_a = 1;
+    for (int b = 0; b < a; ++b) stride_a *= static_cast<std::size_t>(grid_.n[b]);
+#pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(u.size()) > cg_vector::parallel_threshold)
     for (std::ptrdiff_t r = 0; r < rows; ++r) {
       const Index<Dim> first = GridShape<Dim>::unlinear(fd, static_cast<std::size_t>(r) * n0);
       double* ur = u.data.data() + static_cast<std::size_t>(r) * n0;

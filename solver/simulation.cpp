@@ -118,9 +118,10 @@ double Simulation<Dim>::choose_dt(double next_output) const {
   if (case_.time.max_dt > 0) dt = std::min(dt, case_.time.max_dt);
   dt = std::min(dt, case_.time.output_interval);
   const double left = next_output - time_;
-  // Land exactly on the output time; avoid a sliver of a step just before it.
-  if (dt >= left * (1 - 1e-12)) dt = left;
-  else if (dt > 0.5 * left) dt = 0.5 * left;
+  // Land exactly on the output time with equal steps: a short last step would divide the
+  // projection's transfer-noise part of phi by a small dt and spike the pressure (forces).
+  const double steps = std::ceil(left / dt * (1 - 1e-9));
+  dt = left / std::max(steps, 1.0);
   return dt;
 }
 
@@ -272,8 +273,13 @@ template <int Dim>
 void Simulation<Dim>::transfer_to_particles() {
   std::vector<const StaggeredField<Dim>*> ch;
   for (auto* f : channels()) ch.push_back(f);
-  if (case_.apic.kernel == Kernel::linear) grid_to_particles<Dim, LinearKernel>(grid_, ch, particles_);
-  else grid_to_particles<Dim, QuadraticKernel>(grid_, ch, particles_);
+  std::vector<const std::vector<int>*> solid;
+  if (constraints_.any_solid) {
+    for (int a = 0; a < Dim; ++a) solid.push_back(&constraints_.face_solid[a]);
+    for (int r = 0; r < NW; ++r) solid.push_back(&constraints_.rot_solid[r]);
+  }
+  if (case_.apic.kernel == Kernel::linear) grid_to_particles<Dim, LinearKernel>(grid_, ch, particles_, solid);
+  else grid_to_particles<Dim, QuadraticKernel>(grid_, ch, particles_, solid);
 }
 
 template <int Dim>
@@ -304,11 +310,11 @@ void Simulation<Dim>::advect(double dt) {
 template <int Dim>
 void Simulation<Dim>::fix_boundaries() {
   const double h = grid_.h;
-  std::vector<Particle<Dim>> kept;
-  kept.reserve(particles_.size());
+  std::size_t kept = 0;  // compacted in place
   std::array<bool, 2 * Dim> inflow{};
   for (int s = 0; s < 2 * Dim; ++s) inflow[s] = !grid_.periodic[s / 2] && constraints_.sides.type[s] == SideType::inflow;
-  for (auto& p : particles_) {
+  for (std::size_t pi = 0; pi < particles_.size(); ++pi) {
+    Particle<Dim>& p = particles_[pi];
     bool keep = true;
     for (int a = 0; a < Dim && keep; ++a) {
       const double lo = grid_.origin[a], hi = lo + grid_.n[a] * h;
@@ -347,9 +353,9 @@ void Simulation<Dim>::fix_boundaries() {
           for (int a = 0; a < Dim; ++a) p.x[a] += (-d + 0.05 * h) * n[a] / norm;
       }
     }
-    kept.push_back(p);
+    particles_[kept++] = p;
   }
-  particles_ = std::move(kept);
+  particles_.resize(kept);
   // Inflow: the first cell layer is refilled every step with particles of the profile.
   for (int s = 0; s < 2 * Dim; ++s) {
     if (!inflow[s]) continue;
