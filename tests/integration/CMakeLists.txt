@@ -14,8 +14,8 @@ add_test(NAME report_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_bro
 add_test(NAME pair_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_batch.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 # Small real cases against stored references (tests/reference/NAME.json, written by
 # MPAPIC_UPDATE_REFERENCES=1 ctest -R pair_ci). Each uses both cores: one at a time.
-# Measured on 2 shared cores under load 6-10: vortex_sheet_2d_ci 25-50 s, channel_2d_ci 15 min
-# (over budget: APIC at 220 x 41 to t = 5 took 4-8 min per run; ctest -LE pair_ci skips them).
+# Measured on 2 shared cores: vortex_sheet_2d_ci 25-50 s; channel_2d_ci 15 min under load 6-10,
+# 4 min at load 4 with the OpenFOAM reference reused (over the 3 min budget; ctest -LE pair_ci skips them).
 foreach(name vortex_sheet_2d_ci channel_2d_ci)
   if(EXISTS ${PROJECT_SOURCE_DIR}/tests/reference/${name}.json)
     add_test(NAME pair_ci_${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_ci.sh $<TARGET_FILE:mpapic>
