@@ -483,6 +483,7 @@ void read_tools(TableReader& root, Case& c) {
     f.far_cell = r.non_negative("far_cell", f.far_cell);
     f.convection = r.choice<std::string>("convection", f.convection,
                                          {{"linear", "linear"}, {"linearUpwind", "linearUpwind"}});
+    f.time_scheme = r.choice<std::string>("time_scheme", f.time_scheme, {{"backward", "backward"}, {"Euler", "Euler"}});
     r.finish();
   }
   if (const toml::table* t = root.table("compare")) {

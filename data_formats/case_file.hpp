@@ -141,6 +141,7 @@ struct OpenFoamSpec {
   double wall_cell = 0.0;         // bodyfitted: first cell height at the obstacle; 0: a quarter of the tangential spacing
   double far_cell = 0.0;          // bodyfitted: largest cell away from the obstacle; 0: 5x the cell size next to it
   std::string convection = "linear";  // div(phi,U): "linear" (Gauss linear) | "linearUpwind"
+  std::string time_scheme = "backward";  // ddtSchemes default: "backward" (2nd order) | "Euler"
 };
 
 struct CompareSpec {

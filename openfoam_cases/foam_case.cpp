@@ -88,7 +88,7 @@ FoamDictionary control_dict(const Case& c, const FoamCase& fc) {
 
 FoamDictionary fv_schemes(const Case& c, const FoamCase& fc) {
   FoamDictionary d;
-  d.sub("ddtSchemes").set("default", "backward");
+  d.sub("ddtSchemes").set("default", c.openfoam.time_scheme);
   d.sub("gradSchemes").set("default", "Gauss linear");
   auto& div = d.sub("divSchemes");
   div.set("default", "none");

@@ -82,3 +82,8 @@ set_tests_properties(foam_diverged PROPERTIES ENVIRONMENT "FOAM_TEST_STARTED=1" 
 add_test(NAME compare_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/compare_cli.sh $<TARGET_FILE:mpapic>
          ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/test_scratch/integration_compare)
 set_tests_properties(compare_cli PROPERTIES TIMEOUT 300 ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
+
+# [openfoam].time_scheme reaches fvSchemes (channel_2d is validated with Euler).
+add_test(NAME foam_time_scheme_in_fvschemes
+  COMMAND sh -c "rm -rf ${PROJECT_BINARY_DIR}/test_scratch/foam_ddt && $<TARGET_FILE:mpapic> foam ${PROJECT_SOURCE_DIR}/cases/channel_2d.toml --out ${PROJECT_BINARY_DIR}/test_scratch/foam_ddt --mesh matched --set domain.cells=[220,41] --no-run --quiet && grep -Eq 'default +Euler;' ${PROJECT_BINARY_DIR}/test_scratch/foam_ddt/openfoam/system/fvSchemes")
+set_tests_properties(foam_time_scheme_in_fvschemes PROPERTIES ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam" TIMEOUT 120)
