@@ -330,6 +330,7 @@ void read_sections(TableReader& root, Case& c) {
                                                       [](auto v) { return v >= 1 && v <= 64; }));
     a.seed = static_cast<std::uint64_t>(r.integer("seed", 1, "an integer >= 0", [](auto v) { return v >= 0; }));
     a.advection = r.choice<Advection>("advection", a.advection, {{"rk2", Advection::rk2}, {"rk3", Advection::rk3}});
+    a.splitting = r.choice<Splitting>("splitting", a.splitting, {{"chorin", Splitting::chorin}, {"reflection", Splitting::reflection}});
     r.finish();
   }
   if (const toml::table* t = root.table("pressure")) {
@@ -358,6 +359,7 @@ void read_sections(TableReader& root, Case& c) {
     in.type = r.choice<InitialType>("type", std::nullopt,
                                     {{"rest", InitialType::rest}, {"uniform", InitialType::uniform},
                                      {"taylor_green", InitialType::taylor_green}, {"shear_layer", InitialType::shear_layer},
+                                     {"double_shear_layer", InitialType::double_shear_layer},
                                      {"abc", InitialType::abc}});
     in.velocity = r.number("velocity", 1.0);
     in.microrotation = r.number("microrotation", 0.0);

@@ -65,12 +65,17 @@ struct MicropolarSpec {
 
 enum class Kernel { linear, quadratic };
 enum class Advection { rk2, rk3 };
+// Pressure-transport splitting of one step: Chorin's (advect dt, project), first order in dt,
+// or advection-reflection (Zehnder, Narain & Thomaszewski 2018: advect dt/2, project and
+// reflect, advect dt/2, project), whose projection removes far less energy.
+enum class Splitting { chorin, reflection };
 
 struct ApicSpec {
   Kernel kernel = Kernel::quadratic;
   int particles_per_cell = 4;
   std::uint64_t seed = 1;
   Advection advection = Advection::rk2;
+  Splitting splitting = Splitting::chorin;
 };
 
 enum class SolidMethod { fractions, voxels };
@@ -89,7 +94,7 @@ struct TimeSpec {
   double blowup_cfl = 5.0;   // measured CFL above this stops the run
 };
 
-enum class InitialType { rest, uniform, taylor_green, shear_layer, abc };
+enum class InitialType { rest, uniform, taylor_green, shear_layer, double_shear_layer, abc };
 
 struct InitialSpec {
   InitialType type = InitialType::rest;

@@ -52,6 +52,14 @@ Vec3d initial_velocity(const Case& c, const Vec3d& x) {
       const double bump = std::exp(-std::pow((x[1] - yc) / (4 * in.thickness), 2));
       return {in.velocity * std::tanh(eta), in.perturbation * in.velocity * std::sin(kx * (x[0] - d.origin[0])) * bump, 0};
     }
+    case InitialType::double_shear_layer: {
+      // Bell, Colella & Glaz 1989: u = U tanh((y - Ly/4)/delta) below Ly/2, U tanh((3Ly/4 - y)/delta)
+      // above; v = eps U sin(2 pi m x / Lx). Exactly divergence-free (u(y), v(x)).
+      const double s = (x[1] - d.origin[1]) / d.size[1];
+      const double eta = (s <= 0.5 ? s - 0.25 : 0.75 - s) * d.size[1] / in.thickness;
+      const double kx = 2 * std::numbers::pi * in.modes / d.size[0];
+      return {in.velocity * std::tanh(eta), in.perturbation * in.velocity * std::sin(kx * (x[0] - d.origin[0])), 0};
+    }
   }
   return {0, 0, 0};
 }

@@ -28,7 +28,7 @@ template <int Dim>
 Simulation<Dim>::Simulation(const Case& c)
     : case_(c), grid_(case_grid<Dim>(c)), constraints_(build_constraints<Dim>(c, grid_)),
       v_(make_face_velocity<Dim>(grid_)), w_(make_microrotation<Dim>(grid_)),
-      pressure_(grid_, GridShape<Dim>::cell_staggering()), rng_(c.apic.seed) {
+      pressure_(grid_, GridShape<Dim>::cell_staggering()), pressure_sum_(pressure_), rng_(c.apic.seed) {
   if (c.domain.dim != Dim) throw std::invalid_argument("Simulation<" + std::to_string(Dim) + "> given a " + std::to_string(c.domain.dim) + "D case");
   ProjectionSetup<Dim> setup;
   setup.grid = grid_;
@@ -54,34 +54,18 @@ StepReport Simulation<Dim>::advance(double dt) {
   report.dt = dt;
   report.force.assign(case_.obstacles.size(), Vec3d{0, 0, 0});
   current_ = &report;
-  const bool exchange = case_.micropolar.nu_t > 0;  // nu_t = 0: plain APIC, bit for bit
-  const bool on_particles = case_.micropolar.exchange_on == ExchangeOn::particle;
-  double energy = energy_end_;
   mark_ = Clock::now();
+  std::fill(pressure_sum_.data.begin(), pressure_sum_.data.end(), 0.0);
+  if (case_.apic.splitting == Splitting::reflection) {
+    // Advection-reflection (solver/advection_reflection.md): the first half step's pressure
+    // impulse is applied twice (projection, then reflection), so it weighs 2 in the step's
+    // force and pressure; the second half's once.
+    substep(0.5 * dt, true, dt, report);
+    substep(0.5 * dt, false, dt, report);
+  } else {
+    substep(dt, false, dt, report);
+  }
 
-  if (exchange && on_particles) exchange_particles(dt);  // the seed's form, before P2G
-  transfer_to_grid();
-  record(Phase::transfer, energy);
-  apply_body_force(dt);
-  record(Phase::body_force, energy);
-  if (exchange && !on_particles) exchange_grid(dt);
-  record(Phase::exchange, energy);
-  apply_viscosity(dt, report);
-  record(Phase::viscosity, energy);
-  project(dt, report);
-  record(Phase::projection, energy);
-  energy_end_ = energy;
-  budget_.kinetic = kinetic_energy();
-  budget_.microrotation = microrotation_energy();
-
-  transfer_to_particles();
-  advect(dt);
-  record(Phase::advection, energy);
-  fix_boundaries();
-  record(Phase::boundary, energy);
-
-  time_ += dt;
-  ++step_;
   double vmax = 0;
   for (const auto& p : particles_) {
     double s = 0;
@@ -97,6 +81,66 @@ StepReport Simulation<Dim>::advance(double dt) {
   }
   current_ = nullptr;
   return report;
+}
+
+// One transport-projection pass of length h_t: P2G, body force, exchange, viscosity,
+// projection (and with `reflect` the reflection 2 P u* - u* the particles then carry),
+// G2P, advection, boundary fix-up. Forces and pressure are added to `report` as impulses
+// over the full step dt.
+template <int Dim>
+void Simulation<Dim>::substep(double h_t, bool reflect, double dt, StepReport& report) {
+  const bool exchange = case_.micropolar.nu_t > 0;  // nu_t = 0: plain APIC, bit for bit
+  const bool on_particles = case_.micropolar.exchange_on == ExchangeOn::particle;
+  const bool last = !reflect;
+  double energy = energy_end_;
+  StepReport part;
+  part.force.assign(case_.obstacles.size(), Vec3d{0, 0, 0});
+
+  if (exchange && on_particles) exchange_particles(h_t);  // the seed's form, before P2G
+  transfer_to_grid();
+  record(Phase::transfer, energy);
+  apply_body_force(h_t);
+  record(Phase::body_force, energy);
+  if (exchange && !on_particles) exchange_grid(h_t);
+  record(Phase::exchange, energy);
+  apply_viscosity(h_t, part);
+  record(Phase::viscosity, energy);
+  const std::vector<Vec3d> viscous = part.force;
+  FaceVelocity<Dim> before_projection;
+  if (reflect) before_projection = v_;
+  project(h_t, part);
+  // The projection's impulse phi, applied once more by the reflection.
+  const double weight = (reflect ? 2.0 : 1.0) * h_t / dt;
+  FaceVelocity<Dim> divergence_free;
+  if (reflect) {
+    divergence_free = v_;
+    for (int a = 0; a < Dim; ++a)
+      for (std::size_t l = 0; l < v_[a].size(); ++l) v_[a].data[l] = 2 * v_[a].data[l] - before_projection[a].data[l];
+  }
+  record(Phase::projection, energy);  // with `reflect`, projection and reflection together
+  const double share = h_t / dt;
+  for (std::size_t k = 0; k < report.force.size(); ++k)
+    for (int a = 0; a < Dim; ++a)
+      report.force[k][a] += part.force[k][a] * share + (part.force[k][a] - viscous[k][a]) * (weight - share);
+  for (std::size_t l = 0; l < pressure_.size(); ++l) pressure_sum_.data[l] += weight * pressure_.data[l];
+  report.pressure_iterations += part.pressure_iterations;
+  report.viscosity_iterations += part.viscosity_iterations;
+  report.max_divergence = part.max_divergence;
+  energy_end_ = energy;
+  if (last) {
+    pressure_.data = pressure_sum_.data;
+    budget_.kinetic = kinetic_energy();
+    budget_.microrotation = microrotation_energy();
+  }
+
+  transfer_to_particles();
+  if (reflect) v_ = divergence_free;  // the reflected field is carried, the projected one carries
+  advect(h_t);
+  record(Phase::advection, energy);
+  fix_boundaries();
+  record(Phase::boundary, energy);
+  time_ += h_t;
+  if (last) ++step_;
 }
 
 template <int Dim>

@@ -59,7 +59,8 @@ class Simulation {
   // dt from CFL and max_dt, shortened to land exactly on `next_output`.
   double choose_dt(double next_output) const;
   // One full step: P2G, body force, exchange, viscosity, projection, G2P, advection,
-  // boundary fix-up. Throws BlowUp.
+  // boundary fix-up; with apic.splitting = reflection twice over dt/2, the first
+  // projection followed by a reflection. Throws BlowUp.
   StepReport advance(double dt);
 
   // The phases, public so tests can run a step with one of them left out.
@@ -95,6 +96,7 @@ class Simulation {
   const FaceVelocity<Dim>& face_fraction() const { return fraction_; }
 
  private:
+  void substep(double h_t, bool reflect, double dt, StepReport& report);
   void seed_particles();
   void seed_cell(const Index<Dim>& cell, bool inflow, int side);
   void extrapolate_empty_faces(const std::vector<StaggeredField<Dim>>& mass);
@@ -108,6 +110,7 @@ class Simulation {
   FaceVelocity<Dim> v_;
   Microrotation<Dim> w_;
   StaggeredField<Dim> pressure_;
+  StaggeredField<Dim> pressure_sum_;  // the step's pressure impulse / dt, summed over its projections
   FaceVelocity<Dim> fraction_, solid_velocity_;
   std::vector<Particle<Dim>> particles_;
   UniformStream rng_;

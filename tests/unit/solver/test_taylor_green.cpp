@@ -13,30 +13,8 @@
 namespace mpapic {
 namespace {
 
-struct Amplitudes { double a, b; };
-
-// A and B by least squares against the exact shapes on faces and nodes.
-Amplitudes fit(const Simulation<2>& s) {
-  const auto& g = s.grid();
-  double va = 0, vv = 0, wb = 0, ww = 0;
-  for (int c = 0; c < 2; ++c) {
-    const auto& f = s.velocity()[c];
-    for (std::size_t l = 0; l < f.size(); ++l) {
-      const auto x = g.position(f.stagger, GridShape<2>::unlinear(f.dims, l));
-      const double shape = c == 0 ? std::sin(x[0]) * std::cos(x[1]) : -std::cos(x[0]) * std::sin(x[1]);
-      va += f.data[l] * shape;
-      vv += shape * shape;
-    }
-  }
-  const auto& w = s.microrotation()[0];
-  for (std::size_t l = 0; l < w.size(); ++l) {
-    const auto x = g.position(w.stagger, GridShape<2>::unlinear(w.dims, l));
-    const double shape = std::sin(x[0]) * std::sin(x[1]);
-    wb += w.data[l] * shape;
-    ww += shape * shape;
-  }
-  return {va / vv, wb / ww};
-}
+using test_cases::Amplitudes;
+using test_cases::fit;
 
 // The amplitude ODE, integrated with RK4 at a tiny step.
 Amplitudes exact(const Case& c, double t) {
