@@ -3,6 +3,7 @@
 // solver writes, the readers return and the comparison works on. No VTK types here.
 
 #include <array>
+#include <deque>
 #include <filesystem>
 #include <string>
 #include <utility>
@@ -22,11 +23,13 @@ struct GridFrame {
   std::array<double, 3> origin{0, 0, 0};     // the first cell centre
   std::array<double, 3> spacing{1, 1, 1};
   double time = 0.0;
-  std::vector<FieldArray> arrays;
+  // A deque: add() appends, and appending to a deque never moves its elements, so the
+  // reference add() returns stays valid while more arrays are added (a vector's would not).
+  std::deque<FieldArray> arrays;
 
   std::size_t point_count() const { return std::size_t(cells[0]) * cells[1] * cells[2]; }
   const FieldArray* find(const std::string& name) const;
-  FieldArray& add(const std::string& name, int components);  // zero-filled
+  FieldArray& add(const std::string& name, int components);  // zero-filled; valid as long as the frame
 };
 
 // VTK XML ImageData, binary appended with zlib compression; ParaView opens it as it is.
