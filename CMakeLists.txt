@@ -11,11 +11,15 @@ endif()
 
 option(MPAPIC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MPAPIC_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# Only data_formats and the libFuzzer targets of tests/fuzz (clang; the `fuzz` preset).
+option(MPAPIC_FUZZ "Build only the fuzz targets (clang, libFuzzer)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenMP REQUIRED)
+if(NOT MPAPIC_FUZZ)
+  find_package(OpenMP REQUIRED)
+endif()
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -34,6 +38,12 @@ if(NOT MPAPIC_GIT_REVISION)
   set(MPAPIC_GIT_REVISION "unknown")
 endif()
 configure_file(data_formats/version.hpp.in ${CMAKE_BINARY_DIR}/generated/mpapic_version.hpp @ONLY)
+
+if(MPAPIC_FUZZ)
+  add_subdirectory(data_formats)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 # Libraries depend downward only: apps -> compare, solver, openfoam_cases -> data_formats.
 add_subdirectory(data_formats)

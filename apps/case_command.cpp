@@ -17,16 +17,12 @@ void add_case_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("case", "Validate a case file and print it with overrides applied");
   cmd->add_option("CASE", opt->file, "case file (TOML)")->required();
   cmd->add_option("--set", opt->overrides, "override a key: --set micropolar.nu_t=0.02");
-  cmd->callback([opt] {
-    try {
-      Case c = load_case(opt->file, opt->overrides);
-      std::cout << "# " << c.name << " (" << c.domain.dim << "D, " << c.domain.cells[0];
-      for (int a = 1; a < c.domain.dim; ++a) std::cout << " x " << c.domain.cells[a];
-      std::cout << " cells, h = " << c.domain.h() << ")\n" << c.resolved_toml << "\n";
-    } catch (const CaseError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      std::exit(2);
-    }
+  returns_code(cmd, [opt] {
+    Case c = load_case(opt->file, opt->overrides);
+    std::cout << "# " << c.name << " (" << c.domain.dim << "D, " << c.domain.cells[0];
+    for (int a = 1; a < c.domain.dim; ++a) std::cout << " x " << c.domain.cells[a];
+    std::cout << " cells, h = " << c.domain.h() << ")\n" << c.resolved_toml << "\n";
+    return 0;
   });
 }
 

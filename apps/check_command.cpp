@@ -14,7 +14,13 @@ namespace {
 
 int run_check(const std::string& metrics_path, const std::string& reference_path, bool update,
               const std::string& default_tolerance) {
-  const MetricsFile m = read_metrics_file(metrics_path);
+  MetricsFile m;
+  try {
+    m = read_metrics_file(metrics_path);
+  } catch (const std::exception& e) {  // a wrong type inside: name the file
+    const std::string what = e.what();
+    throw ReferenceError(what.starts_with(metrics_path) ? what : metrics_path + ": " + what);
+  }
   ReferenceMetrics ref;
   const bool exists = std::filesystem::exists(reference_path);
   if (exists) {
@@ -75,18 +81,13 @@ void add_check_command(CLI::App& app) {
   cmd->add_option("--default-tolerance", opt->default_tolerance,
                   "with --update on a new file: tolerance for every metric, e.g. relative:0.1, "
                   "absolute:0.05, interval:0.29:0.31");
-  cmd->callback([opt] {
-    int code = 2;
+  returns_code(cmd, [opt] {
     try {
-      code = run_check(opt->metrics, opt->reference, opt->update, opt->default_tolerance);
-    } catch (const ReferenceError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      code = 2;
+      return run_check(opt->metrics, opt->reference, opt->update, opt->default_tolerance);
     } catch (const std::filesystem::filesystem_error& e) {
       std::cerr << "error: " << e.what() << "\n";
-      code = 2;
+      return 2;
     }
-    if (code != 0) throw CLI::RuntimeError(code);
   });
 }
 

@@ -2,6 +2,8 @@
 // Each subcommand lives in its own apps/NAME_command.cpp and registers itself here.
 #include <CLI/CLI.hpp>
 
+#include <functional>
+
 namespace mpapic::apps {
 void add_case_command(CLI::App& app);  // mpapic case CASE.toml [--set k=v]: validate and print
 void add_compare_command(CLI::App& app);  // mpapic compare --ref R --test T... --out O [--case C]
@@ -10,4 +12,14 @@ void add_run_command(CLI::App& app);   // mpapic run CASE.toml --out DIR [--set 
 void add_check_command(CLI::App& app);   // mpapic check METRICS.json --reference REF.json [--update]
 void add_report_command(CLI::App& app);  // mpapic report RUN: RUN/report/index.html
 void add_pair_command(CLI::App& app);    // mpapic pair CASE.toml --nu-t ... --out RUN
+
+// The one exit-code policy: a command's body returns its exit code; exceptions it lets
+// through are mapped in main.cpp (bad input 2, blow-up 3, anything else 1 with its message).
+// No std::exit in callbacks: it would skip destructors (files half written, temporaries left).
+inline void returns_code(CLI::App* cmd, std::function<int()> body) {
+  cmd->callback([body = std::move(body)] {
+    const int code = body();
+    if (code != 0) throw CLI::RuntimeError(code);  // main returns it
+  });
+}
 }  // namespace mpapic::apps

@@ -6,6 +6,7 @@
 #include "apps/commands.hpp"
 #include "compare/compare_runs.hpp"
 #include "data_formats/case_file.hpp"
+#include "data_formats/file_write.hpp"
 
 namespace mpapic::apps {
 
@@ -21,7 +22,7 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("--out", opt->out, "output directory (metrics.json, series.csv, spectra.csv, pdf.csv, images/)")->required();
   cmd->add_option("--case", opt->case_file, "case file (default: the case recorded in a run.json)");
   cmd->add_option("--set", opt->overrides, "override a key of --case: --set domain.cells=[64,32]");
-  cmd->callback([opt] {
+  returns_code(cmd, [opt] {
     compare::CompareOptions o;
     o.reference = opt->ref;
     for (auto& t : opt->tests) o.tests.push_back(t);
@@ -34,18 +35,16 @@ void add_compare_command(CLI::App& app) {
     o.overrides = opt->overrides;
     for (auto& s : opt->overrides) o.command_line += " --set " + s;
     o.progress = &std::cerr;
+    // Anything compare cannot read is bad input (exit 2), whatever the exception says.
     try {
       compare::run_compare(o);
-    } catch (const CaseError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      std::exit(2);
-    } catch (const compare::InputError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      std::exit(2);
+    } catch (const WriteError&) {
+      throw;  // exit 1, the file named
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";
-      std::exit(2);
+      return 2;
     }
+    return 0;
   });
 }
 

@@ -63,6 +63,9 @@ int run_foam(const Options& opt) {
     if (opt.mesh == "bodyfitted") fo.mesh = FoamMesh::bodyfitted;
     fo.np = opt.np > 0 ? opt.np : c.openfoam.np;
     check_foam_case(c, fo);
+    if (const std::string why = foam_path_problem(fs::path(opt.out) / "openfoam"); !why.empty())
+      throw CaseError(opt.out + ": --out: OpenFOAM cannot run in this path (" + why +
+                      "); choose a path of letters, digits and . _ - / only");
   } catch (const CaseError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
@@ -162,10 +165,9 @@ void add_foam_command(CLI::App& app) {
   cmd->add_option("--np", opt->np, "MPI ranks (decomposePar + mpirun); default openfoam.np")->check(CLI::PositiveNumber);
   cmd->add_flag("--quiet", opt->quiet, "no progress output");
   cmd->add_flag("--no-run", opt->no_run, "write the case, its mesh and initial fields; do not start the solver");
-  cmd->callback([opt] {
+  returns_code(cmd, [opt] {
     opt->command_line = command_line();
-    int rc = run_foam(*opt);
-    if (rc != 0) std::exit(rc);
+    return run_foam(*opt);
   });
 }
 

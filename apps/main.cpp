@@ -1,8 +1,14 @@
 #include <cstdlib>
 #include <iostream>
+#include <new>
 
 #include "apps/commands.hpp"
+#include "compare/compare_runs.hpp"
+#include "data_formats/case_file.hpp"
+#include "data_formats/file_write.hpp"
+#include "data_formats/reference.hpp"
 #include "mpapic_version.hpp"
+#include "solver/simulation.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"mpapic: micropolar APIC against OpenFOAM, measured"};
@@ -15,12 +21,34 @@ int main(int argc, char** argv) {
   mpapic::apps::add_check_command(app);
   mpapic::apps::add_report_command(app);
   mpapic::apps::add_pair_command(app);
+  // Exit status: 0 done, 1 failed (a write, a child, a check), 2 bad input, 3 blow-up.
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     // Usage errors are bad input: exit 2 like every other bad input (CLI11 would use 100+).
     return (code == 0 || e.get_name() == "RuntimeError") ? code : 2;
+  } catch (const mpapic::CaseError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const mpapic::PathError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const mpapic::ReferenceError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const mpapic::compare::InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const mpapic::BlowUp& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 3;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "error: out of memory (a smaller domain.cells or apic.particles_per_cell needs less)\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
   }
   return EXIT_SUCCESS;
 }

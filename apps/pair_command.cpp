@@ -3,6 +3,10 @@
 // child `mpapic STEP ...` (the same executable), so a blow-up or crash of one run ends only
 // that run; the batch goes on, and the summary, RUN/pair.json, the report and the exit
 // code (1) say which one failed. Exit 2: bad input (nothing was run).
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -20,6 +24,7 @@
 #include "compare/report/pair_plan.hpp"
 #include "data_formats/case_file.hpp"
 #include "data_formats/provenance.hpp"
+#include "openfoam_cases/foam_run.hpp"
 
 namespace mpapic::apps {
 
@@ -57,6 +62,28 @@ std::string failure_text(const ChildResult& r) {
 }
 
 std::string child_executable();
+
+// An exclusive lock on RUN/.mpapic_pair.lock for the batch's lifetime (released by the
+// kernel when the process ends, even on kill -9): two batches would overwrite each other's
+// logs, pair.json and runs.
+class BatchLock {
+ public:
+  explicit BatchLock(const fs::path& run) {
+    const fs::path f = run / ".mpapic_pair.lock";
+    fd_ = ::open(f.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw CaseError(f.string() + ": cannot create the batch lock");
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw CaseError(run.string() + ": another mpapic pair is running into this --out; wait for it or choose another");
+    }
+  }
+  ~BatchLock() { ::close(fd_); }
+  BatchLock(const BatchLock&) = delete;
+  BatchLock& operator=(const BatchLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
 
 class Batch {
  public:
@@ -148,7 +175,11 @@ int run_pair(const Options& opt, const std::vector<std::string>& argv_text) {
   const int np = opt.np > 0 ? opt.np : base.openfoam.np;
 
   const fs::path run = opt.out;
+  if (const std::string why = openfoam::foam_path_problem(run / "openfoam"); !why.empty())
+    throw CaseError(opt.out + ": --out: OpenFOAM cannot run in this path (" + why +
+                    "); choose a path of letters, digits and . _ - / only");
   fs::create_directories(run / "logs");
+  const BatchLock lock(run);  // a second pair into the same --out is refused, not mixed in
   // The resolved case (batch overrides applied) for compare, so it sees what the runs saw.
   std::ofstream(run / "case.toml") << "# " << opt.case_file << " resolved by mpapic pair\n"
                                    << base.resolved_toml << "\n";

@@ -21,16 +21,7 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--out", opt->out, "output directory (fields, probes.csv, forces.csv, run.json)")->required();
   cmd->add_option("--set", opt->overrides, "override a key: --set micropolar.nu_t=0.02");
   cmd->add_flag("--quiet", opt->quiet, "no progress output");
-  cmd->callback([opt] {
-    Case c;
-    try {
-      c = load_case(opt->file, opt->overrides);
-    } catch (const CaseError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      std::exit(2);
-    }
-    std::exit(run_case(c, RunOptions{opt->out, opt->quiet}));
-  });
+  returns_code(cmd, [opt] { return run_case(load_case(opt->file, opt->overrides), RunOptions{opt->out, opt->quiet}); });
 }
 
 }  // namespace mpapic::apps

@@ -7,6 +7,7 @@ add_library(mpapic_data_formats
   time_series_csv.cpp
   metrics.cpp
   json_file.cpp
+  file_write.cpp
   foam_dictionary.cpp
   reference.cpp
 )

@@ -7,6 +7,10 @@
 #include <set>
 #include <sstream>
 
+#include <unistd.h>
+
+#include <climits>
+
 #include <toml++/toml.h>
 
 namespace mpapic {
@@ -34,7 +38,57 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   return prev[b.size()];
 }
 
+bool valid_utf8(const std::string& s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const unsigned c = static_cast<unsigned char>(s[i]);
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    int n = 0;
+    unsigned lo = 0x80, hi = 0xBF;  // the second byte's range: no overlong forms, no surrogates
+    if (c >= 0xC2 && c <= 0xDF) n = 1;
+    else if (c >= 0xE0 && c <= 0xEF) n = 2, lo = c == 0xE0 ? 0xA0 : lo, hi = c == 0xED ? 0x9F : hi;
+    else if (c >= 0xF0 && c <= 0xF4) n = 3, lo = c == 0xF0 ? 0x90 : lo, hi = c == 0xF4 ? 0x8F : hi;
+    else return false;
+    if (i + n >= s.size()) return false;
+    const unsigned d = static_cast<unsigned char>(s[i + 1]);
+    if (d < lo || d > hi) return false;
+    for (int k = 2; k <= n; ++k)
+      if ((static_cast<unsigned char>(s[i + k]) & 0xC0) != 0x80) return false;
+    i += n + 1;
+  }
+  return true;
+}
+
+std::uint64_t machine_memory_bytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? std::uint64_t(pages) * std::uint64_t(page) : 0;
+}
+
+std::uint64_t estimated_run_bytes(const Case& c) {
+  // Peak resident memory of `mpapic run`, measured per cell (grid fields, the pressure
+  // solver's levels) and per particle (position, channels, affine matrices): 2D 487 + 88 ppc
+  // bytes, 3D 584 + 216 ppc (one-step runs at 512^2 / 64^3, ppc 1 and 16 / 8), with a
+  // quarter more for what longer runs add (vector growth, the boundary fix-up).
+  const bool three = c.domain.dim == 3;
+  const double per_cell = three ? 730.0 : 610.0, per_particle = three ? 270.0 : 110.0;
+  double cells = 1;
+  for (int a = 0; a < c.domain.dim; ++a) cells *= c.domain.cells[a];
+  const double bytes = cells * (per_cell + per_particle * c.apic.particles_per_cell) + 64e6;  // + the program
+  return bytes > 1.8e19 ? UINT64_MAX : static_cast<std::uint64_t>(bytes);
+}
+
 namespace {
+
+std::string bytes_text(double b) {
+  std::ostringstream s;
+  s.precision(3);
+  if (b >= 1e12) s << b / 1e12 << " TB";
+  else if (b >= 1e9) s << b / 1e9 << " GB";
+  else s << b / 1e6 << " MB";
+  return s.str();
+}
 
 std::string where(const toml::source_region& src, const std::string& fallback) {
   std::string file = src.path ? *src.path : fallback;
@@ -116,7 +170,25 @@ class TableReader {
     }
     auto v = n->value_exact<std::string>();
     if (!v) fail(key, "a string");
+    if (!valid_utf8(*v)) fail(key, "a string of valid UTF-8");
     return *v;
+  }
+  // A name that becomes part of a CSV column header ("NAME_ux") and of file contents.
+  std::string csv_name(const std::string& key, const std::string& def) {
+    const std::string v = string(key, def);
+    const bool ok = !v.empty() && std::none_of(v.begin(), v.end(), [](char ch) {
+      return ch == ',' || ch == '"' || ch == '\'' || static_cast<unsigned char>(ch) < 0x20 || ch == 0x7F;
+    });
+    if (!ok) fail(key, "a non-empty name without commas, quotes or control characters (it heads CSV columns)");
+    return v;
+  }
+  // An integer narrowed to int: the range is checked on the 64-bit value first, so
+  // 2147483648 is refused rather than wrapped to -2147483648.
+  int bounded(const std::string& key, std::optional<std::int64_t> def, std::int64_t lo, std::int64_t hi,
+              std::function<bool(std::int64_t)> ok = {}, const std::string& expected = "") {
+    const std::string what = !expected.empty() ? expected
+                                               : "an integer from " + std::to_string(lo) + " to " + std::to_string(hi);
+    return static_cast<int>(integer(key, def, what, [&](std::int64_t v) { return v >= lo && v <= hi && (!ok || ok(v)); }));
   }
   template <class E>
   E choice(const std::string& key, std::optional<E> def, const std::vector<std::pair<const char*, E>>& options) {
@@ -207,6 +279,9 @@ void apply_override(toml::table& root, const std::string& spec, std::map<std::st
   std::stringstream ks(key);
   for (std::string p; std::getline(ks, p, '.');) parts.push_back(p);
   std::string origin = "--set " + spec;
+  if (key.back() == '.' || std::any_of(parts.begin(), parts.end(), [](const std::string& p) { return p.empty(); }))
+    throw CaseError(origin + ": the key \"" + key + "\" has an empty part; expected names joined by dots, e.g. micropolar.nu_t");
+  if (!valid_utf8(spec)) throw CaseError(origin + ": expected valid UTF-8");
   std::string dotted;  // the path as TableReader names it: obstacle[0].radius
   toml::table parsed;
   try {
@@ -251,16 +326,18 @@ void read_domain(TableReader& root, Case& c) {
   if (!t) root.fail("domain", "a [domain] table with dim, size, cells and boundary");
   TableReader r(*t, "domain", root.file());
   auto& d = c.domain;
-  d.dim = static_cast<int>(r.integer("dim", std::nullopt, "2 or 3", [](auto v) { return v == 2 || v == 3; }));
+  d.dim = r.bounded("dim", std::nullopt, 2, 3, {}, "2 or 3");
   d.origin = r.vec("origin", Vec3d{0, 0, 0}, d.dim);
   d.size = r.vec("size", std::nullopt, d.dim);
   for (int a = 0; a < d.dim; ++a)
     if (d.size[a] <= 0) r.fail("size", "positive lengths");
-  auto cells = r.numbers("cells", std::nullopt, d.dim, "an array of " + std::to_string(d.dim) + " integers >= 4");
+  const std::string cells_expected = "an array of " + std::to_string(d.dim) + " integers from 4 to 2^31 - 1";
+  auto cells = r.numbers("cells", std::nullopt, d.dim, cells_expected);
   for (int a = 0; a < d.dim; ++a) {
-    if (cells[a] != std::floor(cells[a]) || cells[a] < 4) r.fail("cells", "an array of " + std::to_string(d.dim) + " integers >= 4");
+    if (cells[a] != std::floor(cells[a]) || cells[a] < 4 || cells[a] > INT_MAX) r.fail("cells", cells_expected);
     d.cells[a] = static_cast<int>(cells[a]);
   }
+
   double h = d.size[0] / d.cells[0];
   for (int a = 1; a < d.dim; ++a)
     if (std::abs(d.size[a] / d.cells[a] - h) > 1e-9 * h)
@@ -326,8 +403,7 @@ void read_sections(TableReader& root, Case& c) {
     TableReader r(*t, "apic", root.file());
     auto& a = c.apic;
     a.kernel = r.choice<Kernel>("kernel", a.kernel, {{"linear", Kernel::linear}, {"quadratic", Kernel::quadratic}});
-    a.particles_per_cell = static_cast<int>(r.integer("particles_per_cell", a.particles_per_cell, "an integer from 1 to 64",
-                                                      [](auto v) { return v >= 1 && v <= 64; }));
+    a.particles_per_cell = r.bounded("particles_per_cell", a.particles_per_cell, 1, 64);
     a.seed = static_cast<std::uint64_t>(r.integer("seed", 1, "an integer >= 0", [](auto v) { return v >= 0; }));
     a.advection = r.choice<Advection>("advection", a.advection, {{"rk2", Advection::rk2}, {"rk3", Advection::rk3}});
     r.finish();
@@ -336,7 +412,7 @@ void read_sections(TableReader& root, Case& c) {
     TableReader r(*t, "pressure", root.file());
     auto& p = c.pressure;
     p.tolerance = r.number("tolerance", p.tolerance, "a number in (0, 0.1]", [](double x) { return x > 0 && x <= 0.1; });
-    p.max_iterations = static_cast<int>(r.integer("max_iterations", p.max_iterations, "an integer >= 1", [](auto v) { return v >= 1; }));
+    p.max_iterations = r.bounded("max_iterations", p.max_iterations, 1, INT_MAX);
     p.solids = r.choice<SolidMethod>("solids", p.solids, {{"fractions", SolidMethod::fractions}, {"voxels", SolidMethod::voxels}});
     r.finish();
   }
@@ -370,7 +446,7 @@ void read_sections(TableReader& root, Case& c) {
     in.abc = r.vec("abc", Vec3d{1, 1, 1}, 3);
     in.thickness = r.positive("thickness", in.thickness);
     in.perturbation = r.non_negative("perturbation", in.perturbation);
-    in.modes = static_cast<int>(r.integer("modes", 1, "an integer >= 1", [](auto v) { return v >= 1; }));
+    in.modes = r.bounded("modes", 1, 1, INT_MAX);
     if (in.type == InitialType::abc && dim != 3) r.fail("type", "\"abc\" only in 3D (domain.dim = 3)");
     r.finish();
   }
@@ -406,7 +482,7 @@ void read_obstacles(TableReader& root, Case& c) {
     if (!t) throw CaseError(where(arr->get(i)->source(), root.file()) + ": " + prefix + ": expected a table");
     TableReader r(*t, prefix, root.file());
     ObstacleSpec o;
-    o.name = r.string("name", "obstacle" + std::to_string(i));
+    o.name = r.csv_name("name", "obstacle" + std::to_string(i));
     o.shape = r.choice<ObstacleShape>("shape", std::nullopt,
                                       {{"disc", ObstacleShape::disc}, {"sphere", ObstacleShape::sphere},
                                        {"cylinder", ObstacleShape::cylinder}, {"box", ObstacleShape::box}});
@@ -461,7 +537,7 @@ void read_probes(TableReader& root, Case& c) {
     if (!t) throw CaseError(where(arr->get(i)->source(), root.file()) + ": " + prefix + ": expected a table");
     TableReader r(*t, prefix, root.file());
     ProbeSpec p;
-    p.name = r.string("name", "probe" + std::to_string(i));
+    p.name = r.csv_name("name", "probe" + std::to_string(i));
     p.position = r.vec("position", std::nullopt, c.domain.dim);
     if (!inside_domain(c.domain, p.position, 0)) r.fail("position", "a point inside the domain");
     r.finish();
@@ -476,14 +552,22 @@ void read_tools(TableReader& root, Case& c) {
     f.mesh = r.choice<FoamMesh>("mesh", f.mesh, {{"matched", FoamMesh::matched}, {"bodyfitted", FoamMesh::bodyfitted}});
     f.solver = r.choice<std::string>("solver", f.solver, {{"pimpleFoam", "pimpleFoam"}, {"icoFoam", "icoFoam"}});
     f.max_courant = r.number("max_courant", f.max_courant, "a number in (0, 5]", [](double x) { return x > 0 && x <= 5; });
-    f.np = static_cast<int>(r.integer("np", 1, "an integer >= 1", [](auto v) { return v >= 1; }));
-    f.obstacle_faces = static_cast<int>(r.integer("obstacle_faces", f.obstacle_faces, "a multiple of 4, at least 16",
-                                                  [](auto v) { return v >= 16 && v % 4 == 0; }));
+    f.np = r.bounded("np", 1, 1, 65536);
+    f.obstacle_faces = r.bounded("obstacle_faces", f.obstacle_faces, 16, 1 << 20, [](auto v) { return v % 4 == 0; },
+                                 "a multiple of 4 from 16 to 1048576");
     f.wall_cell = r.non_negative("wall_cell", f.wall_cell);
     f.far_cell = r.non_negative("far_cell", f.far_cell);
     f.convection = r.choice<std::string>("convection", f.convection,
                                          {{"linear", "linear"}, {"linearUpwind", "linearUpwind"}});
     f.time_scheme = r.choice<std::string>("time_scheme", f.time_scheme, {{"backward", "backward"}, {"Euler", "Euler"}});
+    r.finish();
+  }
+  c.limits.memory_bytes = machine_memory_bytes();
+  if (const toml::table* t = root.table("limits")) {
+    TableReader r(*t, "limits", root.file());
+    const double gb = r.positive("memory_gb", std::nullopt);
+    c.limits.memory_bytes = gb * 1e9 >= 1.8e19 ? UINT64_MAX : static_cast<std::uint64_t>(gb * 1e9);
+    c.limits.memory_given = true;
     r.finish();
   }
   if (const toml::table* t = root.table("compare")) {
@@ -506,6 +590,24 @@ void read_tools(TableReader& root, Case& c) {
     }
     r.finish();
   }
+}
+
+// Before anything is allocated: a grid the machine cannot hold is bad input (exit 2), not
+// an abort minutes later.
+void check_limits(TableReader& root, const Case& c) {
+  TableReader r(*root.table("domain"), "domain", root.file());
+  const std::uint64_t need = estimated_run_bytes(c);
+  if (c.limits.memory_bytes > 0 && need > c.limits.memory_bytes) {
+    std::string grid;
+    for (int a = 0; a < c.domain.dim; ++a) grid += (a ? " x " : "") + std::to_string(c.domain.cells[a]);
+    r.fail("cells", "a grid that fits in memory: " + grid + " cells with apic.particles_per_cell = " +
+                        std::to_string(c.apic.particles_per_cell) + " need about " + bytes_text(double(need)) +
+                        " (estimate), over the limit of " + bytes_text(double(c.limits.memory_bytes)) +
+                        (c.limits.memory_given ? " (limits.memory_gb)" : " (this machine's memory; [limits] memory_gb sets another)"));
+  }
+  double total = 1;
+  for (int a = 0; a < c.domain.dim; ++a) total *= c.domain.cells[a];
+  if (total > INT_MAX) r.fail("cells", "at most 2^31 - 1 cells in total (the solver's grid index)");
 }
 
 }  // namespace
@@ -533,6 +635,7 @@ Case parse_case(const std::string& toml_text, const std::string& source_name, co
   read_probes(root, c);
   read_tools(root, c);
   root.finish();
+  check_limits(root, c);
   for (double t : {c.time.output_interval})
     if (t > c.time.end) throw CaseError(source_name + ": time.output_interval: expected at most time.end");
   std::ostringstream s;

@@ -150,6 +150,11 @@ struct CompareSpec {
   std::vector<double> window;      // [x0, x1, y0, y1(, z0, z1)] for windowed spectra; empty: none
 };
 
+struct LimitsSpec {
+  std::uint64_t memory_bytes = 0;  // estimated run memory above this is refused; 0: no check
+  bool memory_given = false;       // from [limits] memory_gb (else the machine's memory)
+};
+
 struct Case {
   std::filesystem::path source;  // the file it was read from
   std::string name;
@@ -166,6 +171,7 @@ struct Case {
   std::vector<ProbeSpec> probes;
   OpenFoamSpec openfoam;
   CompareSpec compare;
+  LimitsSpec limits;
   std::map<std::string, std::pair<double, double>> benchmark;  // published intervals
   std::vector<std::string> overrides;  // the --set strings applied, in order
   std::string resolved_toml;           // the case after overrides, as TOML (for provenance)
@@ -176,6 +182,13 @@ struct Case {
 Case load_case(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 Case parse_case(const std::string& toml_text, const std::string& source_name,
                 const std::vector<std::string>& overrides = {});
+
+// Peak memory of `mpapic run` on this case, estimated from the cell and particle counts.
+std::uint64_t estimated_run_bytes(const Case& c);
+// The machine's physical memory (0 if unknown).
+std::uint64_t machine_memory_bytes();
+// Well-formed UTF-8 (no overlong forms, surrogates or truncated sequences).
+bool valid_utf8(const std::string& s);
 
 // Levenshtein distance, for "did you mean" suggestions.
 std::size_t edit_distance(const std::string& a, const std::string& b);

@@ -1,4 +1,5 @@
 #include "data_formats/foam_dictionary.hpp"
+#include "data_formats/file_write.hpp"
 
 #include <cctype>
 #include <charconv>
@@ -193,10 +194,7 @@ std::string foam_file_text(const std::string& foam_class, const std::string& obj
 void write_foam_file(const std::filesystem::path& file, const std::string& foam_class, const std::string& object,
                      const FoamDictionary& dict, const std::string& location) {
   std::filesystem::create_directories(file.parent_path());
-  std::ofstream out(file);
-  if (!out) throw std::runtime_error(file.string() + ": cannot write");
-  out << foam_file_text(foam_class, object, dict, location);
-  if (!out) throw std::runtime_error(file.string() + ": write failed");
+  write_text_file(file, foam_file_text(foam_class, object, dict, location));
 }
 
 // ---- reading fields back -------------------------------------------------------------

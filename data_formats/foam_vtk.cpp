@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "data_formats/json_file.hpp"
+#include "data_formats/vtk_xml.hpp"
 #include <vtkCellData.h>
 #include <vtkPointData.h>
 #include <vtkUnstructuredGrid.h>
@@ -29,8 +30,8 @@ std::vector<FoamSeriesEntry> read_series(const fs::path& series, const std::stri
   stem = stem.substr(0, stem.size() - std::string(ext + ".series").size());
   std::vector<FoamSeriesEntry> out;
   for (auto& f : j["files"]) {
-    if (!f.contains("name") || !f.contains("time") || !f["time"].is_number())
-      throw std::runtime_error(series.string() + ": each entry needs \"name\" and a numeric \"time\"");
+    if (!f.is_object() || !f.contains("name") || !f["name"].is_string() || !f.contains("time") || !f["time"].is_number())
+      throw std::runtime_error(series.string() + ": each entry needs a string \"name\" and a numeric \"time\"");
     fs::path file = series.parent_path() / f["name"].get<std::string>();
     if (!fs::exists(file)) file = series.parent_path() / (stem + f["name"].get<std::string>() + ext);
     if (!fs::exists(file))
@@ -94,6 +95,7 @@ vtkSmartPointer<vtkUnstructuredGrid> read_foam_internal(const fs::path& file) {
     return cells_only(reader->GetOutput(), file);
   }
   require_xml(file);
+  require_shallow_xml(file);
   vtkXMLDataElement* root = vtkXMLUtilities::ReadElementFromFile(file.c_str());
   if (!root) throw std::runtime_error(file.string() + ": not a readable .vtm (XML) file");
   std::string internal;
@@ -112,6 +114,7 @@ vtkSmartPointer<vtkUnstructuredGrid> read_foam_internal(const fs::path& file) {
   fs::path vtu = file.parent_path() / internal;
   if (!fs::exists(vtu)) throw std::runtime_error(file.string() + ": refers to " + vtu.string() + ", which does not exist");
   require_xml(vtu);
+  require_shallow_xml(vtu);
   vtkNew<vtkXMLUnstructuredGridReader> reader;
   reader->SetFileName(vtu.c_str());
   reader->Update();

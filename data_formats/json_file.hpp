@@ -8,7 +8,7 @@ namespace mpapic {
 
 // Throws std::runtime_error "FILE: cannot open" / "FILE: not JSON: <parser message>".
 nlohmann::json read_json_file(const std::filesystem::path& file);
-// Indented by 2; throws std::runtime_error "FILE: cannot write".
+// Indented by 2, through a temporary and a rename; throws WriteError "FILE: ...".
 void write_json_file(const nlohmann::json& j, const std::filesystem::path& file);
 
 }  // namespace mpapic

@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "data_formats/file_write.hpp"
+
 namespace mpapic {
 
 const char* to_string(ToleranceKind k) {
@@ -60,11 +62,12 @@ Tolerance tolerance_from(const nlohmann::json& e, const std::string& where) {
   if (kind == "absolute" || kind == "relative") {
     t.kind = kind == "absolute" ? ToleranceKind::absolute : ToleranceKind::relative;
     t.amount = number_at(e, "amount", where);
-    if (!(t.amount >= 0)) fail(where + ".amount", "expected a number >= 0");
+    if (!(t.amount >= 0) || !std::isfinite(t.amount)) fail(where + ".amount", "expected a finite number >= 0");
   } else if (kind == "interval") {
     t.kind = ToleranceKind::interval;
     t.min = number_at(e, "min", where);
     t.max = number_at(e, "max", where);
+    if (!std::isfinite(t.min) || !std::isfinite(t.max)) fail(where, "expected finite interval bounds min, max");
     if (!(t.min <= t.max)) fail(where, "interval min > max");
   } else {
     fail(where + ".tolerance",
@@ -117,6 +120,7 @@ ReferenceMetrics parse_reference(const nlohmann::json& doc, const std::string& s
       if (!e.at("value").is_number())
         fail(where + ".value", "expected a number or null, got " + json_kind(e.at("value")));
       entry.value = e.at("value").get<double>();
+      if (!std::isfinite(*entry.value)) fail(where + ".value", "expected a finite number or null");
     }
     entry.tolerance = tolerance_from(e, where);
     if (e.contains("note") && e.at("note").is_string()) entry.note = e.at("note").get<std::string>();
@@ -126,15 +130,22 @@ ReferenceMetrics parse_reference(const nlohmann::json& doc, const std::string& s
 }
 
 ReferenceMetrics read_reference(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw ReferenceError(file.string() + ": is a directory; expected a reference file (NAME.json)");
   std::ifstream in(file);
   if (!in) throw ReferenceError(file.string() + ": cannot open the reference file");
   nlohmann::json doc;
   try {
     doc = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1e400
     throw ReferenceError(file.string() + ": not valid JSON: " + e.what());
   }
-  return parse_reference(doc, file.string());
+  try {
+    return parse_reference(doc, file.string());
+  } catch (const nlohmann::json::exception& e) {
+    throw ReferenceError(file.string() + ": " + e.what());
+  }
 }
 
 nlohmann::json to_json(const ReferenceMetrics& ref) {
@@ -160,15 +171,8 @@ nlohmann::json to_json(const ReferenceMetrics& ref) {
 }
 
 void write_reference(const std::filesystem::path& file, const ReferenceMetrics& ref) {
-  // Write next to the target and rename, so an interrupted --update leaves the old file.
-  const auto tmp = std::filesystem::path(file.string() + ".tmp");
-  {
-    std::ofstream out(tmp);
-    if (!out) throw ReferenceError(file.string() + ": cannot write the reference file");
-    out << to_json(ref).dump(2) << "\n";
-    if (!out) throw ReferenceError(file.string() + ": write failed");
-  }
-  std::filesystem::rename(tmp, file);
+  // Through a temporary and a rename: an interrupted or failed --update leaves the old file.
+  write_text_file(file, to_json(ref).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
 }  // namespace mpapic

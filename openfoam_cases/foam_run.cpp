@@ -17,6 +17,18 @@
 
 namespace mpapic::openfoam {
 
+std::string foam_path_problem(const std::filesystem::path& dir) {
+  const std::string p = std::filesystem::absolute(dir).lexically_normal().string();
+  for (char ch : p) {
+    const unsigned char u = static_cast<unsigned char>(ch);
+    if (u < 0x20 || u == 0x7F) return "it contains a control character";
+    if (ch == ' ' || ch == '\t') return "it contains a space";
+    if (std::string("\"'`\\$;&|<>(){}[]*?#!").find(ch) != std::string::npos)
+      return std::string("it contains the character ") + ch;
+  }
+  return "";
+}
+
 namespace fs = std::filesystem;
 
 namespace {

@@ -31,6 +31,11 @@ struct SolverProgress {
 // Parses a chunk of a solver log (whole lines), updating p.
 void parse_solver_log(const std::string& lines, SolverProgress& p);
 
+// OpenFOAM takes the case path through its scripts and dictionary reader: whitespace,
+// quotes or shell characters in it make blockMesh fail after the case was written.
+// "" when the (absolute) path is safe, else the reason, e.g. "it contains a space".
+std::string foam_path_problem(const std::filesystem::path& dir);
+
 // Finds every utility on PATH; throws FoamRunError naming the missing one.
 void require_openfoam(const std::vector<FoamStep>& steps, bool parallel);
 

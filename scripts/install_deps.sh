@@ -10,6 +10,7 @@ packages=(
   openfoam openfoam-examples openmpi-bin
   python3 python3-matplotlib python3-numpy
   chromium
+  clang libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do

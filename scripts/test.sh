@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# The README's test command: set up a fresh Debian machine, build, run every test.
+# The README's test command: set up a fresh Debian machine, build, run every test; then
+# the sanitizer pass (scripts/sanitize.sh: ASan + UBSan unit tests, the bad-input corpus,
+# the fuzz targets for a bounded time). MPAPIC_SANITIZE=0 skips that pass.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
@@ -7,3 +9,6 @@ export WM_PROJECT_DIR=${WM_PROJECT_DIR:-/usr/share/openfoam}
 cmake --preset release
 cmake --build --preset release -j"$(nproc)"
 ctest --preset release -j"$(nproc)"
+if [ "${MPAPIC_SANITIZE:-1}" != 0 ]; then
+  bash scripts/sanitize.sh
+fi

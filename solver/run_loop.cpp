@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <sstream>
 
 #include "data_formats/case_geometry.hpp"
+#include "data_formats/file_write.hpp"
 #include "mpapic_version.hpp"
 #include "solver/apic_transfer.hpp"
 #include "solver/simulation.hpp"
@@ -59,6 +61,41 @@ std::string frame_name(int k) {
   return s.str();
 }
 
+// What `mpapic run` writes into its --out: a rerun removes these (and their temporaries)
+// first, so old frames or an old run.json never sit beside new ones. A folder that holds
+// other files and no run.json is not a run folder: refused, nothing is removed.
+bool written_by_run(const std::string& name) {
+  std::string n = name;
+  if (n.size() > 5 && n.front() == '.' && n.ends_with(".tmp")) n = n.substr(1, n.size() - 5);
+  if (n == "run.json" || n == "fields.pvd" || n == "probes.csv" || n == "forces.csv") return true;
+  return n.size() == 16 && n.starts_with("fields_") && n.ends_with(".vti") &&
+         std::all_of(n.begin() + 7, n.begin() + 12, [](char ch) { return ch >= '0' && ch <= '9'; });
+}
+
+void prepare_output(const std::filesystem::path& out) {
+  namespace fs = std::filesystem;
+  require_writable_directory(out, "output directory (--out)");
+  std::vector<fs::path> ours;
+  bool other = false;
+  for (const auto& e : fs::directory_iterator(out)) {
+    if (written_by_run(e.path().filename().string())) ours.push_back(e.path());
+    else other = true;
+  }
+  if (other && !fs::exists(out / "run.json"))
+    throw PathError(out.string() + ": the output directory (--out) holds files that are not from mpapic run "
+                    "(no run.json); expected a new, empty or earlier run directory");
+  for (const auto& f : ours) fs::remove(f);
+}
+
+// A time step this much shorter than the output interval makes no progress worth having:
+// a velocity of 1e300 (dt ~ 1e-300) would loop at t = 0 for ever. Stop it as a blow-up.
+constexpr double dt_floor_fraction = 1e-9;
+
+// Streams (probes.csv, forces.csv) are appended row by row; a failed write stops the run.
+void check_stream(const std::ostream& s, const std::filesystem::path& file) {
+  if (!s) throw WriteError(file.string() + ": write failed (disk full?)");
+}
+
 // Reference area per unit density and speed for c = 2 F / (rho U^2 A): L in 2D (force per
 // unit depth), L times the span for a 3D cylinder, L^2 otherwise.
 double reference_area(const Case& c, const ObstacleSpec& o) {
@@ -76,12 +113,15 @@ int run_dim(const Case& c, const RunOptions& opt) {
   namespace fs = std::filesystem;
   using json = nlohmann::json;
   const auto wall_start = std::chrono::steady_clock::now();
-  fs::create_directories(opt.out);
+  prepare_output(opt.out);
   Simulation<Dim> sim(c);
   const char* axes = "xyz";
   constexpr int NW = Simulation<Dim>::NW;
 
-  std::ofstream probes(opt.out / "probes.csv"), forces(opt.out / "forces.csv");
+  const fs::path probes_file = opt.out / "probes.csv", forces_file = opt.out / "forces.csv";
+  std::ofstream probes(probes_file), forces(forces_file);
+  check_stream(probes, probes_file);
+  check_stream(forces, forces_file);
   probes << std::setprecision(10) << "time";
   for (const auto& p : c.probes) {
     for (int a = 0; a < Dim; ++a) probes << "," << p.name << "_u" << axes[a];
@@ -95,6 +135,10 @@ int run_dim(const Case& c, const RunOptions& opt) {
     forces << "," << o.name << "_cd," << o.name << "_cl";
   }
   forces << "\n";
+  probes.flush();
+  forces.flush();
+  check_stream(probes, probes_file);
+  check_stream(forces, forces_file);
 
   json run;
   run["case"] = c.name;
@@ -108,11 +152,18 @@ int run_dim(const Case& c, const RunOptions& opt) {
   run["cells"] = std::vector<int>(c.domain.cells.begin(), c.domain.cells.begin() + Dim);
   run["h"] = c.domain.h();
   run["frames"] = json::array();
+  run["status"] = "running";
   std::vector<PvdEntry> pvd;
   long pressure_sum = 0;
   int pressure_max = 0;
   double max_divergence = 0;
 
+  // run.json is rewritten (atomically) at the start, after every frame and at the end:
+  // its frames are the complete ones, and a killed run says "running".
+  // Invalid UTF-8 (a name from --set) is replaced rather than ending the run unrecorded.
+  auto write_run_json = [&] {
+    write_text_file(opt.out / "run.json", run.dump(2, ' ', false, json::error_handler_t::replace) + "\n");
+  };
   auto write_frame = [&](int k) {
     const std::string name = frame_name(k);
     write_vti(field_frame(sim), opt.out / name);
@@ -135,6 +186,10 @@ int run_dim(const Case& c, const RunOptions& opt) {
     f["measured_change"] = ch;
     f["particles"] = sim.particles().size();
     run["frames"].push_back(f);
+    run["steps"] = sim.step_index();
+    run["end_time"] = sim.time();
+    run["particles"] = sim.particles().size();
+    write_run_json();
   };
   auto finish = [&](const std::string& status, const std::string& message) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -150,19 +205,29 @@ int run_dim(const Case& c, const RunOptions& opt) {
                                   {"max", pressure_max}};
     run["max_relative_divergence"] = max_divergence;
     run["particles"] = sim.particles().size();
-    std::ofstream(opt.out / "run.json") << run.dump(2) << "\n";
+    write_run_json();
   };
 
   const bool tty = isatty(fileno(stdout));
   auto last_print = std::chrono::steady_clock::now();
   int frame = 0;
+  write_run_json();  // "running", before the first frame
   write_frame(frame);
   const double interval = c.time.output_interval, end = c.time.end;
   double next_output = std::min(end, interval);
   int last_iterations = 0;
   try {
     while (sim.time() < end * (1 - 1e-12)) {
-      const StepReport r = sim.advance(sim.choose_dt(next_output));
+      const double dt = sim.choose_dt(next_output);
+      if (!std::isfinite(dt) || !(dt >= dt_floor_fraction * interval) || !(sim.time() + dt > sim.time())) {
+        std::ostringstream m;
+        m << "time step dt = " << dt << " at t = " << sim.time() << " (step " << sim.step_index() << ") is "
+          << (std::isfinite(dt) ? "below the floor " : "not finite; the floor is ") << dt_floor_fraction * interval
+          << " (" << dt_floor_fraction << " x time.output_interval): the fastest velocity on the grid, particles or "
+          << "walls (domain.wall_velocity, obstacle angular_velocity) is too large or not finite";
+        throw BlowUp(m.str());
+      }
+      const StepReport r = sim.advance(dt);
       pressure_sum += r.pressure_iterations;
       pressure_max = std::max(pressure_max, r.pressure_iterations);
       last_iterations = r.pressure_iterations;
@@ -185,9 +250,11 @@ int run_dim(const Case& c, const RunOptions& opt) {
       }
       forces << "\n";
       if (std::abs(sim.time() - next_output) <= 1e-9 * std::max(1.0, end)) {
-        write_frame(++frame);
         probes.flush();
         forces.flush();
+        check_stream(probes, probes_file);
+        check_stream(forces, forces_file);
+        write_frame(++frame);
         next_output = std::min(end, (frame + 1) * interval);
       }
       const auto now = std::chrono::steady_clock::now();
@@ -209,8 +276,19 @@ int run_dim(const Case& c, const RunOptions& opt) {
     std::cerr << "error: " << e.what() << "\n";
     finish("blowup", e.what());
     return 3;
+  } catch (const WriteError& e) {
+    if (tty && !opt.quiet) std::cout << "\n";
+    try {
+      finish("write_failed", e.what());  // says so if run.json itself can still be written
+    } catch (const WriteError&) {
+    }
+    throw;  // exit 1, the file named
   }
   if (tty && !opt.quiet) std::cout << "\n";
+  probes.close();
+  forces.close();
+  check_stream(probes, probes_file);
+  check_stream(forces, forces_file);
   finish("completed", "");
   if (!opt.quiet)
     std::cout << "done: " << sim.step_index() << " steps to t = " << sim.time() << ", " << frame + 1

@@ -87,3 +87,8 @@ set_tests_properties(compare_cli PROPERTIES TIMEOUT 300 ENVIRONMENT "WM_PROJECT_
 add_test(NAME foam_time_scheme_in_fvschemes
   COMMAND sh -c "rm -rf ${PROJECT_BINARY_DIR}/test_scratch/foam_ddt && $<TARGET_FILE:mpapic> foam ${PROJECT_SOURCE_DIR}/cases/channel_2d.toml --out ${PROJECT_BINARY_DIR}/test_scratch/foam_ddt --mesh matched --set domain.cells=[220,41] --no-run --quiet && grep -Eq 'default +Euler;' ${PROJECT_BINARY_DIR}/test_scratch/foam_ddt/openfoam/system/fvSchemes")
 set_tests_properties(foam_time_scheme_in_fvschemes PROPERTIES ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam" TIMEOUT 120)
+
+# [robust] Bad input, a full disk, odd --out folders and paths, deep XML: each with the exit
+# status and the message it must give, nothing crashing (tests/integration/bad_input.sh).
+add_test(NAME bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
+set_tests_properties(bad_input PROPERTIES LABELS "integration;bad_input" TIMEOUT 600)

@@ -128,3 +128,93 @@ TEST(CaseGeometry, FluidCellRuleAndRigidWallVelocity) {
   EXPECT_NEAR(v[0], 0, 1e-15);
   EXPECT_NEAR(v[1], -1.0, 1e-15);  // clockwise: -10 rad/s x 0.1 m
 }
+
+// Input that used to be accepted and go wrong later: integers past 2^31 wrapped, grids too
+// large to allocate aborted, names broke CSV headers, a --set key with an empty part named
+// nothing, invalid UTF-8 ended a run unrecorded. Each is refused now, naming the key.
+namespace {
+const std::string with_probe = minimal + R"(
+[[probe]]
+name = "centre"
+position = [1.0, 0.5]
+)";
+std::string limits_error(const std::vector<std::string>& overrides) { return error_of(with_probe, overrides); }
+}  // namespace
+
+// 2147483648 passed ">= 1" as a 64-bit value and became -2147483648 as an int: 0 pressure
+// iterations, status "completed".
+TEST(CaseFile, IntegersAreRangeCheckedBeforeNarrowing) {
+  EXPECT_EQ(parse_case(with_probe, "m.toml", {"pressure.max_iterations=2147483647"}).pressure.max_iterations, 2147483647);
+  for (const char* v : {"2147483648", "4294967297", "9223372036854775807"}) {
+    const std::string e = limits_error({std::string("pressure.max_iterations=") + v});
+    EXPECT_NE(e.find("pressure.max_iterations: expected an integer from 1 to 2147483647"), std::string::npos) << e;
+  }
+  EXPECT_NE(limits_error({"initial.type=rest", "initial.modes=4294967296"}).find("initial.modes"), std::string::npos);
+  EXPECT_NE(limits_error({"openfoam.np=4294967297"}).find("openfoam.np"), std::string::npos);
+  EXPECT_NE(limits_error({"openfoam.obstacle_faces=4294967312"}).find("openfoam.obstacle_faces"), std::string::npos);
+  EXPECT_NE(limits_error({"domain.dim=4294967298"}).find("domain.dim"), std::string::npos);
+  // cells are read as numbers: 1e20 passed "integer >= 4" and its cast to int was undefined.
+  EXPECT_NE(limits_error({"domain.cells=[1e20,1e20]", "domain.size=[1,1]"}).find("domain.cells"), std::string::npos);
+}
+
+// cells = [100000, 100000] was accepted and aborted in the allocator (exit 134); now the
+// estimate is checked against the machine's memory or [limits] memory_gb first.
+TEST(CaseFile, GridsBeyondTheMemoryLimitAreRefusedWithTheEstimate) {
+  const Case ok = parse_case(with_probe, "m.toml");
+  EXPECT_GT(ok.limits.memory_bytes, 0u);  // the machine's memory
+  EXPECT_GT(estimated_run_bytes(ok), 32u * 16u * 4u * 8u);
+  const std::string e = limits_error({"domain.cells=[100000,50000]"});
+  EXPECT_NE(e.find("domain.cells: expected a grid that fits in memory: 100000 x 50000 cells"), std::string::npos) << e;
+  EXPECT_NE(e.find("need about"), std::string::npos) << e;
+  EXPECT_NE(e.find("TB"), std::string::npos) << e;
+  const std::string l = limits_error({"limits.memory_gb=0.05", "domain.cells=[1024,512]"});
+  EXPECT_NE(l.find("limits.memory_gb"), std::string::npos) << l;
+  EXPECT_NE(l.find("domain.cells"), std::string::npos) << l;
+  EXPECT_EQ(limits_error({"limits.memory_gb=1000", "domain.cells=[1024,512]"}), "");
+  EXPECT_NE(limits_error({"limits.memory_gb=-1"}).find("limits.memory_gb: expected a number > 0"), std::string::npos);
+  // More cells than the solver's int index holds, even with the memory to spare.
+  EXPECT_NE(limits_error({"limits.memory_gb=1e12", "domain.cells=[131072,65536]"})
+                .find("at most 2^31 - 1 cells in total"),
+            std::string::npos);
+}
+
+// "a,b" and "a\nb" broke the headers of probes.csv / forces.csv.
+TEST(CaseFile, NamesThatHeadCsvColumnsHaveNoSeparators) {
+  for (const char* bad : {R"("a,b")", R"("a\nb")", R"("a\"b")", R"("")", R"("tab\there")"}) {
+    const std::string e = limits_error({std::string("probe.0.name=") + bad});
+    EXPECT_NE(e.find("probe[0].name: expected a non-empty name without commas, quotes or control characters"),
+              std::string::npos)
+        << bad << ": " << e;
+  }
+  const std::string with_obstacle = with_probe + R"(
+[[obstacle]]
+name = "disc"
+shape = "disc"
+center = [1.0, 0.5]
+radius = 0.1
+)";
+  EXPECT_NE(error_of(with_obstacle, {"obstacle.0.name=\"x,y\""}).find("obstacle[0].name"), std::string::npos);
+  EXPECT_EQ(parse_case(with_obstacle, "m.toml", {"obstacle.0.name=cylinder_1"}).obstacles[0].name, "cylinder_1");
+}
+
+// "--set .nu_t=1" said "unknown key  (known keys ...)": the empty part is named now.
+TEST(CaseFile, SetKeysWithAnEmptyPartAreNamed) {
+  for (const char* s : {".nu_t=1", "micropolar..nu_t=1", "micropolar.=1", "micropolar.nu_t.=1"}) {
+    const std::string e = limits_error({s});
+    EXPECT_NE(e.find(std::string("--set ") + s), std::string::npos) << e;
+    EXPECT_NE(e.find("has an empty part"), std::string::npos) << e;
+  }
+}
+
+// A bare word from --set went into the case unchecked; nlohmann::json then threw on
+// dumping run.json after every frame was written.
+TEST(CaseFile, StringsMustBeValidUtf8) {
+  EXPECT_NE(limits_error({"case.name=\xff\xfe"}).find("expected valid UTF-8"), std::string::npos);
+  EXPECT_EQ(parse_case(with_probe, "m.toml", {"case.name=gr\xc3\xbc\xc3\x9f"}).name, "gr\xc3\xbc\xc3\x9f");
+  EXPECT_TRUE(valid_utf8("plain ascii"));
+  EXPECT_TRUE(valid_utf8("\xe2\x82\xac\xf0\x9f\x98\x80"));  // euro sign, an emoji
+  EXPECT_FALSE(valid_utf8("\xc0\xaf"));          // overlong "/"
+  EXPECT_FALSE(valid_utf8("\xed\xa0\x80"));      // a surrogate
+  EXPECT_FALSE(valid_utf8("\xe2\x82"));          // truncated
+  EXPECT_FALSE(valid_utf8("\xf4\x90\x80\x80"));  // past U+10FFFF
+}
