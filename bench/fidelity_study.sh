@@ -43,7 +43,8 @@ PY
 group() {
   local name=$1 case=$2 common=$3
   shift 3
-  local dir="$OUT/$name" sets=(--set micropolar.nu_t=0) s  # plain APIC: the solver alone
+  # Plain APIC (the solver alone) with Chorin's splitting unless a run sets it.
+  local dir="$OUT/$name" sets=(--set micropolar.nu_t=0 --set apic.splitting=chorin) s
   for s in $common; do sets+=(--set "$s"); done
   mkdir -p "$dir"
   if [ ! -f "$dir/openfoam/foam_run.json" ]; then

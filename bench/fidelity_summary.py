@@ -16,7 +16,7 @@ def window_high_k(spectra_csv, k_cut):
     rows = {}
     with open(spectra_csv) as f:
         for r in csv.DictReader(f):
-            if r["kind"] != "window" or r["signal"] != "velocity" or r["energy"] == "":
+            if r["kind"] != "window" or r["signal"] != "velocity" or r["energy"] == "" or r["time"] == "mean":
                 continue
             rows.setdefault(r["run"], {}).setdefault(float(r["time"]), []).append((float(r["k"]), float(r["energy"])))
     res = {}

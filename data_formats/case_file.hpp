@@ -65,9 +65,10 @@ struct MicropolarSpec {
 
 enum class Kernel { linear, quadratic };
 enum class Advection { rk2, rk3 };
-// Pressure-transport splitting of one step: Chorin's (advect dt, project), first order in dt,
-// or advection-reflection (Zehnder, Narain & Thomaszewski 2018: advect dt/2, project and
-// reflect, advect dt/2, project), whose projection removes far less energy.
+// Pressure-transport splitting of one step: Chorin's (advect dt, project), whose projection
+// removes energy in proportion to dt, or advection-reflection (Zehnder, Narain &
+// Thomaszewski 2018: advect dt/2, project and reflect, advect dt/2, project): 8x less
+// projection loss at CFL 1 on the vortex sheet (solver/validation.md), the default.
 enum class Splitting { chorin, reflection };
 
 struct ApicSpec {
@@ -75,7 +76,7 @@ struct ApicSpec {
   int particles_per_cell = 4;
   std::uint64_t seed = 1;
   Advection advection = Advection::rk2;
-  Splitting splitting = Splitting::chorin;
+  Splitting splitting = Splitting::reflection;
 };
 
 enum class SolidMethod { fractions, voxels };

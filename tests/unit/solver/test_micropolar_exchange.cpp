@@ -103,11 +103,13 @@ TEST(ExchangeEnergy, EringenNeverIncreases) {
 
 // nu_t = 0 is plain APIC bit for bit: a run through advance() equals a run whose step
 // leaves the exchange out entirely. Theta = 3 and B(0) != 0, so that any exchange
-// arithmetic on w ((Theta w + 0) / (Theta + 0) rounds) would change bits.
+// arithmetic on w ((Theta w + 0) / (Theta + 0) rounds) would change bits. The hand-made
+// step below is Chorin's splitting (one pass of dt), so the runs use it.
 TEST(PlainApic, NuTZeroIsBitwisePlainApic) {
   for (const char* where : {"grid", "particle"}) {
     const Case c = test_cases::taylor_green(2, 32, "eringen", 0.001, 0.0, 1.0, 0.7, 0.5,
-                                            {"micropolar.theta=3.0", std::string("micropolar.exchange_on=") + where});
+                                            {"micropolar.theta=3.0", std::string("micropolar.exchange_on=") + where,
+                                             "apic.splitting=chorin"});
     Simulation<2> a(c), b(c);
     for (int n = 0; n < 5; ++n) {
       const double dt = a.choose_dt(c.time.end);
@@ -127,7 +129,8 @@ TEST(PlainApic, NuTZeroIsBitwisePlainApic) {
     for (int d = 0; d < 2; ++d) EXPECT_EQ(a.velocity()[d].data, b.velocity()[d].data);
     // And a small nu_t does change them (the comparison can fail).
     const Case c2 = test_cases::taylor_green(2, 32, "eringen", 0.001, 1e-6, 1.0, 0.7, 0.5,
-                                             {"micropolar.theta=3.0", std::string("micropolar.exchange_on=") + where});
+                                             {"micropolar.theta=3.0", std::string("micropolar.exchange_on=") + where,
+                                              "apic.splitting=chorin"});
     Simulation<2> d(c2);
     d.advance(a.choose_dt(c.time.end));
     Simulation<2> e(c);
