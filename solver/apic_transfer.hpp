@@ -1,7 +1,7 @@
 #pragma once
 // APIC transfers (Jiang et al. 2015) between particles and the staggered grid, one scalar
-// channel at a time (each velocity component on its faces, each microrotation component
-// on its nodes / edges), for a B-spline kernel K (kernels.hpp).
+// channel per staggered array (each velocity component on its faces, each microrotation
+// component on its nodes / edges), for a B-spline kernel K (kernels.hpp).
 //
 // P2G: m_i q_i = sum_p w_ip (q_p + c_p . (x_i - x_p)),  m_i = sum_p w_ip.
 // G2P: q_p = sum_i w_ip q_i,  c_p = D^-1 sum_i w_ip q_i (x_i - x_p)  (quadratic, D = h^2/4)
@@ -10,9 +10,17 @@
 // the gradient of q, as the x_i - x_p in both sums says).
 // Stencil nodes outside a non-periodic axis are dropped; G2P renormalises by the weight
 // it kept and takes the least-squares gradient there, so a linear field survives next to walls.
+//
+// Cost (apic_transfer.md "Fast paths"): the weights are a tensor product, and every
+// channel's staggering is, per axis, one of two shifts (samples on cell boundaries or at
+// cell centres). So the 1-D weights of both shifts are built once per particle
+// (KernelWeights) and shared by all channels; G2P sums them axis by axis. Only particles
+// whose stencil a wall or a solid cuts take the per-node path with the least-squares fit.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "solver/kernels.hpp"
@@ -21,166 +29,522 @@
 
 namespace mpapic {
 
-// The kernel stencil of a particle at x for samples at staggering s.
-template <int Dim, class K>
-struct Stencil {
-  Index<Dim> base{};
-  double w[Dim][K::width];
-  double dw[Dim][K::width];
-  double f[Dim];  // particle position minus base, in grid units
-
-  Stencil(const GridShape<Dim>& g, const Staggering<Dim>& s, const std::array<double, Dim>& x) {
+// One staggered array as the transfers address it.
+template <int Dim>
+struct ChannelLayout {
+  std::array<int, Dim> shift{};           // 1: samples at cell centres along the axis (1/2 cell shift)
+  std::array<std::size_t, Dim> stride{};  // of each axis in the linear index (x fastest)
+  static ChannelLayout of(const StaggeredField<Dim>& f) {
+    ChannelLayout c;
+    std::size_t s = 1;
     for (int a = 0; a < Dim; ++a) {
-      const double u = (x[a] - g.origin[a]) / g.h - (s[a] ? 0.5 : 0.0);
-      base[a] = K::stencil(u, w[a], dw[a]);
-      f[a] = u - base[a];
+      c.shift[a] = f.stagger[a] ? 1 : 0;
+      c.stride[a] = s;
+      s *= static_cast<std::size_t>(f.dims[a]);
+    }
+    return c;
+  }
+};
+
+// The kernel of one particle at x on both shifts of every axis, in grid units, shared by
+// all channels. A channel's node (o_0, .., o_Dim-1) has weight prod_a w[a][s_a][o_a] and
+// APIC affine weight along a: (prod_{b != a} w[b][s_b][o_b]) g[a][s_a][o_a], so that
+// c_a = sum_i affine_a q_i for both kernels.
+template <int Dim, class K, bool Affine = true>
+struct KernelWeights {
+  static constexpr int W = K::width;
+  int index[Dim][2][W];   // sample index along the axis (wrapped on periodic axes), -1 beyond a wall
+  double w[Dim][2][W];    // N(u - base - o)
+  double g[Dim][2][W];    // affine factor along the axis (Affine only)
+  double d[Dim][2][W];    // x_i - x_p along the axis, length (Affine only)
+  int cell[Dim];          // the particle's cell (clamped into the grid)
+  bool cut = false;       // some node of some shift beyond a non-periodic side
+
+  KernelWeights(const GridShape<Dim>& grid, double inv_h, const std::array<double, Dim>& x) {
+    const double h = grid.h;
+    for (int a = 0; a < Dim; ++a) {
+      const double u0 = (x[a] - grid.origin[a]) * inv_h;
+      const int n = grid.n[a];
+      cell[a] = std::clamp(floor_to_int(u0), 0, n - 1);
+      for (int s = 0; s < 2; ++s) {
+        const double u = s ? u0 - 0.5 : u0;
+        double dw[W];
+        const int base = K::stencil(u, w[a][s], dw);
+        if constexpr (Affine) {
+          const double f = u - base;
+          for (int o = 0; o < W; ++o) {
+            d[a][s][o] = (o - f) * h;
+            g[a][s][o] = K::affine_from_gradient ? dw[o] * inv_h : w[a][s][o] * (o - f) * (K::inverse_d * inv_h);
+          }
+        }
+        const int dims = n + (s == 0 && !grid.periodic[a] ? 1 : 0);
+        if (base >= 0 && base + W <= dims) {  // inside: no wrap, nothing dropped
+          for (int o = 0; o < W; ++o) index[a][s][o] = base + o;
+          continue;
+        }
+        for (int o = 0; o < W; ++o) {
+          int i = base + o;
+          if (grid.periodic[a]) {
+            if (i < 0) i += n;
+            else if (i >= n) i -= n;
+            if (i < 0 || i >= n) i = ((i % n) + n) % n;  // a grid thinner than the stencil
+          } else if (i < 0 || i >= dims) {
+            i = -1;
+            cut = true;
+          }
+          index[a][s][o] = i;
+        }
+      }
     }
   }
 
-  // Calls visit(linear index, weight, offset x_i - x_p (length), gradient of weight) for
-  // each stencil node inside the array.
+  // Calls visit(linear index, weight, offset x_i - x_p, affine weights) for each node of
+  // the channel's stencil inside the array (the general path: walls, solids).
   template <class Visit>
-  void for_each(const GridShape<Dim>& g, const Index<Dim>& dims, Visit&& visit) const {
-    constexpr int W = K::width;
-    // Per axis: the wrapped index of each stencil offset, or -1 outside a non-periodic axis.
-    int idx[Dim][W];
-    for (int a = 0; a < Dim; ++a)
-      for (int o = 0; o < W; ++o) {
-        int i = base[a] + o;
-        if (g.periodic[a]) {
-          i %= g.n[a];
-          if (i < 0) i += g.n[a];
-        } else if (i < 0 || i >= dims[a]) {
-          i = -1;
-        }
-        idx[a][o] = i;
-      }
-    const double ih = 1.0 / g.h;
-    std::array<double, Dim> offset, grad;
+  void for_each_node(const ChannelLayout<Dim>& ch, Visit&& visit) const {
+    const int* i0 = index[0][ch.shift[0]];
+    const double* w0 = w[0][ch.shift[0]];
+    const double* g0 = g[0][ch.shift[0]];
+    const double* d0 = d[0][ch.shift[0]];
+    std::array<double, Dim> offset{}, affine{};
     if constexpr (Dim == 2) {
+      const int s1 = ch.shift[1];
       for (int oy = 0; oy < W; ++oy) {
-        if (idx[1][oy] < 0) continue;
-        offset[1] = (oy - f[1]) * g.h;
-        const std::size_t row = static_cast<std::size_t>(idx[1][oy]) * dims[0];
+        if (index[1][s1][oy] < 0) continue;
+        if constexpr (Affine) offset[1] = d[1][s1][oy];
+        const std::size_t row = static_cast<std::size_t>(index[1][s1][oy]) * ch.stride[1];
         for (int ox = 0; ox < W; ++ox) {
-          if (idx[0][ox] < 0) continue;
-          offset[0] = (ox - f[0]) * g.h;
-          grad[0] = dw[0][ox] * w[1][oy] * ih;
-          grad[1] = w[0][ox] * dw[1][oy] * ih;
-          visit(row + idx[0][ox], w[0][ox] * w[1][oy], offset, grad);
+          if (i0[ox] < 0) continue;
+          if constexpr (Affine) {
+            offset[0] = d0[ox];
+            affine[0] = g0[ox] * w[1][s1][oy];
+            affine[1] = w0[ox] * g[1][s1][oy];
+          }
+          visit(row + i0[ox], w0[ox] * w[1][s1][oy], offset, affine);
         }
       }
     } else {
+      const int s1 = ch.shift[1], s2 = ch.shift[2];
       for (int oz = 0; oz < W; ++oz) {
-        if (idx[2][oz] < 0) continue;
-        offset[2] = (oz - f[2]) * g.h;
+        if (index[2][s2][oz] < 0) continue;
+        if constexpr (Affine) offset[2] = d[2][s2][oz];
         for (int oy = 0; oy < W; ++oy) {
-          if (idx[1][oy] < 0) continue;
-          offset[1] = (oy - f[1]) * g.h;
-          const std::size_t row = (static_cast<std::size_t>(idx[2][oz]) * dims[1] + idx[1][oy]) * dims[0];
-          const double wyz = w[1][oy] * w[2][oz];
+          if (index[1][s1][oy] < 0) continue;
+          if constexpr (Affine) offset[1] = d[1][s1][oy];
+          const std::size_t row = static_cast<std::size_t>(index[2][s2][oz]) * ch.stride[2] +
+                                  static_cast<std::size_t>(index[1][s1][oy]) * ch.stride[1];
+          const double wyz = w[1][s1][oy] * w[2][s2][oz];
           for (int ox = 0; ox < W; ++ox) {
-            if (idx[0][ox] < 0) continue;
-            offset[0] = (ox - f[0]) * g.h;
-            grad[0] = dw[0][ox] * wyz * ih;
-            grad[1] = w[0][ox] * dw[1][oy] * w[2][oz] * ih;
-            grad[2] = w[0][ox] * w[1][oy] * dw[2][oz] * ih;
-            visit(row + idx[0][ox], w[0][ox] * wyz, offset, grad);
+            if (i0[ox] < 0) continue;
+            if constexpr (Affine) {
+              offset[0] = d0[ox];
+              affine[0] = g0[ox] * wyz;
+              affine[1] = w0[ox] * g[1][s1][oy] * w[2][s2][oz];
+              affine[2] = w0[ox] * w[1][s1][oy] * g[2][s2][oz];
+            }
+            visit(row + i0[ox], w0[ox] * wyz, offset, affine);
           }
+        }
+      }
+    }
+  }
+
+  // Value and APIC affine vector of a channel whose stencil is whole (no node dropped or
+  // left out): sums along x first, then y (and z), with no per-node products of weights.
+  void gather_whole(const ChannelLayout<Dim>& ch, const double* q, double& value, std::array<double, Dim>& c) const {
+    const int* i0 = index[0][ch.shift[0]];
+    const double* w0 = w[0][ch.shift[0]];
+    const double* g0 = g[0][ch.shift[0]];
+    const int s1 = ch.shift[1];
+    const double* w1 = w[1][s1];
+    const double* g1 = g[1][s1];
+    // The sums of one x-y plane: value, affine along x, affine along y.
+    auto plane_sums = [&](const double* plane, double& tw, double& tg0, double& tg1) {
+      tw = tg0 = tg1 = 0;
+      for (int oy = 0; oy < W; ++oy) {
+        const double* row = plane + static_cast<std::size_t>(index[1][s1][oy]) * ch.stride[1];
+        double sw = 0, sg = 0;
+        for (int ox = 0; ox < W; ++ox) {
+          const double qi = row[i0[ox]];
+          sw += w0[ox] * qi;
+          sg += g0[ox] * qi;
+        }
+        tw += w1[oy] * sw;
+        tg0 += w1[oy] * sg;
+        tg1 += g1[oy] * sw;
+      }
+    };
+    if constexpr (Dim == 2) {
+      double v, c0, c1;
+      plane_sums(q, v, c0, c1);
+      value = v;
+      c = {c0, c1};
+    } else {
+      const int s2 = ch.shift[2];
+      double v = 0, c0 = 0, c1 = 0, c2 = 0;
+      for (int oz = 0; oz < W; ++oz) {
+        double tw, tg0, tg1;
+        plane_sums(q + static_cast<std::size_t>(index[2][s2][oz]) * ch.stride[2], tw, tg0, tg1);
+        v += w[2][s2][oz] * tw;
+        c0 += w[2][s2][oz] * tg0;
+        c1 += w[2][s2][oz] * tg1;
+        c2 += g[2][s2][oz] * tw;
+      }
+      value = v;
+      c = {c0, c1, c2};
+    }
+  }
+
+  // Value only, whole stencil (the advection's linear interpolation).
+  double value_whole(const ChannelLayout<Dim>& ch, const double* q) const {
+    const int* i0 = index[0][ch.shift[0]];
+    const double* w0 = w[0][ch.shift[0]];
+    const int s1 = ch.shift[1];
+    auto row_sum = [&](const double* row) {
+      double sw = 0;
+      for (int ox = 0; ox < W; ++ox) sw += w0[ox] * row[i0[ox]];
+      return sw;
+    };
+    double v = 0;
+    if constexpr (Dim == 2) {
+      for (int oy = 0; oy < W; ++oy) v += w[1][s1][oy] * row_sum(q + static_cast<std::size_t>(index[1][s1][oy]) * ch.stride[1]);
+    } else {
+      const int s2 = ch.shift[2];
+      for (int oz = 0; oz < W; ++oz) {
+        const double* plane = q + static_cast<std::size_t>(index[2][s2][oz]) * ch.stride[2];
+        double t = 0;
+        for (int oy = 0; oy < W; ++oy) t += w[1][s1][oy] * row_sum(plane + static_cast<std::size_t>(index[1][s1][oy]) * ch.stride[1]);
+        v += w[2][s2][oz] * t;
+      }
+    }
+    return v;
+  }
+
+  // P2G of one channel: m_i += w, f_i += w (q_p + c_p . (x_i - x_p)). Checked: skip nodes
+  // beyond a wall. The x-axis tables are copied to locals: the stores into f and m could
+  // otherwise alias them and force reloads at every node.
+  template <bool Checked>
+  void scatter(const ChannelLayout<Dim>& ch, double qp, const std::array<double, Dim>& cp, double* f,
+               double* m) const {
+    const int s0 = ch.shift[0], s1 = ch.shift[1];
+    int ix[W];
+    double wx[W], dx[W];
+    for (int o = 0; o < W; ++o) {
+      ix[o] = index[0][s0][o];
+      wx[o] = w[0][s0][o];
+      dx[o] = d[0][s0][o];
+    }
+    const double c0 = cp[0];
+    auto row_of = [&](double* fr, double* mr, double wyz, double a) {
+      for (int ox = 0; ox < W; ++ox) {
+        if (Checked && ix[ox] < 0) continue;
+        const double wt = wx[ox] * wyz;
+        mr[ix[ox]] += wt;
+        fr[ix[ox]] += wt * (a + c0 * dx[ox]);
+      }
+    };
+    if constexpr (Dim == 2) {
+      const double c1 = cp[1];
+      double wy[W], ay[W];
+      std::size_t ry[W];
+      for (int oy = 0; oy < W; ++oy) {
+        wy[oy] = w[1][s1][oy];
+        ay[oy] = qp + c1 * d[1][s1][oy];
+        ry[oy] = index[1][s1][oy] < 0 ? 0 : static_cast<std::size_t>(index[1][s1][oy]) * ch.stride[1];
+      }
+      for (int oy = 0; oy < W; ++oy) {
+        if (Checked && index[1][s1][oy] < 0) continue;
+        row_of(f + ry[oy], m + ry[oy], wy[oy], ay[oy]);
+      }
+    } else {
+      const int s2 = ch.shift[2];
+      const double c1 = cp[1], c2 = cp[2];
+      for (int oz = 0; oz < W; ++oz) {
+        if (Checked && index[2][s2][oz] < 0) continue;
+        const std::size_t plane = static_cast<std::size_t>(index[2][s2][oz]) * ch.stride[2];
+        const double az = qp + c2 * d[2][s2][oz], wz = w[2][s2][oz];
+        for (int oy = 0; oy < W; ++oy) {
+          if (Checked && index[1][s1][oy] < 0) continue;
+          const std::size_t row = plane + static_cast<std::size_t>(index[1][s1][oy]) * ch.stride[1];
+          row_of(f + row, m + row, w[1][s1][oy] * wz, az + c1 * d[1][s1][oy]);
         }
       }
     }
   }
 };
 
-// P2G of every channel: fields[ch] receives the mass-weighted APIC average, masses[ch]
-// the kernel mass (0 where no particle reaches).
+// Cells whose particles may see a sample inside a solid in some channel's stencil: G2P
+// takes the general path there. Built once per geometry (a superset: two cells of margin
+// on every side, enough for both kernels and both shifts).
+template <int Dim>
+struct SolidReach {
+  Index<Dim> n{};
+  std::vector<std::uint8_t> near;  // per cell; empty: no solid anywhere
+
+  SolidReach() = default;
+  // solid[ch] (may be null): per sample of fields[ch], >= 0 inside a solid.
+  template <class Fields>
+  SolidReach(const GridShape<Dim>& g, const Fields& fields, const std::vector<const std::vector<int>*>& solid)
+      : n(g.n) {
+    for (std::size_t ch = 0; ch < solid.size(); ++ch) {
+      if (!solid[ch]) continue;
+      const StaggeredField<Dim>& f = *fields[ch];
+      for (std::size_t l = 0; l < f.size(); ++l) {
+        if ((*solid[ch])[l] < 0) continue;
+        if (near.empty()) near.assign(g.cell_count(), 0);
+        const Index<Dim> j = GridShape<Dim>::unlinear(f.dims, l);
+        constexpr int span = 5;  // cells j - 2 .. j + 2 per axis
+        int combos = 1;
+        for (int a = 0; a < Dim; ++a) combos *= span;
+        for (int m = 0; m < combos; ++m) {
+          Index<Dim> c;
+          bool inside = true;
+          int rest = m;
+          for (int a = 0; a < Dim; ++a) {
+            c[a] = j[a] - 2 + rest % span;
+            rest /= span;
+            if (g.periodic[a]) c[a] = (c[a] + g.n[a]) % g.n[a];
+            else if (c[a] < 0 || c[a] >= g.n[a]) inside = false;
+          }
+          if (inside) near[GridShape<Dim>::linear(g.n, c)] = 1;
+        }
+      }
+    }
+  }
+  bool any() const { return !near.empty(); }
+  bool at(const int* cell) const {
+    if (near.empty()) return false;
+    std::size_t l = 0;
+    for (int a = Dim - 1; a >= 0; --a) l = l * static_cast<std::size_t>(n[a]) + static_cast<std::size_t>(cell[a]);
+    return near[l] != 0;
+  }
+};
+
+// The channels G2P reads: data, layout and (optional) solid flags per channel.
+template <int Dim>
+struct GridChannels {
+  std::vector<const double*> data;
+  std::vector<ChannelLayout<Dim>> layout;
+  std::vector<const int*> solid;  // per channel, null: none
+  template <class Fields>
+  GridChannels(const Fields& fields, const std::vector<const std::vector<int>*>& solid_flags) {
+    for (std::size_t ch = 0; ch < fields.size(); ++ch) {
+      data.push_back(fields[ch]->data.data());
+      layout.push_back(ChannelLayout<Dim>::of(*fields[ch]));
+      solid.push_back(ch < solid_flags.size() && solid_flags[ch] ? solid_flags[ch]->data() : nullptr);
+    }
+  }
+  int size() const { return static_cast<int>(data.size()); }
+};
+
+// G2P of every channel into one particle. `whole`: no node of any channel is dropped or
+// inside a solid (the fast path).
+template <int Dim, class K>
+void grid_to_particle(const GridShape<Dim>& g, const KernelWeights<Dim, K>& k, bool whole,
+                      const GridChannels<Dim>& ch, Particle<Dim>& p) {
+  for (int c = 0; c < ch.size(); ++c) {
+    if (whole) {
+      k.gather_whole(ch.layout[c], ch.data[c], p.q[c], p.c[c]);
+      continue;
+    }
+    const double* q = ch.data[c];
+    const int* inside = ch.solid[c];
+    double value = 0, total = 0;
+    std::array<double, Dim> cv{}, m1{}, m2{}, qd{};
+    k.for_each_node(ch.layout[c], [&](std::size_t i, double wt, const std::array<double, Dim>& d,
+                                      const std::array<double, Dim>& affine) {
+      if (inside && inside[i] >= 0) return;  // samples inside a solid: left out, as a wall
+      const double qi = q[i];
+      value += wt * qi;
+      total += wt;
+      for (int a = 0; a < Dim; ++a) {
+        cv[a] += affine[a] * qi;
+        m1[a] += wt * d[a];
+        m2[a] += wt * d[a] * d[a];
+        qd[a] += wt * qi * d[a];
+      }
+    });
+    if (total > 0 && total < 1.0 - 1e-12) {
+      // Stencil cut by a wall: the APIC moments no longer hold, so the affine vector is
+      // the weighted least-squares gradient about the kept nodes' centroid (the same
+      // thing as B D^-1 when the stencil is whole). Per axis, as the weights are a tensor product.
+      // The value is that fit at x_p (the kept nodes' weighted mean sits off x_p).
+      value /= total;
+      double at_particle = value;
+      for (int a = 0; a < Dim; ++a) {
+        const double mean = m1[a] / total, var = m2[a] / total - mean * mean;
+        cv[a] = var > 1e-6 * g.h * g.h ? (qd[a] / total - value * mean) / var : 0.0;
+        at_particle -= cv[a] * mean;
+      }
+      value = at_particle;
+    }
+    p.q[c] = value;
+    p.c[c] = cv;
+  }
+}
+
+// Particle indices binned by slabs of cells along the last axis, for a race-free parallel
+// P2G: a particle's quadratic stencil reaches one cell beyond its slab below and two
+// above, so slabs of one colour (>= 4 cells thick, every other slab) never write the same
+// node and run in parallel; the colours run one after the other. The order of the sums
+// (colour, slab, particle) does not depend on the thread count.
+class ParticleSlabs {
+ public:
+  template <int Dim>
+  void bin(const GridShape<Dim>& g, const std::vector<Particle<Dim>>& particles) {
+    constexpr int L = Dim - 1;
+    const int n = g.n[L];
+    const int thick = std::max(4, n / 32);
+    const int slabs = std::max(1, n / thick);
+    const double inv = 1.0 / (g.h * thick);
+    slab_.resize(particles.size());
+    start_.assign(slabs + 1, 0);
+    for (std::size_t p = 0; p < particles.size(); ++p) {
+      const int s = std::clamp(floor_to_int((particles[p].x[L] - g.origin[L]) * inv), 0, slabs - 1);
+      slab_[p] = s;
+      ++start_[s + 1];
+    }
+    for (int s = 0; s < slabs; ++s) start_[s + 1] += start_[s];
+    order_.resize(particles.size());
+    fill_ = start_;
+    for (std::size_t p = 0; p < particles.size(); ++p) order_[fill_[slab_[p]]++] = static_cast<std::uint32_t>(p);
+    // Colours: even / odd slabs; on a periodic axis with an odd count the last slab
+    // touches slab 0 and gets a colour of its own.
+    colours_.assign(slabs > 1 ? 2 : 1, {});
+    for (int s = 0; s < slabs; ++s) {
+      if (slabs > 1 && g.periodic[L] && slabs % 2 == 1 && s == slabs - 1) {
+        colours_.push_back({s});
+        continue;
+      }
+      colours_[s % colours_.size()].push_back(s);
+    }
+  }
+
+  // f(particle index) for every binned particle, race-free for writes within its stencil.
+  template <class F>
+  void for_each(F&& f) const {
+#pragma omp parallel
+    for (const auto& colour : colours_) {
+      const auto count = static_cast<long>(colour.size());
+#pragma omp for schedule(dynamic, 1)
+      for (long k = 0; k < count; ++k) {
+        const int s = colour[k];
+        for (std::size_t e = start_[s]; e < start_[s + 1]; ++e) f(static_cast<std::size_t>(order_[e]));
+      }
+    }
+  }
+
+ private:
+  std::vector<int> slab_;
+  std::vector<std::size_t> start_, fill_;
+  std::vector<std::uint32_t> order_;
+  std::vector<std::vector<int>> colours_;
+};
+
+// P2G of every channel in one pass over the particles: fields[ch] receives the
+// mass-weighted APIC average, masses[ch] the kernel mass (0 where no particle reaches).
+// `masses` and `slabs` are kept by the caller across steps (no reallocation).
 template <int Dim, class K>
 void particles_to_grid(const GridShape<Dim>& g, const std::vector<Particle<Dim>>& particles,
-                       std::vector<StaggeredField<Dim>*> fields, std::vector<StaggeredField<Dim>>& masses) {
+                       const std::vector<StaggeredField<Dim>*>& fields, std::vector<StaggeredField<Dim>>& masses,
+                       ParticleSlabs* slabs = nullptr) {
   const int nch = static_cast<int>(fields.size());
   masses.resize(nch);
+  std::vector<ChannelLayout<Dim>> layout(nch);
+  std::vector<double*> f(nch), m(nch);
   for (int ch = 0; ch < nch; ++ch) {
-    std::fill(fields[ch]->data.begin(), fields[ch]->data.end(), 0.0);
-    masses[ch] = StaggeredField<Dim>(g, fields[ch]->stagger, 0.0);
+    if (masses[ch].dims != fields[ch]->dims || masses[ch].stagger != fields[ch]->stagger ||
+        masses[ch].size() != fields[ch]->size())
+      masses[ch] = StaggeredField<Dim>(g, fields[ch]->stagger, 0.0);
+    layout[ch] = ChannelLayout<Dim>::of(*fields[ch]);
+    f[ch] = fields[ch]->data.data();
+    m[ch] = masses[ch].data.data();
+    const auto size = static_cast<long>(fields[ch]->size());
+    double* fc = f[ch];
+    double* mc = m[ch];
+#pragma omp parallel for schedule(static) if (size > 32768)
+    for (long i = 0; i < size; ++i) fc[i] = mc[i] = 0.0;
   }
-  for (int ch = 0; ch < nch; ++ch) {
-    StaggeredField<Dim>& q = *fields[ch];
-    StaggeredField<Dim>& m = masses[ch];
-    for (const auto& p : particles) {
-      Stencil<Dim, K> st(g, q.stagger, p.x);
-      const double qp = p.q[ch];
-      const auto& cp = p.c[ch];
-      st.for_each(g, q.dims, [&](std::size_t i, double wt, const std::array<double, Dim>& d, const auto&) {
-        double affine = qp;
-        for (int a = 0; a < Dim; ++a) affine += cp[a] * d[a];
-        m.data[i] += wt;
-        q.data[i] += wt * affine;
-      });
+  ParticleSlabs local;
+  ParticleSlabs& bins = slabs ? *slabs : local;
+  bins.bin(g, particles);
+  const double inv_h = 1.0 / g.h;
+  bins.for_each([&](std::size_t pi) {
+    const Particle<Dim>& p = particles[pi];
+    const KernelWeights<Dim, K> k(g, inv_h, p.x);
+    for (int ch = 0; ch < nch; ++ch) {
+      if (k.cut) k.template scatter<true>(layout[ch], p.q[ch], p.c[ch], f[ch], m[ch]);
+      else k.template scatter<false>(layout[ch], p.q[ch], p.c[ch], f[ch], m[ch]);
     }
-    for (std::size_t i = 0; i < q.data.size(); ++i)
-      if (m.data[i] > 0) q.data[i] /= m.data[i];
+  });
+  for (int ch = 0; ch < nch; ++ch) {
+    const auto size = static_cast<long>(fields[ch]->size());
+    double* fc = f[ch];
+    const double* mc = m[ch];
+#pragma omp parallel for schedule(static) if (size > 32768)
+    for (long i = 0; i < size; ++i)
+      if (mc[i] > 0) fc[i] /= mc[i];
   }
 }
 
 // G2P of every channel: value and affine vector of each particle. `solid[ch]` (optional)
 // marks samples inside solids (>= 0): they are left out like samples beyond a wall, so a
 // particle next to a solid gets the fluid's fit rather than a kernel average with the
-// solid's velocity (which smears the no-slip layer over the kernel width).
+// solid's velocity (which smears the no-slip layer over the kernel width). `reach`: the
+// cells near solids, when the caller keeps it (otherwise built here from `solid`).
 template <int Dim, class K>
-void grid_to_particles(const GridShape<Dim>& g, std::vector<const StaggeredField<Dim>*> fields,
+void grid_to_particles(const GridShape<Dim>& g, const std::vector<const StaggeredField<Dim>*>& fields,
                        std::vector<Particle<Dim>>& particles,
-                       const std::vector<const std::vector<int>*>& solid = {}) {
-  const int nch = static_cast<int>(fields.size());
+                       const std::vector<const std::vector<int>*>& solid = {},
+                       const SolidReach<Dim>* reach = nullptr) {
+  const GridChannels<Dim> ch(fields, solid);
+  SolidReach<Dim> local;
+  if (!reach) {
+    local = SolidReach<Dim>(g, fields, solid);
+    reach = &local;
+  }
+  const double inv_h = 1.0 / g.h;
+  const auto count = static_cast<long>(particles.size());
 #pragma omp parallel for schedule(static)
-  for (std::size_t pi = 0; pi < particles.size(); ++pi) {
+  for (long pi = 0; pi < count; ++pi) {
     auto& p = particles[pi];
-    for (int ch = 0; ch < nch; ++ch) {
-      const StaggeredField<Dim>& q = *fields[ch];
-      const std::vector<int>* inside = solid.empty() ? nullptr : solid[ch];
-      Stencil<Dim, K> st(g, q.stagger, p.x);
-      double value = 0, total = 0;
-      std::array<double, Dim> c{}, m1{}, m2{}, qd{};
-      st.for_each(g, q.dims, [&](std::size_t i, double wt, const std::array<double, Dim>& d,
-                                 const std::array<double, Dim>& grad) {
-        if (inside && (*inside)[i] >= 0) return;  // samples inside a solid: left out, as a wall
-        const double qi = q.data[i];
-        value += wt * qi;
-        total += wt;
-        for (int a = 0; a < Dim; ++a) {
-          c[a] += K::affine_from_gradient ? grad[a] * qi : wt * qi * d[a] * K::inverse_d / (g.h * g.h);
-          m1[a] += wt * d[a];
-          m2[a] += wt * d[a] * d[a];
-          qd[a] += wt * qi * d[a];
-        }
-      });
-      if (total > 0 && total < 1.0 - 1e-12) {
-        // Stencil cut by a wall: the APIC moments no longer hold, so the affine vector is
-        // the weighted least-squares gradient about the kept nodes' centroid (the same
-        // thing as B D^-1 when the stencil is whole). Per axis, as the weights are a tensor product.
-        // The value is that fit at x_p (the kept nodes' weighted mean sits off x_p).
-        value /= total;
-        double at_particle = value;
-        for (int a = 0; a < Dim; ++a) {
-          const double mean = m1[a] / total, var = m2[a] / total - mean * mean;
-          c[a] = var > 1e-6 * g.h * g.h ? (qd[a] / total - value * mean) / var : 0.0;
-          at_particle -= c[a] * mean;
-        }
-        value = at_particle;
-      }
-      p.q[ch] = value;
-      p.c[ch] = c;
-    }
+    const KernelWeights<Dim, K> k(g, inv_h, p.x);
+    grid_to_particle<Dim, K>(g, k, !k.cut && !reach->at(k.cell), ch, p);
   }
 }
 
-// Linear interpolation of one staggered field at x (renormalised at walls): the grid
-// velocity the particles are advected in, probes.
+// Linear interpolation of the Dim velocity components at x (renormalised at walls: the
+// kept weight per axis), from one set of linear weights: the velocity the particles are
+// advected in.
+template <int Dim>
+std::array<double, Dim> sample_velocity(const GridShape<Dim>& g, double inv_h,
+                                        const std::array<const StaggeredField<Dim>*, Dim>& v,
+                                        const std::array<ChannelLayout<Dim>, Dim>& layout,
+                                        const std::array<double, Dim>& x) {
+  const KernelWeights<Dim, LinearKernel, false> k(g, inv_h, x);
+  std::array<double, Dim> u;
+  for (int a = 0; a < Dim; ++a) {
+    const double* q = v[a]->data.data();
+    if (!k.cut) {
+      u[a] = k.value_whole(layout[a], q);
+      continue;
+    }
+    double value = 0, total = 0;
+    k.for_each_node(layout[a], [&](std::size_t i, double wt, const auto&, const auto&) {
+      value += wt * q[i];
+      total += wt;
+    });
+    u[a] = total > 0 ? value / total : 0.0;
+  }
+  return u;
+}
+
+// Linear interpolation of one staggered field at x (renormalised at walls): probes.
 template <int Dim>
 double sample_linear(const GridShape<Dim>& g, const StaggeredField<Dim>& q, const std::array<double, Dim>& x) {
-  Stencil<Dim, LinearKernel> st(g, q.stagger, x);
+  const KernelWeights<Dim, LinearKernel, false> k(g, 1.0 / g.h, x);
   double value = 0, total = 0;
-  st.for_each(g, q.dims, [&](std::size_t i, double wt, const auto&, const auto&) {
+  k.for_each_node(ChannelLayout<Dim>::of(q), [&](std::size_t i, double wt, const auto&, const auto&) {
     value += wt * q.data[i];
     total += wt;
   });

@@ -11,12 +11,18 @@
 
 namespace mpapic {
 
+// floor(u) as an int for |u| < 2^31, without the libm call std::floor is without SSE4.1.
+inline int floor_to_int(double u) {
+  const int i = static_cast<int>(u);  // truncation
+  return i - (u < static_cast<double>(i) ? 1 : 0);
+}
+
 struct LinearKernel {
   static constexpr int width = 2;
   static constexpr bool affine_from_gradient = true;
   static constexpr double inverse_d = 0.0;  // unused
   static int stencil(double u, double* w, double* dw) {
-    const int b = static_cast<int>(std::floor(u));
+    const int b = floor_to_int(u);
     const double f = u - b;  // in [0, 1)
     w[0] = 1.0 - f;
     w[1] = f;
@@ -31,7 +37,7 @@ struct QuadraticKernel {
   static constexpr bool affine_from_gradient = false;
   static constexpr double inverse_d = 4.0;  // D = h^2 / 4, in grid units 1/4
   static int stencil(double u, double* w, double* dw) {
-    const int b = static_cast<int>(std::floor(u - 0.5));
+    const int b = floor_to_int(u - 0.5);
     const double f = u - b;  // in [0.5, 1.5): distance to the first stencil sample
     w[0] = 0.5 * (1.5 - f) * (1.5 - f);
     w[1] = 0.75 - (f - 1.0) * (f - 1.0);

@@ -37,6 +37,7 @@ Simulation<Dim>::Simulation(const Case& c)
     for (int s = 0; s < 2; ++s) setup.dirichlet[a][s] = !grid_.periodic[a] && c.domain.side(a, s == 1) == SideType::outflow;
   projection_ = std::make_unique<PressureProjection<Dim>>(setup);
   if (c.micropolar.nu_v(c.fluid.nu) > 0) viscosity_ = std::make_unique<ImplicitViscosity<Dim>>(grid_, constraints_);
+  build_transfer_tables();
   seed_particles();
   transfer_to_grid();
   energy_end_ = kinetic_energy() + microrotation_energy();
@@ -74,21 +75,14 @@ StepReport Simulation<Dim>::advance(double dt) {
   budget_.kinetic = kinetic_energy();
   budget_.microrotation = microrotation_energy();
 
-  transfer_to_particles();
-  advect(dt);
+  move_particles(dt);  // G2P, advection and the boundary fix-up in one pass over the particles
   record(Phase::advection, energy);
-  fix_boundaries();
+  seed_inflow();
   record(Phase::boundary, energy);
 
   time_ += dt;
   ++step_;
-  double vmax = 0;
-  for (const auto& p : particles_) {
-    double s = 0;
-    for (int a = 0; a < Dim; ++a) s += p.q[a] * p.q[a];
-    vmax = std::max(vmax, s);
-  }
-  report.cfl = std::sqrt(vmax) * dt / grid_.h;
+  report.cfl = particle_speed_max() * dt / grid_.h;
   if (!(report.cfl <= case_.time.blowup_cfl)) {
     std::ostringstream m;
     m << "blow-up at step " << step_ << ", t = " << time_ << ", phase advection: measured CFL " << report.cfl
@@ -101,12 +95,7 @@ StepReport Simulation<Dim>::advance(double dt) {
 
 template <int Dim>
 double Simulation<Dim>::choose_dt(double next_output) const {
-  double vmax = 0;
-  for (const auto& p : particles_) {
-    double s = 0;
-    for (int a = 0; a < Dim; ++a) s += p.q[a] * p.q[a];
-    vmax = std::max(vmax, s);
-  }
+  double vmax = particle_speed2_max();
   for (int a = 0; a < Dim; ++a)
     for (std::size_t l = 0; l < v_[a].size(); ++l)
       if (constraints_.face_fixed[a][l]) vmax = std::max(vmax, v_[a].data[l] * v_[a].data[l]);
@@ -138,16 +127,19 @@ std::vector<StaggeredField<Dim>*> Simulation<Dim>::channels() {
 
 template <int Dim>
 void Simulation<Dim>::exchange_particles(double dt) {
+  speed2_max_ = -1;
   exchange_on_particles<Dim>(case_.micropolar, dt, particles_);
 }
 
 template <int Dim>
 void Simulation<Dim>::transfer_to_grid() {
-  std::vector<StaggeredField<Dim>> mass;
-  if (case_.apic.kernel == Kernel::linear) particles_to_grid<Dim, LinearKernel>(grid_, particles_, channels(), mass);
-  else particles_to_grid<Dim, QuadraticKernel>(grid_, particles_, channels(), mass);
+  // Cell order keeps each thread's stencils in cache; every few P2Gs is enough as
+  // particles move under a cell per step.
+  if (p2g_calls_++ % sort_interval == 0) sort_particles();
+  if (case_.apic.kernel == Kernel::linear) particles_to_grid<Dim, LinearKernel>(grid_, particles_, channels(), mass_, &slabs_);
+  else particles_to_grid<Dim, QuadraticKernel>(grid_, particles_, channels(), mass_, &slabs_);
   constraints_.impose(v_);
-  extrapolate_empty_faces(mass);
+  extrapolate_empty_faces(mass_);
 }
 
 // Values no particle reached (next to walls, inflow, solids) from their reached
@@ -157,18 +149,21 @@ void Simulation<Dim>::extrapolate_empty_faces(const std::vector<StaggeredField<D
   auto ch = channels();
   for (std::size_t c = 0; c < ch.size(); ++c) {
     StaggeredField<Dim>& f = *ch[c];
-    std::vector<std::uint8_t> known(f.size());
-    std::size_t unknown = 0;
+    std::vector<std::uint8_t>& known = known_;
+    known.resize(f.size());
+    unknown_.clear();
+    const double* m = mass[c].data.data();
+    const std::uint8_t* fixed = c < static_cast<std::size_t>(Dim) ? constraints_.face_fixed[c].data() : nullptr;
     for (std::size_t l = 0; l < f.size(); ++l) {
-      const bool fixed = c < static_cast<std::size_t>(Dim) && constraints_.face_fixed[c][l];
-      known[l] = mass[c].data[l] > 0 || fixed;
-      unknown += !known[l];
+      known[l] = m[l] > 0 || (fixed && fixed[l]);
+      if (!known[l]) unknown_.push_back(l);
     }
-    for (int layer = 0; layer < 4 && unknown > 0; ++layer) {
-      std::vector<std::size_t> fresh;
-      std::vector<double> value;
-      for (std::size_t l = 0; l < f.size(); ++l) {
-        if (known[l]) continue;
+    for (int layer = 0; layer < 4 && !unknown_.empty(); ++layer) {
+      fresh_.clear();
+      fresh_value_.clear();
+      std::size_t still = 0;  // unknown_ compacted in place to what stays unknown
+      for (std::size_t u = 0; u < unknown_.size(); ++u) {
+        const std::size_t l = unknown_[u];
         const Index<Dim> i = GridShape<Dim>::unlinear(f.dims, l);
         double sum = 0;
         int count = 0;
@@ -185,16 +180,18 @@ void Simulation<Dim>::extrapolate_empty_faces(const std::vector<StaggeredField<D
             }
           }
         if (count > 0) {
-          fresh.push_back(l);
-          value.push_back(sum / count);
+          fresh_.push_back(l);
+          fresh_value_.push_back(sum / count);
+        } else {
+          unknown_[still++] = l;
         }
       }
-      if (fresh.empty()) break;
-      for (std::size_t e = 0; e < fresh.size(); ++e) {
-        f.data[fresh[e]] = value[e];
-        known[fresh[e]] = 1;
+      if (fresh_.empty()) break;
+      for (std::size_t e = 0; e < fresh_.size(); ++e) {
+        f.data[fresh_[e]] = fresh_value_[e];
+        known[fresh_[e]] = 1;
       }
-      unknown -= fresh.size();
+      unknown_.resize(still);
     }
   }
 }
@@ -271,91 +268,162 @@ void Simulation<Dim>::project(double dt, StepReport& r) {
 
 template <int Dim>
 void Simulation<Dim>::transfer_to_particles() {
-  std::vector<const StaggeredField<Dim>*> ch;
-  for (auto* f : channels()) ch.push_back(f);
+  if (case_.apic.kernel == Kernel::linear) particle_pass<LinearKernel>(0, nullptr, true, false);
+  else particle_pass<QuadraticKernel>(0, nullptr, true, false);
+}
+
+template <int Dim>
+void Simulation<Dim>::advect(double dt) {
+  particle_pass<QuadraticKernel>(dt, &v_, false, false);
+}
+
+template <int Dim>
+void Simulation<Dim>::fix_boundaries() {
+  particle_pass<QuadraticKernel>(0, nullptr, false, true);
+  seed_inflow();
+}
+
+template <int Dim>
+void Simulation<Dim>::move_particles(double dt, const FaceVelocity<Dim>* carrier) {
+  if (!carrier) carrier = &v_;
+  if (case_.apic.kernel == Kernel::linear) particle_pass<LinearKernel>(dt, carrier, true, true);
+  else particle_pass<QuadraticKernel>(dt, carrier, true, true);
+}
+
+// The per-particle work of G2P (kernel K), advection in `carrier` (RK2 / RK3 in its
+// linear interpolation) and the boundary fix-up, each optional, in one parallel pass:
+// a particle's steps only read the grid and its own state, so fusing them changes no bit.
+template <int Dim>
+template <class K>
+void Simulation<Dim>::particle_pass(double dt, const FaceVelocity<Dim>* carrier, bool g2p, bool boundary) {
+  std::vector<const StaggeredField<Dim>*> fields;
+  for (auto* f : channels()) fields.push_back(f);
   std::vector<const std::vector<int>*> solid;
   if (constraints_.any_solid) {
     for (int a = 0; a < Dim; ++a) solid.push_back(&constraints_.face_solid[a]);
     for (int r = 0; r < NW; ++r) solid.push_back(&constraints_.rot_solid[r]);
   }
-  if (case_.apic.kernel == Kernel::linear) grid_to_particles<Dim, LinearKernel>(grid_, ch, particles_, solid);
-  else grid_to_particles<Dim, QuadraticKernel>(grid_, ch, particles_, solid);
-}
-
-template <int Dim>
-void Simulation<Dim>::advect(double dt) {
-  auto velocity_at = [&](const std::array<double, Dim>& x) {
-    std::array<double, Dim> u;
-    for (int a = 0; a < Dim; ++a) u[a] = sample_linear<Dim>(grid_, v_[a], x);
-    return u;
-  };
+  const GridChannels<Dim> ch(fields, solid);
+  std::array<const StaggeredField<Dim>*, Dim> vel{};
+  std::array<ChannelLayout<Dim>, Dim> vel_layout{};
+  if (carrier)
+    for (int a = 0; a < Dim; ++a) {
+      vel[a] = &(*carrier)[a];
+      vel_layout[a] = ChannelLayout<Dim>::of((*carrier)[a]);
+    }
   const bool rk3 = case_.apic.advection == Advection::rk3;
-#pragma omp parallel for schedule(static)
-  for (std::size_t pi = 0; pi < particles_.size(); ++pi) {
-    auto& x = particles_[pi].x;
-    const auto k1 = velocity_at(x);
-    std::array<double, Dim> y;
-    for (int a = 0; a < Dim; ++a) y[a] = x[a] + 0.5 * dt * k1[a];
-    const auto k2 = velocity_at(y);
-    if (!rk3) {
-      for (int a = 0; a < Dim; ++a) x[a] += dt * k2[a];
+  const double inv_h = 1.0 / grid_.h;
+  const auto count = static_cast<long>(particles_.size());
+  if (boundary) keep_.assign(particles_.size(), 1);
+  double speed2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : speed2)
+  for (long pi = 0; pi < count; ++pi) {
+    Particle<Dim>& p = particles_[pi];
+    if (g2p) {
+      const KernelWeights<Dim, K> k(grid_, inv_h, p.x);
+      grid_to_particle<Dim, K>(grid_, k, !k.cut && !solid_reach_.at(k.cell), ch, p);
+    }
+    if (carrier) {
+      auto& x = p.x;
+      const auto k1 = sample_velocity<Dim>(grid_, inv_h, vel, vel_layout, x);
+      std::array<double, Dim> y;
+      for (int a = 0; a < Dim; ++a) y[a] = x[a] + 0.5 * dt * k1[a];
+      const auto k2 = sample_velocity<Dim>(grid_, inv_h, vel, vel_layout, y);
+      if (!rk3) {
+        for (int a = 0; a < Dim; ++a) x[a] += dt * k2[a];
+      } else {
+        for (int a = 0; a < Dim; ++a) y[a] = x[a] - dt * k1[a] + 2 * dt * k2[a];
+        const auto k3 = sample_velocity<Dim>(grid_, inv_h, vel, vel_layout, y);
+        for (int a = 0; a < Dim; ++a) x[a] += dt / 6 * (k1[a] + 4 * k2[a] + k3[a]);
+      }
+    }
+    if (boundary && !fix_particle(p)) {
+      keep_[pi] = 0;
       continue;
     }
-    for (int a = 0; a < Dim; ++a) y[a] = x[a] - dt * k1[a] + 2 * dt * k2[a];
-    const auto k3 = velocity_at(y);
-    for (int a = 0; a < Dim; ++a) x[a] += dt / 6 * (k1[a] + 4 * k2[a] + k3[a]);
+    double s = 0;
+    for (int a = 0; a < Dim; ++a) s += p.q[a] * p.q[a];
+    speed2 = std::max(speed2, s);
   }
+  if (boundary) remove_flagged();
+  // The maximum holds for the particles as they are now only after G2P and removal.
+  speed2_max_ = g2p && boundary ? speed2 : -1;
+}
+
+// Periodic wrap, walls (back onto the wall), inflow / outflow (false: removed; the first
+// cell layer of an inflow side is reseeded), solids (pushed out along the distance gradient).
+template <int Dim>
+bool Simulation<Dim>::fix_particle(Particle<Dim>& p) const {
+  const double h = grid_.h;
+  for (int a = 0; a < Dim; ++a) {
+    const double lo = grid_.origin[a], hi = lo + grid_.n[a] * h;
+    double& x = p.x[a];
+    if (grid_.periodic[a]) {
+      const double len = hi - lo;
+      if (x < lo) x += len;
+      else if (x >= hi) x -= len;
+      if (x < lo || x >= hi) {  // more than one period away (a blow-up in the making)
+        x = lo + std::fmod(x - lo, len);
+        if (x < lo) x += len;
+      }
+      if (x >= hi) x = lo;
+      continue;
+    }
+    for (int s = 0; s < 2; ++s) {
+      const int side = 2 * a + s;
+      const SideType t = constraints_.sides.type[side];
+      if (t == SideType::inflow && (s == 0 ? x < lo + h : x > hi - h)) return false;  // reseeded
+      const bool out = s == 0 ? x < lo : x > hi;
+      if (!out) continue;
+      if (t == SideType::outflow) return false;
+      x = s == 0 ? lo + 1e-6 * h : hi - 1e-6 * h;  // walls: back onto the wall
+    }
+  }
+  if (cell_near_solid_.empty()) return true;
+  // Only particles in cells within reach of a solid can be inside one (the distance is
+  // 1-Lipschitz and cell_near_solid_ marks cells whose centre lies within a cell diagonal).
+  std::size_t l = 0;
+  for (int a = Dim - 1; a >= 0; --a) {
+    const int c = std::clamp(static_cast<int>(std::floor((p.x[a] - grid_.origin[a]) / h)), 0, grid_.n[a] - 1);
+    l = l * static_cast<std::size_t>(grid_.n[a]) + static_cast<std::size_t>(c);
+  }
+  if (!cell_near_solid_[l]) return true;
+  const Vec3d x = to_vec3<Dim>(p.x);
+  const double d = solid_distance(case_, x);
+  if (d < 0) {  // pushed back out along the distance gradient
+    std::array<double, Dim> n{};
+    double norm = 0;
+    for (int a = 0; a < Dim; ++a) {
+      Vec3d xp = x, xm = x;
+      xp[a] += 1e-3 * h;
+      xm[a] -= 1e-3 * h;
+      n[a] = solid_distance(case_, xp) - solid_distance(case_, xm);
+      norm += n[a] * n[a];
+    }
+    norm = std::sqrt(norm);
+    if (norm > 0)
+      for (int a = 0; a < Dim; ++a) p.x[a] += (-d + 0.05 * h) * n[a] / norm;
+  }
+  return true;
+}
+
+// Removes the particles keep_ flags 0: each is replaced by the last kept one (O(removed);
+// the order is restored by the next sort).
+template <int Dim>
+void Simulation<Dim>::remove_flagged() {
+  std::size_t end = particles_.size();
+  for (std::size_t pi = particles_.size(); pi-- > 0;) {
+    if (keep_[pi]) continue;
+    --end;
+    if (pi != end) particles_[pi] = particles_[end];
+  }
+  particles_.resize(end);
 }
 
 template <int Dim>
-void Simulation<Dim>::fix_boundaries() {
-  const double h = grid_.h;
-  std::size_t kept = 0;  // compacted in place
+void Simulation<Dim>::seed_inflow() {
   std::array<bool, 2 * Dim> inflow{};
   for (int s = 0; s < 2 * Dim; ++s) inflow[s] = !grid_.periodic[s / 2] && constraints_.sides.type[s] == SideType::inflow;
-  for (std::size_t pi = 0; pi < particles_.size(); ++pi) {
-    Particle<Dim>& p = particles_[pi];
-    bool keep = true;
-    for (int a = 0; a < Dim && keep; ++a) {
-      const double lo = grid_.origin[a], hi = lo + grid_.n[a] * h;
-      if (grid_.periodic[a]) {
-        const double len = hi - lo;
-        p.x[a] = lo + std::fmod(p.x[a] - lo, len);
-        if (p.x[a] < lo) p.x[a] += len;
-        if (p.x[a] >= hi) p.x[a] = lo;
-        continue;
-      }
-      for (int s = 0; s < 2; ++s) {
-        const bool out = s == 0 ? p.x[a] < lo : p.x[a] > hi;
-        const SideType t = constraints_.sides.type[2 * a + s];
-        if (inflow[2 * a + s] && (s == 0 ? p.x[a] < lo + h : p.x[a] > hi - h)) keep = false;  // reseeded below
-        if (!out) continue;
-        if (t == SideType::outflow || t == SideType::inflow) keep = false;
-        else p.x[a] = s == 0 ? lo + 1e-6 * h : hi - 1e-6 * h;  // walls: back onto the wall
-      }
-    }
-    if (!keep) continue;
-    if (!case_.obstacles.empty()) {
-      const Vec3d x = to_vec3<Dim>(p.x);
-      const double d = solid_distance(case_, x);
-      if (d < 0) {  // pushed back out along the distance gradient
-        std::array<double, Dim> n{};
-        double norm = 0;
-        for (int a = 0; a < Dim; ++a) {
-          Vec3d xp = x, xm = x;
-          xp[a] += 1e-3 * h;
-          xm[a] -= 1e-3 * h;
-          n[a] = solid_distance(case_, xp) - solid_distance(case_, xm);
-          norm += n[a] * n[a];
-        }
-        norm = std::sqrt(norm);
-        if (norm > 0)
-          for (int a = 0; a < Dim; ++a) p.x[a] += (-d + 0.05 * h) * n[a] / norm;
-      }
-    }
-    particles_[kept++] = p;
-  }
-  particles_.resize(kept);
   // Inflow: the first cell layer is refilled every step with particles of the profile.
   for (int s = 0; s < 2 * Dim; ++s) {
     if (!inflow[s]) continue;
@@ -370,11 +438,63 @@ void Simulation<Dim>::fix_boundaries() {
   }
 }
 
+template <int Dim>
+double Simulation<Dim>::particle_speed2_max() const {
+  if (speed2_max_ < 0) {
+    double s2 = 0;
+    for (const auto& p : particles_) {
+      double s = 0;
+      for (int a = 0; a < Dim; ++a) s += p.q[a] * p.q[a];
+      s2 = std::max(s2, s);
+    }
+    speed2_max_ = s2;
+  }
+  return speed2_max_;
+}
+
+template <int Dim>
+double Simulation<Dim>::particle_speed_max() const {
+  return std::sqrt(particle_speed2_max());
+}
+
+// Stable counting sort by cell (x fastest), the permutation applied in place by cycles:
+// no second particle array (a 128^3 run at 8 per cell holds 3.6 GB of particles).
+template <int Dim>
+void Simulation<Dim>::sort_particles() {
+  const std::size_t n = particles_.size(), cells = grid_.cell_count();
+  if (n < 2) return;
+  const double inv_h = 1.0 / grid_.h;
+  std::vector<std::uint32_t>& order = sort_order_;
+  order.resize(n);
+  std::vector<std::size_t> start(cells + 1, 0);
+  auto cell_of = [&](const Particle<Dim>& p) {
+    std::size_t l = 0;
+    for (int a = Dim - 1; a >= 0; --a) {
+      const int c = std::clamp(static_cast<int>(std::floor((p.x[a] - grid_.origin[a]) * inv_h)), 0, grid_.n[a] - 1);
+      l = l * static_cast<std::size_t>(grid_.n[a]) + static_cast<std::size_t>(c);
+    }
+    return l;
+  };
+  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(cell_of(particles_[i]));
+  for (std::size_t i = 0; i < n; ++i) ++start[order[i] + 1];
+  for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
+  // order[i] <- destination of particle i
+  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(start[order[i]]++);
+  for (std::size_t i = 0; i < n; ++i) {
+    while (order[i] != i) {
+      const std::uint32_t j = order[i];
+      std::swap(particles_[i], particles_[j]);
+      std::swap(order[i], order[j]);
+    }
+  }
+}
+
 // ---------------------------------------------------------------------------------------
 // Seeding.
 
 template <int Dim>
 void Simulation<Dim>::seed_particles() {
+  speed2_max_ = -1;
   particles_.clear();
   particles_.reserve(grid_.cell_count() * case_.apic.particles_per_cell);
   for (std::size_t l = 0; l < grid_.cell_count(); ++l) seed_cell(GridShape<Dim>::unlinear(grid_.n, l), false, -1);
@@ -404,45 +524,111 @@ void Simulation<Dim>::seed_cell(const Index<Dim>& cell, bool inflow, int side) {
       }
     }
     particles_.push_back(p);
+    if (speed2_max_ >= 0) {
+      double s = 0;
+      for (int a = 0; a < Dim; ++a) s += p.q[a] * p.q[a];
+      speed2_max_ = std::max(speed2_max_, s);
+    }
   }
 }
 
 // ---------------------------------------------------------------------------------------
 // Measurements.
 
+namespace {
+
+// sum_l weight_l f_l^2 (vectorised: the order of the partial sums is the compiler's).
+inline double weighted_square_sum(const std::vector<double>& weight, const std::vector<double>& f) {
+  const double* w = weight.data();
+  const double* x = f.data();
+  const std::size_t n = f.size();
+  double e = 0;
+#pragma omp simd reduction(+ : e)
+  for (std::size_t l = 0; l < n; ++l) e += w[l] * x[l] * x[l];
+  return e;
+}
+
+}  // namespace
+
 template <int Dim>
 double Simulation<Dim>::kinetic_energy() const {
   double e = 0;
-  for (int a = 0; a < Dim; ++a) {
-    const auto& f = v_[a];
-    for (std::size_t l = 0; l < f.size(); ++l) {
-      if (constraints_.face_solid[a][l] >= 0) continue;
-      double weight = 1;
-      if (!grid_.periodic[a]) {
-        const Index<Dim> i = GridShape<Dim>::unlinear(f.dims, l);
-        if (i[a] == 0 || i[a] == grid_.n[a]) weight = 0.5;
-      }
-      e += weight * f.data[l] * f.data[l];
-    }
-  }
+  for (int a = 0; a < Dim; ++a) e += weighted_square_sum(kinetic_weight_[a], v_[a].data);
   return 0.5 * e * std::pow(grid_.h, Dim);
 }
 
 template <int Dim>
 double Simulation<Dim>::microrotation_energy() const {
   double e = 0;
-  for (int r = 0; r < NW; ++r) {
-    const auto& f = w_[r];
+  for (int r = 0; r < NW; ++r) e += weighted_square_sum(rotation_weight_[r], w_[r].data);
+  return 0.5 * case_.micropolar.theta * e * std::pow(grid_.h, Dim);
+}
+
+// The energy sums double as the finiteness check: a NaN or Inf anywhere (also where the
+// weight is 0) makes them non-finite, and only then are the fields scanned.
+template <int Dim>
+double Simulation<Dim>::energy_of(Phase p) {
+  const double e = kinetic_energy() + microrotation_energy();
+  if (!std::isfinite(e)) check_finite(p);
+  return e;
+}
+
+// Energy weights (fluid samples 1, 1/2 per wall the sample lies on, 0 inside solids),
+// the cells near solids for G2P and for the boundary fix-up.
+template <int Dim>
+void Simulation<Dim>::build_transfer_tables() {
+  for (int a = 0; a < Dim; ++a) {
+    const auto& f = v_[a];
+    auto& wt = kinetic_weight_[a];
+    wt.assign(f.size(), 1.0);
     for (std::size_t l = 0; l < f.size(); ++l) {
-      if (constraints_.rot_solid[r][l] >= 0) continue;
-      double weight = 1;
-      const Index<Dim> i = GridShape<Dim>::unlinear(f.dims, l);
-      for (int b = 0; b < Dim; ++b)
-        if (!grid_.periodic[b] && !f.stagger[b] && (i[b] == 0 || i[b] == grid_.n[b])) weight *= 0.5;
-      e += weight * f.data[l] * f.data[l];
+      if (constraints_.face_solid[a][l] >= 0) {
+        wt[l] = 0;
+        continue;
+      }
+      if (!grid_.periodic[a]) {
+        const Index<Dim> i = GridShape<Dim>::unlinear(f.dims, l);
+        if (i[a] == 0 || i[a] == grid_.n[a]) wt[l] = 0.5;
+      }
     }
   }
-  return 0.5 * case_.micropolar.theta * e * std::pow(grid_.h, Dim);
+  for (int r = 0; r < NW; ++r) {
+    const auto& f = w_[r];
+    auto& wt = rotation_weight_[r];
+    wt.assign(f.size(), 1.0);
+    for (std::size_t l = 0; l < f.size(); ++l) {
+      if (constraints_.rot_solid[r][l] >= 0) {
+        wt[l] = 0;
+        continue;
+      }
+      const Index<Dim> i = GridShape<Dim>::unlinear(f.dims, l);
+      for (int b = 0; b < Dim; ++b)
+        if (!grid_.periodic[b] && !f.stagger[b] && (i[b] == 0 || i[b] == grid_.n[b])) wt[l] *= 0.5;
+    }
+  }
+  if (constraints_.any_solid) {
+    std::vector<const StaggeredField<Dim>*> fields;
+    std::vector<const std::vector<int>*> solid;
+    for (int a = 0; a < Dim; ++a) {
+      fields.push_back(&v_[a]);
+      solid.push_back(&constraints_.face_solid[a]);
+    }
+    for (int r = 0; r < NW; ++r) {
+      fields.push_back(&w_[r]);
+      solid.push_back(&constraints_.rot_solid[r]);
+    }
+    solid_reach_ = SolidReach<Dim>(grid_, fields, solid);
+  }
+  cell_near_solid_.clear();
+  if (!case_.obstacles.empty()) {
+    cell_near_solid_.assign(grid_.cell_count(), 0);
+    for (std::size_t l = 0; l < grid_.cell_count(); ++l) {
+      const Index<Dim> c = GridShape<Dim>::unlinear(grid_.n, l);
+      Vec3d x{0, 0, 0};
+      for (int a = 0; a < Dim; ++a) x[a] = grid_.origin[a] + (c[a] + 0.5) * grid_.h;
+      cell_near_solid_[l] = solid_distance(case_, x) <= grid_.h;  // > sqrt(Dim)/2 h: no point of the cell inside
+    }
+  }
 }
 
 template <int Dim>
@@ -467,8 +653,7 @@ void Simulation<Dim>::record(Phase p, double& energy_before) {
   seconds_[static_cast<int>(p)] += std::chrono::duration<double>(now - mark_).count();
   const bool grid_phase = p != Phase::advection && p != Phase::boundary;
   if (grid_phase) {
-    check_finite(p);
-    const double e = kinetic_energy() + microrotation_energy();
+    const double e = energy_of(p);
     budget_.change[static_cast<int>(p)] += e - energy_before;
     energy_before = e;
   }

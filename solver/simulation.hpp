@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "data_formats/case_file.hpp"
+#include "solver/apic_transfer.hpp"
 #include "solver/grid_constraints.hpp"
 #include "solver/implicit_viscosity.hpp"
 #include "solver/mimetic_curl.hpp"
@@ -53,6 +54,7 @@ template <int Dim>
 class Simulation {
  public:
   static constexpr int NW = MicropolarLayout<Dim>::rotation_components;
+  static constexpr long sort_interval = 8;  // P2Gs between sorts of the particles by cell
   explicit Simulation(const Case& c);
   ~Simulation();
 
@@ -71,7 +73,16 @@ class Simulation {
   void project(double dt, StepReport& r);
   void transfer_to_particles();             // G2P
   void advect(double dt);
-  void fix_boundaries();
+  void fix_boundaries();                    // per-particle fix-up, removal, inflow reseeding
+  // G2P, advection and the per-particle boundary fix-up (with removal) in one pass over
+  // the particles; the same as transfer_to_particles(); advect(dt); and fix_boundaries()
+  // without its reseeding. `carrier`: the velocity the particles are advected in (default
+  // the grid velocity G2P reads).
+  void move_particles(double dt, const FaceVelocity<Dim>* carrier = nullptr);
+  void seed_inflow();                       // refills the first cell layer of inflow sides
+  // max |v_p| over the particles (kept from move_particles when nothing changed since).
+  double particle_speed_max() const;
+  double particle_speed2_max() const;  // its square
 
   // Grid energy E = 1/2 |v|^2 + Theta/2 |w|^2 (fluid faces; wall faces weigh 1/2).
   double kinetic_energy() const;
@@ -85,7 +96,10 @@ class Simulation {
   Microrotation<Dim>& microrotation() { return w_; }
   const Microrotation<Dim>& microrotation() const { return w_; }
   const StaggeredField<Dim>& pressure() const { return pressure_; }  // kinematic, phi / dt
-  std::vector<Particle<Dim>>& particles() { return particles_; }
+  std::vector<Particle<Dim>>& particles() {
+    speed2_max_ = -1;  // the caller may change velocities
+    return particles_;
+  }
   const std::vector<Particle<Dim>>& particles() const { return particles_; }
   const EnergyBudget& budget() const { return budget_; }
   const std::array<double, static_cast<int>(Phase::count)>& phase_seconds() const { return seconds_; }
@@ -98,6 +112,13 @@ class Simulation {
   void seed_particles();
   void seed_cell(const Index<Dim>& cell, bool inflow, int side);
   void extrapolate_empty_faces(const std::vector<StaggeredField<Dim>>& mass);
+  template <class K>
+  void particle_pass(double dt, const FaceVelocity<Dim>* carrier, bool g2p, bool boundary);
+  bool fix_particle(Particle<Dim>& p) const;  // false: remove it
+  void remove_flagged();
+  void sort_particles();
+  void build_transfer_tables();
+  double energy_of(Phase p);  // E = kinetic + microrotation, and the finiteness check
   void check_finite(Phase p) const;
   void record(Phase p, double& energy_before);
   std::vector<StaggeredField<Dim>*> channels();
@@ -110,6 +131,22 @@ class Simulation {
   StaggeredField<Dim> pressure_;
   FaceVelocity<Dim> fraction_, solid_velocity_;
   std::vector<Particle<Dim>> particles_;
+  // Transfer state kept across steps: P2G masses, slab bins, the cells near solids
+  // (G2P general path; boundary fix-up calls solid_distance only there), removal flags.
+  std::vector<StaggeredField<Dim>> mass_;
+  ParticleSlabs slabs_;
+  SolidReach<Dim> solid_reach_;
+  std::vector<std::uint8_t> cell_near_solid_, keep_;
+  std::vector<std::uint32_t> sort_order_;
+  mutable double speed2_max_ = -1;  // max |v_p|^2, < 0: unknown
+  long p2g_calls_ = 0;               // particles are sorted by cell every sort_interval P2Gs
+  // Energy weights per sample: 0 inside solids, 1/2 per wall the sample sits on.
+  std::array<std::vector<double>, Dim> kinetic_weight_;
+  std::array<std::vector<double>, NW> rotation_weight_;
+  // extrapolate_empty_faces scratch
+  std::vector<std::uint8_t> known_;
+  std::vector<std::size_t> unknown_, fresh_;
+  std::vector<double> fresh_value_;
   UniformStream rng_;
   std::unique_ptr<PressureProjection<Dim>> projection_;
   std::unique_ptr<ImplicitViscosity<Dim>> viscosity_;

@@ -125,11 +125,12 @@ void check_angular_momentum() {
     inner.push_back(p);
   }
   auto second_moment = [&](const Particle<2>& p, const Staggering<2>& s, int axis) {
-    Stencil<2, K> st(g, s, p.x);
+    const KernelWeights<2, K> k(g, 1.0 / g.h, p.x);
     double d = 0;
-    st.for_each(g, g.dims(s), [&](std::size_t, double w, const std::array<double, 2>& off, const auto&) {
-      d += w * off[axis] * off[axis];
-    });
+    k.for_each_node(ChannelLayout<2>::of(StaggeredField<2>(g, s)),
+                    [&](std::size_t, double w, const std::array<double, 2>& off, const auto&) {
+                      d += w * off[axis] * off[axis];
+                    });
     return d;
   };
   auto particle_l = [&](const std::vector<Particle<2>>& list) {
