@@ -33,6 +33,9 @@ execute_process(COMMAND git rev-parse --short=12 HEAD
 if(NOT MPAPIC_GIT_REVISION)
   set(MPAPIC_GIT_REVISION "unknown")
 endif()
+string(TOUPPER "${CMAKE_BUILD_TYPE}" MPAPIC_BUILD_TYPE_UPPER)
+string(REGEX REPLACE " +" " " MPAPIC_BUILD_FLAGS "${CMAKE_BUILD_TYPE}: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${MPAPIC_BUILD_TYPE_UPPER}}")
+string(STRIP "${MPAPIC_BUILD_FLAGS}" MPAPIC_BUILD_FLAGS)
 configure_file(data_formats/version.hpp.in ${CMAKE_BINARY_DIR}/generated/mpapic_version.hpp @ONLY)
 
 # Libraries depend downward only: apps -> compare, solver, openfoam_cases -> data_formats.

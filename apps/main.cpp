@@ -3,8 +3,10 @@
 
 #include "apps/commands.hpp"
 #include "mpapic_version.hpp"
+#include "solver/thread_policy.hpp"
 
 int main(int argc, char** argv) {
+  mpapic::prefer_passive_wait(argv);  // before the first parallel region
   CLI::App app{"mpapic: micropolar APIC against OpenFOAM, measured"};
   app.set_version_flag("--version", std::string(mpapic::version) + " (" + mpapic::git_revision + ")");
   app.require_subcommand(1);

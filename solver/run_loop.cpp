@@ -10,9 +10,11 @@
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <omp.h>
 #include <sstream>
 
 #include "data_formats/case_geometry.hpp"
+#include "data_formats/provenance.hpp"
 #include "mpapic_version.hpp"
 #include "solver/apic_transfer.hpp"
 #include "solver/simulation.hpp"
@@ -44,12 +46,6 @@ double at_cell_centre(const GridShape<Dim>& g, const StaggeredField<Dim>& f, con
 std::string iso_time(std::time_t t) {
   char buf[64];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
-}
-
-std::string host_name() {
-  char buf[256] = {0};
-  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
   return buf;
 }
 
@@ -103,6 +99,10 @@ int run_dim(const Case& c, const RunOptions& opt) {
   run["version"] = mpapic::version;
   run["git_revision"] = mpapic::git_revision;
   run["host"] = host_name();
+  run["build_flags"] = std::string(mpapic::build_compiler) + ", " + mpapic::build_flags;
+  run["cpu_model"] = cpu_model();
+  run["threads"] = omp_get_max_threads();
+  run["omp_wait_policy"] = std::getenv("OMP_WAIT_POLICY") ? std::getenv("OMP_WAIT_POLICY") : "";
   run["start_time"] = iso_time(std::time(nullptr));
   run["dimension"] = Dim;
   run["cells"] = std::vector<int>(c.domain.cells.begin(), c.domain.cells.begin() + Dim);
