@@ -105,20 +105,34 @@ std::string attribute(const std::string& tag, const std::string& name) {
 }
 
 // VTK reads as many values as the extent asks for and ignores the rest: a file whose
-// appended arrays hold 4x the grid's data read as the first quarter. The block headers
-// say how many bytes each array holds; they must match the extent.
-void require_arrays_match_extent(const std::filesystem::path& file, std::size_t points) {
+// appended arrays hold 4x the grid's data read as the first quarter. And it trusts the
+// block headers: a corrupted count of blocks had it allocate and scan gigabytes (found by
+// fuzzing). So before VTK reads: the extent is sane, each array's blocks hold exactly
+// the bytes the extent needs, and their compressed sizes fit in the file.
+void require_arrays_match_extent(const std::filesystem::path& file) {
+  const std::uintmax_t file_size = std::filesystem::file_size(file);
   std::ifstream in(file, std::ios::binary);
   std::string head;
   for (char ch; head.size() < (1 << 20) && in.get(ch);) {
     head += ch;
     if (ch == '_' && head.find("<AppendedData") != std::string::npos) break;
   }
+  const auto image_at = head.find("<ImageData");
+  if (image_at == std::string::npos) throw std::runtime_error(file.string() + ": no ImageData element");
+  std::istringstream extent(attribute(head.substr(image_at, head.find('>', image_at) - image_at), "WholeExtent"));
+  std::uint64_t points = 1;
+  for (int a = 0; a < 3; ++a) {
+    long long lo = 0, hi = -1;
+    if (!(extent >> lo >> hi) || hi < lo || hi - lo >= (1LL << 31))
+      throw std::runtime_error(file.string() + ": ImageData WholeExtent: expected 6 integers lo <= hi");
+    points *= std::uint64_t(hi - lo + 1);
+    if (points > (1ULL << 31)) throw std::runtime_error(file.string() + ": ImageData WholeExtent: more than 2^31 points");
+  }
   const auto appended = head.find("<AppendedData");
   if (appended == std::string::npos || attribute(head.substr(appended, 64), "encoding") != "raw") return;
   const std::streamoff base = static_cast<std::streamoff>(head.size());
-  const auto root_end = head.find('>');
-  const std::string root = head.substr(0, root_end);
+  const auto root_at = head.find("<VTKFile");
+  const std::string root = root_at == std::string::npos ? "" : head.substr(root_at, head.find('>', root_at) - root_at);
   const int word = attribute(root, "header_type") == "UInt64" ? 8 : 4;
   const bool compressed = !attribute(root, "compressor").empty();
   auto read_word = [&](std::uint64_t& v) {
@@ -133,16 +147,27 @@ void require_arrays_match_extent(const std::filesystem::path& file, std::size_t 
     if (attribute(tag, "format") != "appended") continue;
     const std::string type = attribute(tag, "type"), comps = attribute(tag, "NumberOfComponents");
     const int size = type.ends_with("64") ? 8 : type.ends_with("32") ? 4 : type.ends_with("16") ? 2 : 1;
-    const std::uint64_t want = std::uint64_t(points) * std::uint64_t(comps.empty() ? 1 : std::stoul(comps)) * size;
+    const unsigned long n_comp = comps.empty() ? 1 : std::stoul(comps);
+    if (n_comp < 1 || n_comp > 64)
+      throw std::runtime_error(file.string() + ": array " + attribute(tag, "Name") + ": NumberOfComponents: expected 1 to 64");
+    const std::uint64_t want = points * n_comp * size;
     std::uint64_t have = 0, blocks = 0, block = 0, last = 0;
     in.clear();
     in.seekg(base + static_cast<std::streamoff>(std::stoull(attribute(tag, "offset").empty() ? "0" : attribute(tag, "offset"))));
     bool ok = compressed ? read_word(blocks) && read_word(block) && read_word(last) : read_word(have);
-    if (ok && compressed) have = blocks == 0 ? 0 : (blocks - 1) * block + (last ? last : block);
+    if (ok && compressed) {
+      ok = blocks <= want + 1 && block <= want + (1 << 16) && last <= block;
+      have = !ok ? 0 : blocks == 0 ? 0 : (blocks - 1) * block + (last ? last : block);
+      std::uint64_t packed = 0, size_k = 0;
+      for (std::uint64_t k = 0; ok && k < blocks; ++k) ok = read_word(size_k) && (packed += size_k) <= file_size;
+    } else if (ok && have > file_size) {
+      ok = false;
+    }
     if (!ok || have != want)
-      throw std::runtime_error(file.string() + ": array " + attribute(tag, "Name") + " holds " + std::to_string(have) +
-                               " bytes; the grid's extent (" + std::to_string(points) + " points) needs " +
-                               std::to_string(want));
+      throw std::runtime_error(file.string() + ": array " + attribute(tag, "Name") + ": its data block " +
+                               (ok ? "holds " + std::to_string(have) + " bytes" : std::string("header is corrupt")) +
+                               "; the grid's extent (" + std::to_string(points) + " points) needs " +
+                               std::to_string(want) + " bytes");
   }
 }
 
@@ -151,17 +176,17 @@ void require_arrays_match_extent(const std::filesystem::path& file, std::size_t 
 GridFrame read_vti(const std::filesystem::path& file) {
   if (!std::filesystem::is_regular_file(file)) throw std::runtime_error(file.string() + ": no such file");
   require_shallow_xml(file);
+  try {
+    require_arrays_match_extent(file);
+  } catch (const std::logic_error&) {  // stoul on a garbled attribute
+    throw std::runtime_error(file.string() + ": a DataArray attribute is not a number");
+  }
   vtkNew<vtkXMLImageDataReader> reader;
   reader->SetFileName(file.c_str());
   reader->Update();
   vtkImageData* image = reader->GetOutput();
   if (!image || image->GetNumberOfPoints() == 0)
     throw std::runtime_error(file.string() + ": not a readable VTK ImageData file");
-  try {
-    require_arrays_match_extent(file, static_cast<std::size_t>(image->GetNumberOfPoints()));
-  } catch (const std::logic_error&) {  // stoul on a garbled attribute
-    throw std::runtime_error(file.string() + ": a DataArray attribute is not a number");
-  }
   GridFrame f;
   int dims[3];
   image->GetDimensions(dims);

@@ -17,6 +17,13 @@ for t in test_data_formats test_solver test_openfoam_cases test_compare; do
   echo "sanitize: $t"
   build-sanitize/tests/$t --gtest_brief=1
 done
+# Every shipped case at its own grid, a few steps (two frames) each.
+for case in cases/*.toml; do
+  out=build-sanitize/shipped/$(basename "$case" .toml)
+  rm -rf "$out"
+  echo "sanitize: mpapic run $case"
+  build-sanitize/apps/mpapic run "$case" --out "$out" --set time.end=0.02 --set time.output_interval=0.01 --quiet
+done
 bash tests/integration/bad_input.sh build-sanitize/apps/mpapic "$PWD"
 python3 tests/integration/bad_case_generator.py build-sanitize/apps/mpapic "$PWD" --sample 40 --runs 3
 bash scripts/fuzz.sh

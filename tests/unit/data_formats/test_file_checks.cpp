@@ -173,6 +173,20 @@ TEST(VtkReaders, ArraysMustHoldOneValuePerPoint) {
   EXPECT_NE(m.find("big.vti"), std::string::npos) << m;
 }
 
+// Found by fuzzing: a corrupted count of compressed blocks had VTK allocate and scan for
+// over 10 s (ASan); the block headers are checked against the extent before VTK reads.
+TEST(VtkReaders, CorruptBlockHeadersAreRefusedBeforeVtkReads) {
+  const fs::path d = fresh_dir("blocks");
+  write_vti(small_frame(4), d / "f.vti");
+  std::string text = slurp(d / "f.vti");
+  const auto data = text.find('_', text.find("<AppendedData")) + 1;  // velocity's block header
+  ASSERT_EQ(text.substr(data, 4), std::string("\x01\0\0\0", 4));  // one block (UInt32 header)
+  text.replace(data, 4, std::string("\xff\xff\xff\x7f", 4));
+  spit(d / "f.vti", text);
+  const std::string m = message_of([&] { read_vti(d / "f.vti"); });
+  EXPECT_NE(m.find("f.vti: array velocity: its data block header is corrupt"), std::string::npos) << m;
+}
+
 // check's reference reader: 1e400 (json out_of_range) and a directory aborted (exit 134);
 // --default-tolerance relative:inf wrote "amount": null.
 TEST(ReferenceReader, OverflowDirectoriesAndInfiniteTolerancesAreReferenceErrors) {
