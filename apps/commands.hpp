@@ -10,4 +10,5 @@ void add_run_command(CLI::App& app);   // mpapic run CASE.toml --out DIR [--set 
 void add_check_command(CLI::App& app);   // mpapic check METRICS.json --reference REF.json [--update]
 void add_report_command(CLI::App& app);  // mpapic report RUN: RUN/report/index.html
 void add_pair_command(CLI::App& app);    // mpapic pair CASE.toml --nu-t ... --out RUN
+void add_converge_command(CLI::App& app);  // mpapic converge CASE.toml --levels 3 --out DIR
 }  // namespace mpapic::apps

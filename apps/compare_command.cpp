@@ -1,5 +1,4 @@
 // mpapic compare: the reference and test runs on one grid, measured (compare/compare_runs.hpp).
-#include <cstdlib>
 #include <iostream>
 #include <memory>
 
@@ -34,17 +33,13 @@ void add_compare_command(CLI::App& app) {
     o.overrides = opt->overrides;
     for (auto& s : opt->overrides) o.command_line += " --set " + s;
     o.progress = &std::cerr;
+    // Every failure here is bad input (exit 2): a case that does not load, a run that
+    // cannot be read (InputError names the file), an output that cannot be written.
     try {
       compare::run_compare(o);
-    } catch (const CaseError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      std::exit(2);
-    } catch (const compare::InputError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      std::exit(2);
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";
-      std::exit(2);
+      throw CLI::RuntimeError(2);
     }
   });
 }

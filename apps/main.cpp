@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   mpapic::apps::add_check_command(app);
   mpapic::apps::add_report_command(app);
   mpapic::apps::add_pair_command(app);
+  mpapic::apps::add_converge_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,4 +1,6 @@
-// mpapic report RUN: RUN/report/index.html from RUN/compare (and RUN/pair.json).
+// mpapic report RUN [RUN_B | --against RUN_B]: RUN/report/index.html from RUN/compare (and
+// RUN/pair.json), with RUN_B's metrics beside RUN's; a converge study directory (with
+// convergence.json) gets the convergence page.
 // The page and its plots are written by compare/report/report.py: matplotlib is the
 // plotting library, and keeping the page's tables next to the figures that illustrate
 // them, in one script, is simpler than splitting one page across C++ and Python.
@@ -36,16 +38,14 @@ std::string python() {
 
 void add_report_command(CLI::App& app) {
   struct Options {
-    std::string run;
-    std::vector<double> times;
+    std::string run, other, against;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
       "report", "Write RUN/report/index.html: spectra, energy, vorticity, budget and benchmark tables");
-  cmd->add_option("RUN", opt->run, "run directory holding compare/ (from mpapic compare or pair)")->required();
-  cmd->add_option("--times", opt->times,
-                  "field images to show, by time (default: every time in RUN/compare/images)")
-      ->delimiter(',');
+  cmd->add_option("RUN", opt->run, "run directory holding compare/ (mpapic compare or pair), or a converge study")->required();
+  cmd->add_option("RUN_B", opt->other, "a second batch to set beside RUN, metric by metric (e.g. another resolution or commit)");
+  cmd->add_option("--against", opt->against, "the same as RUN_B");
   cmd->callback([opt] {
     const fs::path run = opt->run;
     std::error_code ec;
@@ -59,10 +59,13 @@ void add_report_command(CLI::App& app) {
       throw CLI::RuntimeError(2);
     }
     std::vector<std::string> argv{python(), script.string(), run.string()};
-    if (!opt->times.empty()) {
-      std::string t;
-      for (double x : opt->times) t += (t.empty() ? "" : ",") + std::to_string(x);
-      argv.insert(argv.end(), {"--times", t});
+    const std::string other = opt->against.empty() ? opt->other : opt->against;
+    if (!other.empty()) {
+      if (!fs::is_directory(other, ec)) {
+        std::cerr << "error: " << other << ": not a directory (expected a second run directory)\n";
+        throw CLI::RuntimeError(2);
+      }
+      argv.insert(argv.end(), {"--against", other});
     }
     const ChildResult r = run_child(argv, {}, [](const std::string& line) { std::cout << line << "\n" << std::flush; });
     if (r.exit_code == 127) std::cerr << "error: cannot run python3 (install python3-matplotlib)\n";

@@ -5,6 +5,12 @@ add_library(mpapic_compare
   spectra.cpp
   vorticity.cpp
   field_images.cpp
+  regions.cpp
+  time_average.cpp
+  frame_measures.cpp
+  energy_budget.cpp
+  run_inputs.cpp
+  convergence.cpp
   compare_runs.cpp
   benchmarks.cpp
 )

@@ -1,8 +1,9 @@
 #include "compare/benchmarks.hpp"
 
 #include <algorithm>
+#include <limits>
 
-#include "compare/compare_runs.hpp"
+#include "compare/run_inputs.hpp"
 #include "compare/spectra.hpp"
 #include "data_formats/time_series_csv.hpp"
 
@@ -12,13 +13,37 @@ using nlohmann::json;
 
 namespace {
 TimeSeriesTable read_table(const fs::path& f) {
-  try {
-    return read_time_series_csv(f);
-  } catch (const std::exception& e) {
-    throw InputError(e.what());
-  }
+  return reading(f, [&] { return read_time_series_csv(f); });
 }
 }  // namespace
+
+PeakTest dominant_peak(const Spectrum& psd, double duration) {
+  PeakTest p;
+  p.frequency = peak_frequency(psd);
+  std::vector<double> e;
+  double top = 0;
+  for (std::size_t i = 1; i < psd.E.size(); ++i) e.push_back(psd.E[i]), top = std::max(top, psd.E[i]);
+  if (e.empty() || !(top > 0)) {
+    p.why_not = "the signal is constant";
+    return p;
+  }
+  std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+  const double median = e[e.size() / 2];
+  p.contrast = median > 0 ? top / median : std::numeric_limits<double>::infinity();
+  p.periods = p.frequency * duration;
+  char buf[200];
+  if (p.periods < min_periods) {
+    std::snprintf(buf, sizeof buf, "the window (%.3g time units) holds %.2g periods of the highest PSD bin (f = %.3g); %.0f are needed",
+                  duration, p.periods, p.frequency, min_periods);
+    p.why_not = buf;
+  } else if (*p.contrast < min_contrast) {
+    std::snprintf(buf, sizeof buf, "no dominant frequency: the highest PSD bin (f = %.3g) is %.2g times the median bin; %.0f is needed",
+                  p.frequency, *p.contrast, min_contrast);
+    p.why_not = buf;
+  }
+  p.clear = p.why_not.empty();
+  return p;
+}
 
 json benchmark_of(const fs::path& dir, const Case& c, double from, const std::string& label, std::vector<SpectrumRow>& rows) {
   if (!fs::exists(dir / "forces.csv")) return nullptr;
@@ -48,10 +73,15 @@ json benchmark_of(const fs::path& dir, const Case& c, double from, const std::st
     b["strouhal"] = nullptr;
     if (tt.size() >= 8 && lmax > lmin) {
       Spectrum psd = temporal_spectrum(tt, l);
-      double fpk = peak_frequency(psd);
-      b["lift_frequency"] = fpk;
-      b["strouhal"] = fpk * ob.reference_length / ob.reference_velocity;
-      for (std::size_t i = 0; i < psd.k.size(); ++i) rows.push_back({label, "temporal", ob.name + "_cl", std::nullopt, psd.k[i], psd.E[i]});
+      const PeakTest pk = dominant_peak(psd, tt.back() - tt.front());
+      b["peak_contrast"] = json_number(pk.contrast);
+      if (pk.clear) {
+        b["lift_frequency"] = pk.frequency;
+        b["strouhal"] = pk.frequency * ob.reference_length / ob.reference_velocity;
+      } else {
+        b["strouhal_note"] = pk.why_not;
+      }
+      for (std::size_t i = 0; i < psd.k.size(); ++i) rows.push_back({label, "whole", "temporal", ob.name + "_cl", std::nullopt, psd.k[i], psd.E[i]});
     }
     return b;
   }
@@ -70,13 +100,16 @@ json probes_of(const fs::path& dir, const Case& c, double from, const std::strin
     auto [mn, mx] = std::minmax_element(s.begin(), s.end());
     if (!(*mx > *mn)) continue;
     Spectrum psd = temporal_spectrum(tt, s);
-    double fpk = peak_frequency(psd);
-    json p;
-    p["peak_frequency"] = fpk;
-    p["strouhal"] = c.obstacles.empty() ? json(nullptr)
-                                        : json(fpk * c.obstacles[0].reference_length / c.obstacles[0].reference_velocity);
+    const PeakTest pk = dominant_peak(psd, tt.back() - tt.front());
+    json p = {{"peak_frequency", nullptr}, {"strouhal", nullptr}, {"peak_contrast", json_number(pk.contrast)}};
+    if (pk.clear) {
+      p["peak_frequency"] = pk.frequency;
+      if (!c.obstacles.empty()) p["strouhal"] = pk.frequency * c.obstacles[0].reference_length / c.obstacles[0].reference_velocity;
+    } else {
+      p["note"] = pk.why_not;
+    }
     out[t.columns[col]] = p;
-    for (std::size_t i = 0; i < psd.k.size(); ++i) rows.push_back({label, "temporal", t.columns[col], std::nullopt, psd.k[i], psd.E[i]});
+    for (std::size_t i = 0; i < psd.k.size(); ++i) rows.push_back({label, "whole", "temporal", t.columns[col], std::nullopt, psd.k[i], psd.E[i]});
   }
   return out;
 }

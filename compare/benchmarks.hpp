@@ -5,15 +5,32 @@
 // data_formats/metrics.md. Temporal spectra are appended to `rows`.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "compare/spectra.hpp"
+
 #include "data_formats/case_file.hpp"
 #include "data_formats/metrics.hpp"
 
 namespace mpapic::compare {
+
+// Whether a temporal PSD has a frequency worth calling "the" frequency (St): the window
+// must hold at least min_periods periods of the highest bin, and that bin must stand
+// min_contrast times above the median bin (a shedding peak stands 10^3..10^6 above it;
+// broadband turbulence or a transient stays within ~10).
+inline constexpr double min_periods = 3, min_contrast = 20;
+struct PeakTest {
+  double frequency = 0;  // the highest bin, refined (peak_frequency)
+  std::optional<double> contrast;
+  double periods = 0;
+  bool clear = false;
+  std::string why_not;   // empty when clear
+};
+PeakTest dominant_peak(const Spectrum& psd, double duration);
 
 // null without forces.csv or without an obstacle's _cd/_cl columns. Throws InputError
 // (compare_runs.hpp) on an unreadable file.

@@ -494,6 +494,7 @@ void read_tools(TableReader& root, Case& c) {
     cm.window = r.numbers("window", std::vector<double>{}, 0, "an array [x0, x1, y0, y1(, z0, z1)]");
     if (!cm.window.empty() && cm.window.size() != static_cast<std::size_t>(2 * c.domain.dim))
       r.fail("window", "an array of " + std::to_string(2 * c.domain.dim) + " numbers [lo, hi] per axis");
+    cm.wall_band = static_cast<int>(r.integer("wall_band", cm.wall_band, "an integer >= 0 (cells)", [](auto v) { return v >= 0; }));
     r.finish();
   }
   if (const toml::table* t = root.table("benchmark")) {

@@ -148,6 +148,7 @@ struct CompareSpec {
   double high_k_fraction = 0.25;   // energy above this fraction of the Nyquist wavenumber
   double average_from = 0.0;       // time averages start here
   std::vector<double> window;      // [x0, x1, y0, y1(, z0, z1)] for windowed spectra; empty: none
+  int wall_band = 3;               // cells from walls and solids reported apart from the bulk (0: none)
 };
 
 struct Case {

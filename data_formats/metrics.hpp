@@ -16,31 +16,33 @@
 namespace mpapic {
 
 inline constexpr const char* metrics_schema = "mpapic.metrics";
-inline constexpr int metrics_schema_version = 1;
+inline constexpr int metrics_schema_version = 2;
 
-// A number with 17 significant digits; "" for nullopt or a non-finite value.
+// The shortest text that reads back as the same double (0.1 -> "0.1"); "" for nullopt or
+// a non-finite value.
 std::string csv_number(std::optional<double> v);
 // JSON number, or null for nullopt / non-finite.
 nlohmann::json json_number(std::optional<double> v);
 
 struct SeriesRow {
-  std::string run;
+  std::string run, region;  // region: whole | bulk | band (metrics.md REGIONS)
   double time = 0;
   std::vector<std::optional<double>> values;  // one per column after run,time
 };
+// Columns run,region,time then `columns`.
 void write_series_csv(const std::filesystem::path& file, const std::vector<std::string>& columns,
                       const std::vector<SeriesRow>& rows);
 
 struct SpectrumRow {
-  std::string run, kind, signal;
-  std::optional<double> time;  // nullopt: the time-averaged row ("mean")
+  std::string run, region, kind, signal;  // kind "shell_mean" etc.: the time mean (metrics.md)
+  std::optional<double> time;             // nullopt (empty field): a row over the averaging window
   double k = 0, energy = 0;
 };
 void write_spectra_csv(const std::filesystem::path& file, const std::vector<SpectrumRow>& rows);
 
 struct PdfRow {
-  std::string run;
-  std::optional<double> time;  // nullopt: pooled over the averaging window ("mean")
+  std::string run, region, kind;  // kind: "pooled" (over the averaging window) | "frame"
+  std::optional<double> time;     // the frame's time; nullopt (empty) for "pooled"
   double bin_center = 0, density = 0;
 };
 void write_pdf_csv(const std::filesystem::path& file, const std::vector<PdfRow>& rows);
@@ -52,9 +54,5 @@ std::map<std::string, double> flat_metrics(const nlohmann::json& doc);
 // "<label>.<metric>" split at the last dot (labels may contain dots, metric names do not).
 std::pair<std::string, std::string> split_metric_key(const std::string& key);
 
-// The energy budget of an APIC run from its run.json "frames" (metrics.md, BUDGET):
-// energies and running totals divided by `fluid_volume`, totals relative to the first
-// output. Tolerant: missing keys become null; null without per-output energies.
-nlohmann::json energy_budget_from_run_json(const nlohmann::json& run_json, double fluid_volume);
 
 }  // namespace mpapic

@@ -1,19 +1,18 @@
 #!/usr/bin/env python3
-"""mpapic report RUN: writes RUN/report/index.html from RUN/compare/ (data_formats/metrics.md)
-and RUN/pair.json (written by mpapic pair, optional).
+"""mpapic report RUN [RUN_B]: writes RUN/report/index.html from RUN/compare/ (schema in
+data_formats/metrics.md) and RUN/pair.json (mpapic pair, optional); with RUN_B (or
+--against RUN_B) a section setting every metric of RUN beside RUN_B's with the difference.
+A study directory of mpapic converge (DIR/convergence.json) gets the convergence page.
 
-One self-contained page (PNG figures embedded as base64, also kept in RUN/report/figures/;
-no network): spectra with a guide slope, energy and enstrophy over time, vorticity PDFs,
-field images side by side, the added-turbulence table, the micropolar energy budget per
-phase, benchmark numbers, run parameters and provenance.
-Plots: matplotlib, Agg backend. Exit 0 written, 2 bad input (message names file and key).
+One self-contained page (PNG figures embedded as base64, copies in RUN/report/figures/;
+no network). Plots: matplotlib, Agg backend. Exit 0 written, 2 bad input (the message
+names the file and the key).
 """
 import argparse
 import base64
 import csv
 import datetime
 import html
-import io
 import json
 import math
 import os
@@ -26,12 +25,18 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 
+SCHEMA_VERSION = 2
+RATIO_REGION = "bulk"  # the added-turbulence ratios (metrics.md ADDED)
+QUANTITIES = [("high_k_energy", "high-k energy"), ("enstrophy", "enstrophy"), ("vortex_count", "vortex count")]
+LABELS = {"kinetic_energy": "kinetic energy ½⟨|v|²⟩", "enstrophy": "enstrophy ½⟨|ω|²⟩",
+          "vortex_count": "vortex count (Okubo-Weiss)", "high_k_energy": "energy above k_cut"}
+
 
 class BadInput(Exception):
     pass
 
 
-# ---------------------------------------------------------------- reading RUN/compare
+# ---------------------------------------------------------------- reading
 
 
 def read_json(path, required=True):
@@ -74,9 +79,13 @@ class RunData:
         comp = os.path.join(run_dir, "compare")
         self.compare_dir = comp
         mpath = os.path.join(comp, "metrics.json")
+        self.metrics_path = mpath
         self.metrics = m = read_json(mpath)
         if not isinstance(m, dict) or m.get("schema") != "mpapic.metrics":
             raise BadInput(f"{mpath}: schema: expected \"mpapic.metrics\"")
+        if m.get("schema_version") != SCHEMA_VERSION:
+            raise BadInput(f"{mpath}: schema_version: expected {SCHEMA_VERSION}, got {m.get('schema_version')!r} "
+                           "(run mpapic compare again)")
         for key in ("reference", "runs"):
             if key not in m:
                 raise BadInput(f"{mpath}: {key}: missing")
@@ -87,31 +96,30 @@ class RunData:
         self.labels = [r.get("label", "?") for r in self.runs]
         self.dim = (m.get("case") or {}).get("dim") or (m.get("grid") or {}).get("dim") or 2
         self.settings = m.get("settings") or {}
+        self.flat = m.get("metrics") or {}
         self.series = {}
-        for row in read_csv(os.path.join(comp, "series.csv"), ["run", "time"]):
-            self.series.setdefault(row["run"], []).append({k: (v if k == "run" else number(v)) for k, v in row.items()})
+        for row in read_csv(os.path.join(comp, "series.csv"), ["run", "region", "time"]):
+            self.series.setdefault((row["run"], row["region"]), []).append(
+                {k: (v if k in ("run", "region") else number(v)) for k, v in row.items()})
         self.spectra = {}
-        for row in read_csv(os.path.join(comp, "spectra.csv"), ["run", "kind", "signal", "time", "k", "energy"]):
-            key = (row["run"], row["kind"], row["signal"], row["time"])
+        for row in read_csv(os.path.join(comp, "spectra.csv"), ["run", "region", "kind", "signal", "time", "k", "energy"]):
+            if row["time"] != "":
+                continue  # per-frame rows: the report shows the means over the window
+            key = (row["run"], row["region"], row["kind"], row["signal"])
             k, e = number(row["k"]), number(row["energy"])
             if k is not None and e is not None:
                 self.spectra.setdefault(key, ([], []))
                 self.spectra[key][0].append(k)
                 self.spectra[key][1].append(e)
         self.pdf = {}
-        for row in read_csv(os.path.join(comp, "pdf.csv"), ["run", "time", "bin_center", "density"]):
+        for row in read_csv(os.path.join(comp, "pdf.csv"), ["run", "region", "kind", "time", "bin_center", "density"]):
             c, d = number(row["bin_center"]), number(row["density"])
             if c is not None and d is not None:
-                self.pdf.setdefault((row["run"], row["time"]), ([], []))
-                self.pdf[(row["run"], row["time"])][0].append(c)
-                self.pdf[(row["run"], row["time"])][1].append(d)
+                key = (row["run"], row["region"], row["kind"])
+                self.pdf.setdefault(key, ([], []))
+                self.pdf[key][0].append(c)
+                self.pdf[key][1].append(d)
         self.pair = read_json(os.path.join(run_dir, "pair.json"), required=False)
-
-    def run(self, label):
-        for r in self.runs:
-            if r.get("label") == label:
-                return r
-        return None
 
     def baseline(self):
         """The APIC run with nu_t = 0 (plain APIC), if the batch has one."""
@@ -120,6 +128,21 @@ class RunData:
             if r.get("solver") == "apic" and p.get("nu_t") == 0:
                 return r
         return None
+
+    def average(self, run, key, region="whole"):
+        """(mean, standard error) of a summary entry (metrics.md AVERAGE)."""
+        a = ((run.get("summary") or {}).get(region) or {}).get(key)
+        if not isinstance(a, dict):
+            return None, None
+        return a.get("mean"), a.get("standard_error")
+
+    def reference_mesh(self):
+        rec = self.reference.get("record") or {}
+        mesh = rec.get("mesh") or (self.reference.get("parameters") or {}).get("mesh")
+        what = {"matched": "the matched mesh (the APIC grid's cells with the solid cells removed: a staircase around "
+                           "the obstacle, the same resolution)",
+                "bodyfitted": "the body-fitted mesh (an O-grid around the obstacle: the accurate reference)"}
+        return mesh, what.get(mesh, "an unrecorded mesh")
 
 
 # ---------------------------------------------------------------- formatting
@@ -137,23 +160,37 @@ def fmt(v, digits=4):
             return "0"
         if isinstance(v, int):
             return str(v)
-        if abs(v) >= 1e-3 and abs(v) < 1e5:
+        if 1e-3 <= abs(v) < 1e5:
             return f"{v:.{digits}g}"
         return f"{v:.{digits - 1}e}"
     return html.escape(str(v))
 
 
-def ratio(a, b):
-    if a is None or b is None or b == 0:
-        return None
-    return a / b
-
-
-def fmt_ratio(r):
-    if r is None:
+def fmt_pm(value, error, digits=4):
+    """value ± error, the error to 2 significant digits and the value to the same place."""
+    if value is None:
         return "&ndash;"
-    cls = "up" if r > 1.05 else ("down" if r < 0.95 else "same")
-    return f'<span class="{cls}">{r:.3g}&times;</span>'
+    if error is None or not math.isfinite(error):
+        return fmt(value, digits)
+    if error == 0:
+        return f"{fmt(value, digits)} ± 0"
+    place = math.floor(math.log10(abs(error))) - 1
+    if abs(value) >= 1e5 or (value != 0 and abs(value) < 1e-3):
+        return f"{value:.3e} ± {error:.1e}"
+    decimals = max(0, -place)
+    return f"{value:.{decimals}f} ± {error:.2g}"
+
+
+def fmt_ratio(est, strong=True):
+    """A RATIO object {"ratio", "standard_error"} as 1.08 ± 0.02×, red above 1, blue below,
+    grey when 1 lies within two standard errors (the difference is not resolved)."""
+    if not isinstance(est, dict) or est.get("ratio") is None:
+        return "&ndash;"
+    r, se = est["ratio"], est.get("standard_error")
+    resolved = se is None or abs(r - 1) > 2 * se
+    cls = ("up" if r > 1 else "down") if resolved and strong else "same"
+    text = f"{r:.3g}" if se is None else fmt_pm(r, se, 3)
+    return f'<span class="{cls}">{text}&times;</span>'
 
 
 def table(headers, rows, cls=""):
@@ -171,6 +208,14 @@ def colours(labels):
     for i, lab in enumerate(tests):
         c[lab] = cmap(0.15 + 0.7 * i / max(1, len(tests) - 1)) if len(tests) > 1 else "tab:blue"
     return c
+
+
+def link(path, text, base):
+    """A relative link from the report folder to a file of the run (no network)."""
+    if not os.path.exists(path):
+        return html.escape(text)
+    rel = os.path.relpath(path, base)
+    return f'<a href="{html.escape(rel)}">{html.escape(text)}</a>'
 
 
 # ---------------------------------------------------------------- figures
@@ -194,105 +239,111 @@ def img_tag(path, alt, cls="fig"):
     return f'<img class="{cls}" alt="{html.escape(alt)}" src="data:image/png;base64,{data}">'
 
 
+def guide_slope(ax, pts, dim, label=True):
+    """A dashed k^-3 (2D enstrophy cascade) or k^-5/3 (3D inertial range) line through the
+    curve at an eighth of its points, three times above it."""
+    slope, text = (-3.0, "k$^{-3}$ (2D enstrophy cascade)") if dim == 2 else (-5.0 / 3.0, "k$^{-5/3}$ (3D inertial range)")
+    if len(pts) <= 4:
+        return
+    k0, e0 = pts[len(pts) // 8]
+    k1 = pts[min(len(pts) - 1, len(pts) // 2)][0]
+    ax.loglog([k0, k1], [3 * e0, 3 * e0 * (k1 / k0) ** slope], "k--", lw=1, label=text if label else None)
+
+
+def positive(k, e, kmax=float("inf")):
+    return [(a, b) for a, b in zip(k, e) if a > 0 and b > 0 and a <= kmax * (1 + 1e-9)]
+
+
 def spectrum_figure(d, figs, cols):
-    """Mean shell spectra (log-log) with the cascade guide slope, and each run over the
-    reference: where the micropolar runs add energy shows up as a ratio above 1 at high k."""
-    kind = "shell"
-    have = [lab for lab in d.labels if (lab, kind, "velocity", "mean") in d.spectra]
+    """Mean shell spectra of the bulk (log-log) with the cascade guide slope, and each run
+    over the reference and over the nu_t = 0 run."""
+    key = lambda lab: (lab, RATIO_REGION, "shell_mean", "velocity")  # noqa: E731
+    have = [lab for lab in d.labels if key(lab) in d.spectra]
     if not have:
         return None
     base = d.baseline()
-    base_spec = d.spectra.get((base.get("label"), kind, "velocity", "mean")) if base else None
+    base_spec = d.spectra.get(key(base.get("label"))) if base else None
     fig, axs = plt.subplots(1, 3 if base_spec else 2, figsize=(17 if base_spec else 12, 4.6))
     ax, axr = axs[0], axs[1]
-    ref = d.spectra.get((d.labels[0], kind, "velocity", "mean"))
+    ref = d.spectra.get(key(d.labels[0]))
     kmax = d.settings.get("k_nyquist") or float("inf")
     kc = d.settings.get("k_cut")
     in_band = []
     for lab in have:
-        k, e = d.spectra[(lab, kind, "velocity", "mean")]
-        pts = [(a, b) for a, b in zip(k, e) if a > 0 and b > 0]
+        pts = positive(*d.spectra[key(lab)])
         if not pts:
             continue
-        ax.loglog([p[0] for p in pts], [p[1] for p in pts], color=cols[lab], lw=2.2 if lab == d.labels[0] else 1.5,
-                  label=lab)
+        ax.loglog([p[0] for p in pts], [p[1] for p in pts], color=cols[lab], lw=2.2 if lab == d.labels[0] else 1.5, label=lab)
         in_band += [p[1] for p in pts if p[0] <= kmax * (1 + 1e-9)]
+        # Shells beyond the Nyquist wavenumber are incomplete corners of k-space: no ratios there.
         if base_spec and lab not in (d.labels[0], base.get("label")):
             bk = dict(zip(*base_spec))
             rb = [(a, b / bk[a]) for a, b in pts if bk.get(a, 0) > 0 and a <= kmax * (1 + 1e-9)]
             axs[2].semilogx([p[0] for p in rb], [p[1] for p in rb], color=cols[lab], label=f"{lab} / {base.get('label')}")
         if ref and lab != d.labels[0]:
-            # Shells beyond the Nyquist wavenumber are incomplete corners of k-space where
-            # the reference falls by orders of magnitude: their ratios say nothing.
-            kmax = d.settings.get("k_nyquist") or float("inf")
             rk = dict(zip(*ref))
             rr = [(a, b / rk[a]) for a, b in pts if rk.get(a, 0) > 0 and a <= kmax * (1 + 1e-9)]
             axr.semilogx([p[0] for p in rr], [p[1] for p in rr], color=cols[lab], label=f"{lab} / {d.labels[0]}")
     if in_band:
-        ax.set_ylim(bottom=min(in_band) / 10)  # the corners beyond k_Nyquist would squash the rest
+        ax.set_ylim(bottom=min(in_band) / 10)
+    guide_slope(ax, positive(*(ref or d.spectra[key(have[0])])), d.dim)
+    panels = [(ax, "E(k)", f"Energy spectrum of the {RATIO_REGION}, time mean"),
+              (axr, "E_run(k) / E_reference(k)", "Relative to the reference")]
     if base_spec:
-        a3 = axs[2]
-        a3.axhline(1, color="black", lw=1)
-        if kc:
-            a3.axvline(kc, color="tab:red", ls=":", lw=1.2)
-        a3.grid(True, which="both", alpha=0.25)
-        a3.set_xlabel("k (rad / length)")
-        a3.set_ylabel("E_run(k) / E_nu_t=0(k)")
-        a3.set_title("What nu_t adds: relative to the nu_t = 0 run")
-        if a3.lines[2:]:
-            a3.legend(fontsize=8)
-    # Guide slope through the reference's spectrum at a quarter of the shells.
-    slope, slope_text = (-3.0, "k$^{-3}$ (2D enstrophy cascade)") if d.dim == 2 else (-5.0 / 3.0, "k$^{-5/3}$ (3D inertial range)")
-    base = ref or d.spectra[(have[0], kind, "velocity", "mean")]
-    pts = [(a, b) for a, b in zip(*base) if a > 0 and b > 0]
-    if len(pts) > 4:
-        k0, e0 = pts[len(pts) // 8]
-        k1 = pts[min(len(pts) - 1, len(pts) // 2)][0]
-        ax.loglog([k0, k1], [3 * e0, 3 * e0 * (k1 / k0) ** slope], "k--", lw=1, label=slope_text)
-    for a in (ax, axr):
+        panels.append((axs[2], "E_run(k) / E_nu_t=0(k)", "What nu_t adds: relative to the nu_t = 0 run"))
+    for a, ylabel, title in panels:
         if kc:
             a.axvline(kc, color="tab:red", ls=":", lw=1.2, label="k_cut (high-k band)" if a is ax else None)
+        if a is not ax:
+            a.axhline(1, color="black", lw=1)
         a.grid(True, which="both", alpha=0.25)
         a.set_xlabel("k (rad / length)")
-    ax.set_ylabel("E(k)")
-    ax.set_title("Energy spectrum, time mean")
-    axr.axhline(1, color="black", lw=1)
-    ratios = [y for line in axr.lines[1:] for y in line.get_ydata() if y > 0]
-    if ratios and max(ratios) / min(ratios) > 20:  # log only when the ratios span decades
-        axr.set_yscale("log")
-        axr.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
-        axr.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-    axr.set_ylabel("E_run(k) / E_reference(k)")
-    axr.set_title("Spectrum relative to the reference")
-    ax.legend(fontsize=8)
-    if axr.lines[1:]:
-        axr.legend(fontsize=8)
-    return figs.save(fig, "spectra.png", "energy spectra, log-log, with guide slope")
+        a.set_ylabel(ylabel)
+        a.set_title(title)
+        if a.get_legend_handles_labels()[0]:
+            a.legend(fontsize=8)
+    return figs.save(fig, "spectra.png", "energy spectra of the bulk, log-log, with guide slope")
 
 
 def other_spectra_figure(d, figs, cols):
-    """1D spectra along periodic axes, windowed (wake) spectra, temporal probe spectra."""
+    """1D spectra along periodic axes and windowed spectra (bulk or whole), temporal PSDs."""
     panels = []
-    kinds = sorted({(k[1], k[2]) for k in d.spectra if k[3] == "mean" and k[1] != "shell"})
-    for kind, signal in kinds:
-        panels.append((kind, signal))
+    for (lab, region, kind, signal) in d.spectra:
+        if kind == "shell_mean":
+            continue
+        if kind != "temporal" and kind != "window_mean" and region != RATIO_REGION:
+            continue
+        if (region, kind, signal) not in panels:
+            panels.append((region, kind, signal))
     if not panels:
         return None
+    panels.sort(key=lambda p: (p[1] == "temporal", p[1], p[2]))
     n = len(panels)
     ncol = min(3, n)
     nrow = (n + ncol - 1) // ncol
-    fig, axs = plt.subplots(nrow, ncol, figsize=(4.6 * ncol, 3.6 * nrow), squeeze=False)
-    for i, (kind, signal) in enumerate(panels):
+    fig, axs = plt.subplots(nrow, ncol, figsize=(4.8 * ncol, 3.8 * nrow), squeeze=False)
+    for i, (region, kind, signal) in enumerate(panels):
         ax = axs[i // ncol][i % ncol]
+        first = None
         for lab in d.labels:
-            s = d.spectra.get((lab, kind, signal, "mean"))
+            s = d.spectra.get((lab, region, kind, signal))
             if not s:
                 continue
-            pts = [(a, b) for a, b in zip(*s) if a > 0 and b > 0]
+            pts = positive(*s)
             if pts:
+                first = first or pts
                 ax.loglog([p[0] for p in pts], [p[1] for p in pts], color=cols[lab], label=lab)
-        ax.set_title(f"{kind} spectrum ({signal})" if kind != "temporal" else f"temporal PSD of {signal}")
-        ax.set_xlabel("frequency (1 / time)" if kind == "temporal" else f"k{'_' + kind if kind in 'xyz' else ''}")
+        if kind == "temporal":
+            ax.set_title(f"temporal PSD of {signal} (t ≥ {fmt(d.settings.get('average_from'))})")
+            ax.set_xlabel("frequency f (1 / time)")
+            ax.set_ylabel("PSD (signal² × time)")
+        else:
+            axis = kind.replace("_mean", "")
+            ax.set_title(f"{'1D spectrum along ' + axis if axis in 'xyz' else 'windowed spectrum'} ({region}), time mean")
+            ax.set_xlabel(f"k{'_' + axis if axis in 'xyz' else ''} (rad / length)")
+            ax.set_ylabel(f"E(k{'_' + axis if axis in 'xyz' else ''})")
+            if first:
+                guide_slope(ax, first, d.dim)
         ax.grid(True, which="both", alpha=0.25)
         ax.legend(fontsize=7)
     for j in range(n, nrow * ncol):
@@ -301,25 +352,66 @@ def other_spectra_figure(d, figs, cols):
     return figs.save(fig, "spectra_other.png", "1D, windowed and temporal spectra")
 
 
+def shade_window(ax, d):
+    t = d.settings.get("times") or []
+    start = (d.reference.get("summary") or {}).get("from")
+    if t and start is not None:
+        ax.axvspan(start, t[-1], color="tab:orange", alpha=0.12, lw=0, label="averaging window")
+
+
 def series_figure(d, figs, cols):
-    quantities = [("kinetic_energy", "kinetic energy ½⟨|v|²⟩"), ("enstrophy", "enstrophy ½⟨|ω|²⟩"),
-                  ("vortex_count", "vortex count (Okubo-Weiss)"), ("high_k_energy", "energy above k_cut")]
+    quantities = ["kinetic_energy", "enstrophy", "vortex_count", "high_k_energy"]
     if not d.series:
         return None
-    fig, axs = plt.subplots(2, 2, figsize=(12, 7))
-    for ax, (q, title) in zip(axs.flat, quantities):
+    fig, axs = plt.subplots(2, 2, figsize=(12, 7.2))
+    for ax, q in zip(axs.flat, quantities):
         for lab in d.labels:
-            rows = d.series.get(lab, [])
-            pts = [(r["time"], r.get(q)) for r in rows if r.get("time") is not None and r.get(q) is not None]
-            if pts:
-                ax.plot([p[0] for p in pts], [p[1] for p in pts], color=cols[lab], lw=2.2 if lab == d.labels[0] else 1.5,
-                        label=lab)
-        ax.set_title(title)
+            for region, ls in (("whole", "-"), (RATIO_REGION, "--")):
+                rows = d.series.get((lab, region), [])
+                pts = [(r["time"], r.get(q)) for r in rows if r.get("time") is not None and r.get(q) is not None]
+                if pts:
+                    ax.plot([p[0] for p in pts], [p[1] for p in pts], color=cols[lab], ls=ls,
+                            lw=2.0 if lab == d.labels[0] else 1.3, label=f"{lab} ({region})")
+        shade_window(ax, d)
+        ax.set_title(LABELS[q] + ", whole (solid) and bulk (dashed)")
         ax.set_xlabel("t")
+        ax.set_ylabel(LABELS[q].split(" ½")[0] + (" (per unit mass)" if "energy" in q or q == "enstrophy" else ""))
         ax.grid(True, alpha=0.25)
-    axs[0][0].legend(fontsize=8)
+    axs[0][0].legend(fontsize=7, ncol=2)
     fig.tight_layout()
     return figs.save(fig, "series.png", "kinetic energy, enstrophy, vortex count and high-k energy over time")
+
+
+def added_figure(d, figs, cols):
+    """The ratios of the table as points with ±1 standard-error bars: against the reference
+    (top row) and against the nu_t = 0 run (bottom row, when the batch has one)."""
+    rows = [("vs_reference", f"run / {d.labels[0]}")] + ([("vs_nut0", "run / nu_t = 0 run")] if d.baseline() else [])
+    fig, axs = plt.subplots(len(rows), 3, figsize=(14, 3.3 * len(rows)), squeeze=False)
+    any_point = False
+    for row, (against, what) in enumerate(rows):
+        for ax, (q, name) in zip(axs[row], QUANTITIES):
+            names = []
+            for r in d.runs[1:]:
+                est = ((r.get("added_turbulence") or {}).get(against) or {}).get(q)
+                if not isinstance(est, dict) or est.get("ratio") is None:
+                    continue
+                ax.errorbar([len(names)], [est["ratio"]], yerr=[est.get("standard_error") or 0], fmt="o",
+                            color=cols[r["label"]], capsize=5, ms=6)
+                names.append(r["label"])
+                any_point = True
+            ax.axhline(1, color="black", lw=1)
+            ax.set_xticks(range(len(names)))
+            ax.set_xticklabels(names, fontsize=8)
+            ax.set_xlim(-0.6, max(len(names), 1) - 0.4)
+            ax.set_ylabel(f"{what}")
+            ax.set_title(f"{name} of the {RATIO_REGION}: {what}", fontsize=10)
+            ax.grid(True, axis="y", alpha=0.3)
+            ax.ticklabel_format(axis="y", useOffset=False)
+    if not any_point:
+        plt.close(fig)
+        return None
+    fig.tight_layout()
+    return figs.save(fig, "added_turbulence.png", "added-turbulence ratios with standard-error bars")
 
 
 def pdf_figure(d, figs, cols):
@@ -327,22 +419,17 @@ def pdf_figure(d, figs, cols):
         return None
     fig, ax = plt.subplots(figsize=(7.5, 4.4))
     for lab in d.labels:
-        s = d.pdf.get((lab, "mean"))
+        s = d.pdf.get((lab, RATIO_REGION, "pooled"))
         if s:
             pts = [(a, b) for a, b in zip(*s) if b > 0]
             ax.semilogy([p[0] for p in pts], [p[1] for p in pts], color=cols[lab], lw=2.2 if lab == d.labels[0] else 1.5,
                         label=lab)
     ax.set_xlabel("vorticity ω" + ("_z" if d.dim == 2 else " (components pooled)"))
     ax.set_ylabel("probability density")
-    ax.set_title("Vorticity PDF, pooled over the averaging window")
+    ax.set_title(f"Vorticity PDF of the {RATIO_REGION}, pooled over the averaging window")
     ax.grid(True, which="both", alpha=0.25)
     ax.legend(fontsize=8)
     return figs.save(fig, "vorticity_pdf.png", "vorticity PDFs")
-
-
-def running_total(values):
-    """per_output entries are running totals from the first output (metrics.md, BUDGET)."""
-    return [v if v is not None else 0.0 for v in values]
 
 
 def budget_figure(d, figs, cols):
@@ -350,29 +437,108 @@ def budget_figure(d, figs, cols):
     if not runs:
         return None
     fig, axs = plt.subplots(1, len(runs), figsize=(4.8 * len(runs), 4.0), squeeze=False, sharey=True)
+    zero = lambda vs: [v if v is not None else 0.0 for v in vs]  # noqa: E731  running totals from the first output
     for ax, r in zip(axs[0], runs):
         b = r["energy_budget"]
         po = b["per_output"]
         t = [p.get("time") for p in po]
-        inj = running_total([p.get("injected_predicted") for p in po])
-        dis = running_total([p.get("dissipated_predicted") for p in po])
-        net = running_total([p.get("exchange_change_predicted") for p in po])
-        exch = running_total([(p.get("phase_change") or {}).get("exchange") for p in po])
-        e0 = b.get("kinetic_energy_start") or 0.0
-        tot = [(p.get("kinetic_energy") or 0.0) + (p.get("microrotation_energy") or 0.0) - e0 for p in po]
-        ax.plot(t, inj, color="tab:red", lw=1.2, label="injection (nu_t/2)|curl v|²")
-        ax.plot(t, [-x for x in dis], color="tab:purple", lw=1.2, label="− dissipation (nu_t/2)|curl v − 2w|²")
-        ax.plot(t, net, color="tab:orange", lw=2.2, label="exchange net, predicted")
-        ax.plot(t, exch, color="black", ls="--", lw=1.2, label="exchange net, measured")
-        ax.plot(t, tot, color="tab:blue", lw=1.5, label="total energy change")
+        e0 = (b.get("kinetic_energy_start") or 0.0)
+        ax.plot(t, zero([p.get("injection") for p in po]), color="tab:red", lw=1.2, label="injection (nu_t/2)|curl v|²")
+        ax.plot(t, [-x for x in zero([p.get("dissipation") for p in po])], color="tab:purple", lw=1.2,
+                label="− dissipation (nu_t/2)|curl v − 2w|²")
+        ax.plot(t, zero([p.get("predicted_exchange_change") for p in po]), color="tab:orange", lw=2.2,
+                label="predicted_exchange_change")
+        ax.plot(t, zero([(p.get("measured_change") or {}).get("exchange") for p in po]), color="black", ls="--", lw=1.2,
+                label="measured_change.exchange")
+        ax.plot(t, [(p.get("kinetic_energy") or 0.0) + (p.get("microrotation_energy") or 0.0) - e0 for p in po],
+                color="tab:blue", lw=1.5, label="total change")
         ax.axhline(0, color="black", lw=0.8)
         ax.set_title(r.get("label", "?"))
         ax.set_xlabel("t")
+        ax.set_ylabel("cumulative energy change (per unit mass)")
         ax.grid(True, alpha=0.25)
-    axs[0][0].set_ylabel("cumulative energy change (per unit mass)")
     axs[0][0].legend(fontsize=8)
     fig.tight_layout()
     return figs.save(fig, "energy_budget.png", "micropolar energy budget over time")
+
+
+def read_slice(path, labels):
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows or any(c not in rows[0] for c in ["x", "y", "bulk"] + labels):
+        raise BadInput(f"{path}: expected columns x, y, bulk, {', '.join(labels)}")
+    xs = sorted({float(r["x"]) for r in rows})
+    ys = sorted({float(r["y"]) for r in rows})
+    nx, ny = len(xs), len(ys)
+    fields = {lab: [[math.nan] * nx for _ in range(ny)] for lab in labels}
+    bulk = [[0] * nx for _ in range(ny)]
+    for n, r in enumerate(rows):  # x fastest (metrics.md images/)
+        j, i = divmod(n, nx)
+        bulk[j][i] = int(r["bulk"])
+        for lab in labels:
+            v = number(r[lab])
+            fields[lab][j][i] = math.nan if v is None else v
+    return fields, bulk
+
+
+def field_figures(d, figs):
+    """Vorticity panels with axes and colour bars on the robust range compare chose, and
+    every difference at one time on one shared range."""
+    import numpy as np
+
+    out = []
+    cmap = plt.get_cmap("RdBu_r").copy()
+    cmap.set_bad("0.6")
+    for im in d.metrics.get("images") or []:
+        if im.get("kind") != "vorticity_slice":
+            continue
+        path = os.path.join(d.compare_dir, im.get("file", ""))
+        if not os.path.exists(path):
+            out.append(f'<p class="fail">missing {html.escape(path)}</p>')
+            continue
+        labels = im.get("runs") or []
+        fields, bulk = read_slice(path, labels)
+        ext = im.get("extent")
+        t = im.get("time")
+        w = im["range"][1]
+        dw = im["difference_range"][1]
+        aspect = (ext[3] - ext[2]) / (ext[1] - ext[0]) if ext else 0.5
+        ncol = min(3, len(labels))
+        nrow = (len(labels) + ncol - 1) // ncol
+        panel_w = 5.4
+        fig, axs = plt.subplots(nrow, ncol, figsize=(panel_w * ncol, panel_w * aspect * nrow + 0.9 * nrow), squeeze=False)
+        for n, lab in enumerate(labels):
+            ax = axs[n // ncol][n % ncol]
+            m = ax.imshow(np.ma.masked_invalid(np.array(fields[lab])), origin="lower", cmap=cmap, vmin=-w, vmax=w, extent=ext,
+                          interpolation="nearest")
+            ax.contour(np.array(bulk), levels=[0.5], colors="0.35", linewidths=0.6, extent=ext, linestyles=":")
+            ax.set_title(f"{lab}: ω_z at t = {fmt(t)}", fontsize=11)
+            ax.set_xlabel("x")
+            ax.set_ylabel("y")
+            fig.colorbar(m, ax=ax, shrink=0.8, label="ω_z")
+        for n in range(len(labels), nrow * ncol):
+            axs[n // ncol][n % ncol].axis("off")
+        fig.tight_layout()
+        out.append(figs.save(fig, f"vorticity_t{t:.4f}.png", f"vorticity at t = {t}"))
+        tests = labels[1:]
+        if tests:
+            ncol = min(3, len(tests))
+            nrow = (len(tests) + ncol - 1) // ncol
+            fig, axs = plt.subplots(nrow, ncol, figsize=(panel_w * ncol, panel_w * aspect * nrow + 0.9 * nrow), squeeze=False)
+            ref = np.array(fields[labels[0]])
+            for n, lab in enumerate(tests):
+                ax = axs[n // ncol][n % ncol]
+                m = ax.imshow(np.ma.masked_invalid(np.array(fields[lab]) - ref), origin="lower", cmap=cmap, vmin=-dw, vmax=dw,
+                              extent=ext, interpolation="nearest")
+                ax.set_title(f"{lab} − {labels[0]}: Δω_z at t = {fmt(t)}", fontsize=11)
+                ax.set_xlabel("x")
+                ax.set_ylabel("y")
+                fig.colorbar(m, ax=ax, shrink=0.8, label="Δω_z")
+            for n in range(len(tests), nrow * ncol):
+                axs[n // ncol][n % ncol].axis("off")
+            fig.tight_layout()
+            out.append(figs.save(fig, f"difference_t{t:.4f}.png", f"vorticity differences at t = {t}"))
+    return out
 
 
 # ---------------------------------------------------------------- sections
@@ -385,55 +551,62 @@ def section(title, body, anchor, intro=""):
 
 def params_text(r):
     p = r.get("parameters") or {}
-    if r.get("solver") == "openfoam" or r.get("role") == "reference":
-        return f"OpenFOAM {p.get('solver', '')}, {p.get('mesh', '')} mesh"
+    if r.get("solver") == "openfoam":
+        return f"OpenFOAM {p.get('openfoam_solver', '')}, {p.get('mesh', '')} mesh"
     return f"{p.get('model', '?')}, nu_t = {fmt(p.get('nu_t'))}, Θ = {fmt(p.get('theta'))}"
 
 
-def added_turbulence_section(d):
+def added_turbulence_section(d, fig):
     base = d.baseline()
     rows = []
     for r in d.runs[1:]:
         at = r.get("added_turbulence") or {}
-        s = r.get("summary") or {}
-        bs = (base or {}).get("summary") or {}
-        vs0 = [fmt_ratio(ratio(s.get(q), bs.get(q))) if base and r is not base else "&ndash;"
-               for q in ("high_k_energy", "enstrophy", "vortex_count")]
-        rows.append([html.escape(r.get("label", "?")), params_text(r),
-                     fmt_ratio(at.get("high_k_energy")), fmt_ratio(at.get("enstrophy")), fmt_ratio(at.get("vortex_count"))]
-                    + vs0 + [fmt(s.get("error_velocity_l2_rel")), fmt(s.get("error_vorticity_l2_rel"))])
-    headers = ["run", "model", "high-k energy<br>vs reference", "enstrophy<br>vs reference", "vortices<br>vs reference",
-               "high-k energy<br>vs nu_t = 0", "enstrophy<br>vs nu_t = 0", "vortices<br>vs nu_t = 0",
-               "velocity error<br>L2 rel.", "vorticity error<br>L2 rel."]
-    intro = (f"Time means over t ≥ {fmt(d.settings.get('average_from'))} of each run divided by the reference "
+        vs_ref, vs0 = at.get("vs_reference") or {}, at.get("vs_nut0") or {}
+        e_v, se_v = d.average(r, "error_velocity_l2_rel", RATIO_REGION)
+        e_w, se_w = d.average(r, "error_vorticity_l2_rel", RATIO_REGION)
+        rows.append([html.escape(r.get("label", "?")), params_text(r)]
+                    + [fmt_ratio(vs_ref.get(q)) for q, _ in QUANTITIES]
+                    + [fmt_ratio(vs0.get(q)) if at.get("vs_nut0") else "&ndash;" for q, _ in QUANTITIES]
+                    + [fmt_pm(e_v, se_v, 3), fmt_pm(e_w, se_w, 3)])
+    headers = (["run", "model"] + [f"{n}<br>vs reference" for _, n in QUANTITIES] + [f"{n}<br>vs nu_t = 0" for _, n in QUANTITIES]
+               + ["velocity error<br>L2 rel.", "vorticity error<br>L2 rel."])
+    mesh, mesh_text = d.reference_mesh()
+    band = d.settings.get("wall_band")
+    g = d.metrics.get("grid") or {}
+    intro = (f"Time means over t ≥ {fmt((d.reference.get('summary') or {}).get('from'))} of the <b>bulk</b> "
+             f"(the fluid points more than {fmt(band)} cells from walls, solids and non-periodic sides: "
+             f"{fmt(g.get('bulk_points'))} of {fmt(g.get('fluid_points'))} points) of each run, divided by the reference "
              f"({html.escape(d.labels[0])}) and by the plain APIC run (nu_t = 0"
              + (f", {html.escape(base.get('label', ''))}" if base else ": none in this batch") + "). "
+             f"The reference is OpenFOAM on {mesh_text}. "
              f"High-k energy is the spectrum summed above k_cut = {fmt(d.settings.get('k_cut'))} "
              f"({fmt(d.settings.get('high_k_fraction'))} of the Nyquist wavenumber). "
-             "Above 1: the run has more small-scale energy, enstrophy or vortices. The error columns say "
-             "whether the rest of the flow stays close to the reference.")
-    return section("Added turbulence", findings_html(d) + table(headers, rows, "num"), "added", intro)
+             "± is one standard error of the ratio of time means, from the autocorrelation of the paired per-frame "
+             "series (effective sample size); red/blue: the ratio is more than two standard errors from 1, grey: it is not. "
+             "The error columns (bulk, ± one standard error) say whether the rest of the flow stays close to the reference.")
+    return section("Added turbulence", findings_html(d) + table(headers, rows, "num") + (fig or ""), "added", intro)
 
 
 def findings_html(d):
-    """One sentence per run: the answer the page exists for, in words."""
+    """One sentence per run: the answer the page exists for, in words, with uncertainties."""
     base = d.baseline()
-    bs = (base or {}).get("summary") or {}
-    base_change = ((base or {}).get("energy_budget") or {}).get("total_change_measured")
+    base_change = ((base or {}).get("energy_budget") or {}).get("total_change")
     items = []
     for r in d.runs[1:]:
         at = r.get("added_turbulence") or {}
-        s = r.get("summary") or {}
-        parts = [f"<b>{html.escape(r.get('label', '?'))}</b> ({params_text(r)}): high-k energy "
-                 f"{fmt_ratio(at.get('high_k_energy'))} the reference's"]
-        if base and r is not base:
-            parts.append(f" and {fmt_ratio(ratio(s.get('high_k_energy'), bs.get('high_k_energy')))} the nu_t = 0 run's")
-        parts.append(f"; enstrophy {fmt_ratio(at.get('enstrophy'))}, vortex count {fmt_ratio(at.get('vortex_count'))} the reference's")
+        vs_ref, vs0 = at.get("vs_reference") or {}, at.get("vs_nut0") or {}
+        parts = [f"<b>{html.escape(r.get('label', '?'))}</b> ({params_text(r)}): bulk high-k energy "
+                 f"{fmt_ratio(vs_ref.get('high_k_energy'))} the reference's"]
+        if at.get("vs_nut0"):
+            parts.append(f" and {fmt_ratio(vs0.get('high_k_energy'))} the nu_t = 0 run's; enstrophy "
+                         f"{fmt_ratio(vs0.get('enstrophy'))} the nu_t = 0 run's")
+        parts.append(f"; enstrophy {fmt_ratio(vs_ref.get('enstrophy'))}, vortex count {fmt_ratio(vs_ref.get('vortex_count'))} "
+                     "the reference's")
         b = r.get("energy_budget") or {}
-        exch, tot = b.get("exchange_change_measured"), b.get("total_change_measured")
-        if exch is not None and tot is not None and (b.get("injected_predicted") or 0) > 0:
-            parts.append(f"; the micropolar exchange added a net {fmt(exch)} of energy (injection "
-                         f"{fmt(b.get('injected_predicted'))} minus its own dissipation {fmt(b.get('dissipated_predicted'))})")
+        exch, tot = (b.get("measured_change") or {}).get("exchange"), b.get("total_change")
+        if exch is not None and tot is not None and (b.get("injection") or 0) > 0:
+            parts.append(f"; the micropolar exchange added a net {fmt(exch)} of energy (injection {fmt(b.get('injection'))} "
+                         f"minus its own dissipation {fmt(b.get('dissipation'))})")
             if base_change is not None and r is not base and tot != base_change:
                 parts.append(f", against a total energy change {fmt(tot - base_change)} above the nu_t = 0 run's: "
                              f"the exchange accounts for {fmt(exch / (tot - base_change), 3)} of that surplus")
@@ -442,14 +615,19 @@ def findings_html(d):
 
 
 def summary_section(d):
-    qs = ["kinetic_energy", "enstrophy", "vorticity_rms", "vorticity_skewness", "vorticity_flatness",
-          "vortex_count", "high_k_energy", "microrotation_energy"]
+    qs = ["kinetic_energy", "enstrophy", "vorticity_rms", "vorticity_skewness", "vorticity_flatness", "vortex_count",
+          "high_k_energy", "microrotation_energy", "error_velocity_l2_rel"]
     rows = []
     for r in d.runs:
-        s = r.get("summary") or {}
-        rows.append([html.escape(r.get("label", "?"))] + [fmt(s.get(q)) for q in qs])
-    return section("Time-averaged statistics", table(["run"] + [q.replace("_", " ") for q in qs], rows, "num"), "summary",
-                   "Means over the averaging window on the common mask (every run measured on the same grid points).")
+        for region in ("whole", "bulk", "band"):
+            rows.append([html.escape(r.get("label", "?")), region] + [fmt_pm(*d.average(r, q, region), 3) for q in qs])
+    g = d.metrics.get("grid") or {}
+    return section("Time-averaged statistics", table(["run", "region"] + [q.replace("_", " ") for q in qs], rows, "num"),
+                   "summary",
+                   f"Means ± one standard error over the averaging window (standard error from the series' autocorrelation "
+                   f"time: the frames of a run are not independent). Regions: whole ({fmt(g.get('fluid_points'))} points, "
+                   f"the common mask), band ({fmt(g.get('band_points'))} points within {fmt(d.settings.get('wall_band'))} "
+                   f"cells of walls, solids and non-periodic sides) and bulk ({fmt(g.get('bulk_points'))} points, the rest).")
 
 
 def budget_section(d, fig):
@@ -457,108 +635,107 @@ def budget_section(d, fig):
     if not runs:
         return section("Energy budget", "<p>No APIC run recorded an energy budget (run.json).</p>", "budget")
     base = d.baseline()
-    base_change = ((base or {}).get("energy_budget") or {}).get("total_change_measured")
-    rows, phases = [], []
+    base_change = ((base or {}).get("energy_budget") or {}).get("total_change")
+    phases = []
+    for r in runs:
+        for ph in (r["energy_budget"].get("measured_change") or {}):
+            if ph not in phases:
+                phases.append(ph)
+    rows, phase_rows = [], []
     for r in runs:
         b = r["energy_budget"]
-        for p in b.get("per_output") or []:
-            for ph in (p.get("phase_change") or {}):
-                if ph not in phases:
-                    phases.append(ph)
-    phase_rows = []
-    for r in runs:
-        b = r["energy_budget"]
-        inj, dis, tot = b.get("injected_predicted"), b.get("dissipated_predicted"), b.get("total_change_measured")
-        net_pred, exch = b.get("exchange_change_predicted"), b.get("exchange_change_measured")
-        if net_pred is None and inj is not None and dis is not None:
-            net_pred = inj - dis
+        inj, dis, tot = b.get("injection"), b.get("dissipation"), b.get("total_change")
+        pred, exch = b.get("predicted_exchange_change"), (b.get("measured_change") or {}).get("exchange")
         surplus = tot - base_change if (tot is not None and base_change is not None and r is not base) else None
         rows.append([html.escape(r.get("label", "?")), fmt(b.get("kinetic_energy_start")), fmt(b.get("kinetic_energy_end")),
-                     fmt(b.get("microrotation_energy_end")), fmt(tot), fmt(inj), fmt(dis), fmt(net_pred), fmt(exch),
-                     fmt(ratio(exch, net_pred), 3) if net_pred else "&ndash;", fmt(surplus),
-                     fmt(ratio(exch, surplus), 3) if surplus else "&ndash;"])
-        sums = {}
-        po = b.get("per_output") or []
-        for ph in phases:
-            vals = [(p.get("phase_change") or {}).get(ph) for p in po]
-            c = running_total(vals)
-            sums[ph] = c[-1] if c else None
-        phase_rows.append([html.escape(r.get("label", "?"))] + [fmt(sums.get(ph)) for ph in phases])
-    headers = ["run", "E start", "E end (kinetic)", "microrotation E end", "total change (measured)",
-               "injection (nu_t/2)|curl v|² (predicted)", "dissipation (nu_t/2)|curl v − 2w|² (predicted)",
-               "exchange net (predicted)", "exchange net (measured)", "measured / predicted",
-               "total change minus the nu_t = 0 run's", "exchange net / that surplus"]
+                     fmt(b.get("microrotation_energy_end")), fmt(tot), fmt(inj), fmt(dis), fmt(pred), fmt(exch),
+                     fmt(exch / pred, 3) if pred and exch is not None else "&ndash;", fmt(surplus),
+                     fmt(exch / surplus, 3) if surplus and exch is not None else "&ndash;"])
+        phase_rows.append([html.escape(r.get("label", "?"))] + [fmt((b.get("measured_change") or {}).get(ph)) for ph in phases])
+    headers = ["run", "E start", "E end (kinetic)", "microrotation E end", "total_change",
+               "injection<br>(nu_t/2)|curl v|²", "dissipation<br>(nu_t/2)|curl v − 2w|²", "predicted_exchange_change",
+               "measured_change.exchange", "measured / predicted", "total_change minus the nu_t = 0 run's",
+               "measured_change.exchange / that surplus"]
     intro = ("The micropolar exchange changes the energy E = ½|v|² + Θ/2|w|² by "
              "dE/dt = (nu_t/2)|curl v|² − (nu_t/2)|curl v − 2w|² (the graphics model adds no viscosity to balance "
-             "the first term, so it grows unless nu ≥ nu_t/2). 'Predicted' sums both terms over the steps; "
-             "'measured' is the energy change of the exchange substep itself. The last two columns compare the run's "
-             "total energy change with the plain APIC run's and say how much of the surplus the exchange accounts for "
-             "(1 = all of it): energy the equations inject, not turbulence the model resolves. Energies per unit mass.")
+             "the first term, so it grows unless nu ≥ nu_t/2). The names are run.json's (data_formats/run_json.md): "
+             "injection and dissipation sum both terms over the steps; measured_change.exchange is the energy change of "
+             "the exchange substep itself. The last two columns compare the run's total energy change with the plain APIC "
+             "run's and say how much of the surplus the exchange accounts for (1 = all of it): energy the equations inject, "
+             "not turbulence the model resolves. Energies per unit mass.")
     body = table(headers, rows, "num")
     if phases:
-        body += "<h3>Energy change per phase (summed over the run)</h3>" + table(["run"] + [html.escape(p) for p in phases], phase_rows, "num")
-    if fig:
-        body += fig
-    return section("Energy budget", body, "budget", intro)
+        body += ("<h3>measured_change per phase (summed over the run)</h3>"
+                 + table(["run"] + [html.escape(p) for p in phases], phase_rows, "num"))
+    return section("Energy budget", body + (fig or ""), "budget", intro)
 
 
 def benchmark_section(d):
     checks = d.metrics.get("benchmark_checks") or []
     benches = [(r, r.get("benchmark")) for r in d.runs if r.get("benchmark")]
-    if not checks and not benches:
-        return section("Benchmark", "<p>This case has no forces or benchmark intervals.</p>", "benchmark")
+    notes = []
+    for r in d.runs:
+        b = r.get("benchmark") or {}
+        if b.get("strouhal_note"):
+            notes.append(f"<li>{html.escape(r.get('label', '?'))}: no Strouhal number: {html.escape(b['strouhal_note'])}</li>")
+        for sig, p in (r.get("probes") or {}).items():
+            if p.get("note"):
+                notes.append(f"<li>{html.escape(r.get('label', '?'))}, probe {html.escape(sig)}: no peak frequency: "
+                             f"{html.escape(p['note'])}</li>")
     body = ""
-    if checks:
+    if not checks:
+        body += ("<p>This case has no published benchmark (no <code>[benchmark]</code> table in the case file), so no "
+                 "benchmark rows are shown. Forces and probe signals are in each run's forces.csv and probes.csv"
+                 + (", and their temporal spectra in the spectra section." if benches else ".") + "</p>")
+    else:
         rows = [[html.escape(str(c.get("quantity"))), html.escape(str(c.get("run"))), fmt(c.get("value")),
                  f"[{fmt(c.get('low'))}, {fmt(c.get('high'))}]",
                  '<span class="pass">pass</span>' if c.get("pass") else '<span class="fail">outside</span>'] for c in checks]
         body += "<h3>Against the published intervals in the case ([benchmark]; for channel_2d Schäfer &amp; Turek 1996, 2D-2)</h3>"
         body += table(["quantity", "run", "value", "published", ""], rows, "num")
-    if benches:
         qs = ["strouhal", "cd_mean", "cd_max", "cl_max", "cl_amplitude", "lift_frequency"]
         rows = [[html.escape(r.get("label", "?")), html.escape(str(b.get("obstacle", "")))] + [fmt(b.get(q)) for q in qs]
                 for r, b in benches]
         body += "<h3>Forces on the obstacle (t ≥ average_from)</h3>"
         body += table(["run", "obstacle", "St", "c_D mean", "c_D max", "c_L max", "c_L amplitude", "lift frequency"], rows, "num")
+    if notes:
+        body += ("<p>A Strouhal number or peak frequency is given only when the window holds at least 3 periods of the "
+                 "highest PSD bin and that bin stands at least 20 times above the median bin:</p><ul>" + "".join(notes) + "</ul>")
     return section("Benchmark", body, "benchmark")
 
 
-def images_section(d, times_filter):
-    imgs = d.metrics.get("images") or []
-    if not imgs:
-        return section("Field images", "<p>compare wrote no images.</p>", "images")
-    by_time = {}
-    for im in imgs:
-        t = im.get("time")
-        if times_filter and (t is None or not any(abs(t - x) < 1e-6 for x in times_filter)):
-            continue
-        by_time.setdefault(t, []).append(im)
-    body = []
-    for t in sorted(by_time, key=lambda x: (x is None, x)):
-        group = by_time[t]
-        body.append(f"<h3>t = {fmt(t)}</h3>")
-        order = {"vorticity_side_by_side": 0, "legend": 1, "vorticity_difference": 2, "difference": 2}
-        for im in sorted(group, key=lambda i: order.get(i.get("kind"), 3)):
-            path = os.path.join(d.compare_dir, im.get("file", ""))
-            if not os.path.exists(path):
-                body.append(f'<p class="fail">missing image {html.escape(path)}</p>')
-                continue
-            runs = ", ".join(im.get("runs") or [])
-            rng = im.get("range")
-            cap = f"{html.escape(im.get('kind', ''))}: {html.escape(runs)}"
-            if rng:
-                cap += f" (colour range {fmt(rng[0])} to {fmt(rng[1])})"
-            if im.get("kind") == "legend" and rng:
-                # The colour bar carries no numbers: put its range under it.
-                body.append(f'<figure class="field legend">{img_tag(path, cap, "legendimg")}'
-                            f'<div class="ticks"><span>{fmt(rng[0])}</span><span>0</span><span>{fmt(rng[1])}</span></div>'
-                            f'<figcaption>colour scale of the panels above (ω_z)</figcaption></figure>')
-                continue
-            cls = "field wide" if im.get("kind") == "vorticity_side_by_side" else "field"
-            body.append(f'<figure class="{cls}">{img_tag(path, cap, "fieldimg")}<figcaption>{cap}</figcaption></figure>')
-    intro = ("Vorticity ω_z from compare (reference left, then each run, one colour scale; masked points grey), "
-             "and each run minus the reference on its own scale.")
-    return section("Field images", "\n".join(body), "images", intro)
+def images_section(d, figs):
+    parts = field_figures(d, figs)
+    if not parts:
+        return section("Field images", "<p>compare wrote no vorticity slices.</p>", "images")
+    pngs = [im for im in d.metrics.get("images") or [] if im.get("file", "").endswith(".png")]
+    files = ", ".join(link(os.path.join(d.compare_dir, im["file"]), os.path.basename(im["file"]), os.path.join(d.run_dir, "report"))
+                      for im in pngs)
+    intro = ("Vorticity ω_z as compare resampled it (masked points grey; the dotted line bounds the bulk). The colour range "
+             "is the 99.5th percentile of |ω_z| over the bulk of every run, so a few extreme cells at a wall do not wash "
+             "out the shear layer; values beyond it saturate. Every difference panel at one time shares one range. "
+             "The same pictures straight from compare (VTK): " + files + ".")
+    return section("Field images", "\n".join(parts), "images", intro)
+
+
+def record_section(d):
+    rows = []
+    for r in d.runs:
+        rec = r.get("record") or {}
+        pi = rec.get("pressure_iterations") or {}
+        wall = rec.get("wall_seconds")
+        log = rec.get("log")
+        rows.append([html.escape(r.get("label", "?")), html.escape(str(r.get("solver", ""))), fmt(wall),
+                     fmt(rec.get("solver_seconds")) if r.get("solver") == "openfoam" else "&ndash;",
+                     fmt(rec.get("steps")), fmt(pi.get("mean"), 3), fmt(pi.get("max")),
+                     html.escape(str(rec.get("status") or "")),
+                     link(log, os.path.basename(log), os.path.join(d.run_dir, "report")) if log else "&ndash;"])
+    intro = ("What each solver recorded: wall seconds of the whole run (OpenFOAM: mesh utilities, solver and foamToVTK; "
+             "the solver alone in the next column), time steps, and pressure-solver iterations per step (APIC: MGPCG; "
+             "OpenFOAM: every p solve of the PIMPLE correctors of a step added). Wall times depend on the machine's load.")
+    return section("Runs: time, steps, pressure iterations",
+                   table(["run", "solver", "wall s", "solver s", "steps", "p iterations / step (mean)", "max", "status", "log"],
+                         rows, "num"), "record", intro)
 
 
 def parameters_section(d):
@@ -577,12 +754,27 @@ def parameters_section(d):
     s = d.settings
     kv = [("case", (d.metrics.get("case") or {}).get("name")), ("case file", (d.metrics.get("case") or {}).get("file")),
           ("grid cells", " × ".join(str(c) for c in (g.get("cells") or [])[: d.dim])), ("spacing h", g.get("spacing")),
-          ("fluid points", g.get("fluid_points")), ("k_cut", s.get("k_cut")), ("k_nyquist", s.get("k_nyquist")),
-          ("average from", s.get("average_from")), ("comparison times", len(s.get("times") or [])),
-          ("window", s.get("window"))]
+          ("fluid points", g.get("fluid_points")), ("bulk points", g.get("bulk_points")), ("band points", g.get("band_points")),
+          ("wall_band (cells)", s.get("wall_band")), ("k_cut", s.get("k_cut")), ("k_nyquist", s.get("k_nyquist")),
+          ("average from", s.get("average_from")), ("comparison times", len(s.get("times") or [])), ("window", s.get("window"))]
     body += table(["setting", "value"], [[html.escape(k), fmt(v) if not isinstance(v, list) else html.escape(str(v))]
                                          for k, v in kv], "kv")
     return section("Run parameters", body, "parameters")
+
+
+def files_html(d):
+    base = os.path.join(d.run_dir, "report")
+    items = [link(os.path.join(d.compare_dir, f), f, base) for f in ("metrics.json", "series.csv", "spectra.csv", "pdf.csv")]
+    logs = []
+    logdir = os.path.join(d.run_dir, "logs")
+    if os.path.isdir(logdir):
+        logs = [link(os.path.join(logdir, f), f, base) for f in sorted(os.listdir(logdir)) if f.endswith(".log")]
+    if d.pair:
+        items.append(link(os.path.join(d.run_dir, "pair.json"), "pair.json", base))
+    out = "<p class=\"files\">Data: " + " · ".join(items)
+    if logs:
+        out += " &middot; logs: " + " · ".join(logs)
+    return out + " (schema: data_formats/metrics.md)</p>"
 
 
 def failures_html(d):
@@ -600,7 +792,7 @@ def failures_html(d):
             with open(log, errors="replace") as f:
                 tail = "".join(f.readlines()[-15:])
         parts.append(f"<h3>{html.escape(s.get('name', '?'))}: {html.escape(s.get('failure', 'failed'))}</h3>"
-                     f"<p>log: {html.escape(log)}</p><pre>{html.escape(tail)}</pre>")
+                     f"<p>log: {link(log, log, os.path.join(d.run_dir, 'report'))}</p><pre>{html.escape(tail)}</pre>")
     parts.append("</div>")
     return "\n".join(parts)
 
@@ -621,13 +813,41 @@ def provenance_section(d, script_args):
             rows.append([html.escape(s.get("name", "")), html.escape(s.get("kind", "")),
                          f'<span class="{"fail" if s.get("status") == "failed" else "pass"}">{html.escape(s.get("status", ""))}</span>',
                          fmt(secs) + " s" if secs is not None else "&ndash;", html.escape(s.get("failure", "")),
-                         html.escape(s.get("log", ""))])
+                         link(os.path.join(d.run_dir, s.get("log", "")), s.get("log", ""), os.path.join(d.run_dir, "report"))
+                         if s.get("log") else ""])
         body += table(["step", "kind", "status", "time", "failure", "log"], rows)
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     body += "<h3>report</h3>" + table(["key", "value"], [["written", now], ["host", html.escape(socket.gethostname())],
                                                           ["by", html.escape(" ".join(script_args))],
                                                           ["matplotlib", matplotlib.__version__]], "kv")
     return section("Provenance", body, "provenance")
+
+
+def against_section(d, other):
+    """Every flat metric of this batch beside the other's (same key), the difference, and
+    whether it exceeds two combined standard errors (where both have one)."""
+    a, b = d.flat, other.flat
+    rows = []
+    for k in sorted(set(a) | set(b)):
+        if k.endswith("_stderr"):
+            continue
+        va, vb = a.get(k), b.get(k)
+        sa, sb = a.get(k + "_stderr"), b.get(k + "_stderr")
+        diff = va - vb if va is not None and vb is not None else None
+        rel = diff / abs(vb) if diff is not None and vb else None
+        sig = "&ndash;"
+        if diff is not None and sa is not None and sb is not None:
+            s = math.hypot(sa, sb)
+            sig = ('<span class="up">yes</span>' if abs(diff) > 2 * s else "no") if s > 0 else ("yes" if diff else "no")
+        rows.append([html.escape(k), fmt_pm(va, sa), fmt_pm(vb, sb), fmt(diff), fmt(rel, 3) if rel is not None else "&ndash;", sig])
+    ga, gb = d.metrics.get("grid") or {}, other.metrics.get("grid") or {}
+    intro = (f"This batch (A: {html.escape(os.path.abspath(d.run_dir))}, grid {fmt(' × '.join(map(str, (ga.get('cells') or [])[:d.dim])))}, "
+             f"revision {html.escape(str((d.metrics.get('provenance') or {}).get('git_revision')))}) against "
+             f"B: {html.escape(os.path.abspath(other.run_dir))} (grid {fmt(' × '.join(map(str, (gb.get('cells') or [])[:other.dim])))}, "
+             f"revision {html.escape(str((other.metrics.get('provenance') or {}).get('git_revision')))}). Every metric of the flat "
+             "map; 'beyond 2σ': |A − B| exceeds twice the combined standard error (only where both carry one).")
+    return section("Against another batch", table(["metric", "A", "B", "A − B", "(A − B) / |B|", "beyond 2σ"], rows, "num"),
+                   "against", intro)
 
 
 CSS = """
@@ -637,16 +857,11 @@ nav a{margin-right:1em} .intro{color:#444;max-width:75em}
 table{border-collapse:collapse;margin:0.6em 0 1em 0;font-size:0.92em}
 th,td{border:1px solid #ccd;padding:0.25em 0.6em;text-align:left;vertical-align:top}
 th{background:#eef} table.num td{text-align:right} table.num td:first-child{text-align:left}
-.up{color:#b03000;font-weight:600} .down{color:#0050a0;font-weight:600} .same{color:#444}
+.up{color:#b03000;font-weight:600} .down{color:#0050a0;font-weight:600} .same{color:#666}
 .pass{color:#107010;font-weight:600} .fail{color:#c00000;font-weight:600}
 .failed{border:2px solid #c00000;background:#fff3f3;padding:0.5em 1em;margin:1em 0}
 .failed pre{background:#fff;border:1px solid #ecc;padding:0.5em;overflow-x:auto}
-img.fig{max-width:100%;display:block;margin:0.5em 0}
-figure.field{display:inline-block;margin:0.4em 0.8em 0.8em 0;vertical-align:top}
-figure.field.wide{display:block} figure.field img{max-width:100%}
-figure.field:not(.wide) img{max-width:420px} ul.findings li{margin:0.3em 0}
-figure.field.legend{display:block;width:420px} figure.field.legend img{width:100%;max-width:none;height:16px;display:block}
-.ticks{display:flex;justify-content:space-between;font-size:0.85em} figcaption{font-size:0.85em;color:#444}
+img.fig{max-width:100%;display:block;margin:0.5em 0} ul.findings li{margin:0.3em 0} .files{font-size:0.9em}
 """
 
 # Records how many images the browser decoded (used by the browser test; harmless otherwise).
@@ -661,75 +876,168 @@ window.addEventListener('load', function () {
 </script>"""
 
 
-def write_report(run_dir, times_filter, script_args):
+def page(title, header, nav, body):
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>
+<style>{CSS}</style></head><body>
+<h1>{html.escape(title)}</h1>
+{header} &middot; <span id="image-check"></span>
+<nav>{nav}</nav>
+{body}
+{IMAGE_CHECK}
+</body></html>
+"""
+
+
+def write_report(run_dir, against, script_args):
     d = RunData(run_dir)
+    other = RunData(against) if against else None
     out_dir = os.path.join(run_dir, "report")
     os.makedirs(out_dir, exist_ok=True)
     figs = Figures(out_dir)
     cols = colours(d.labels)
     case = (d.metrics.get("case") or {}).get("name", "?")
     print(f"report: {len(d.runs)} runs ({', '.join(d.labels)}), writing figures", flush=True)
-
-    spec = spectrum_figure(d, figs, cols)
-    spec_other = other_spectra_figure(d, figs, cols)
-    ser = series_figure(d, figs, cols)
-    pdf = pdf_figure(d, figs, cols)
-    bud = budget_figure(d, figs, cols)
     slope = "k<sup>-3</sup> (2D enstrophy cascade)" if d.dim == 2 else "k<sup>-5/3</sup> (3D inertial range)"
-
+    spec, spec_other = spectrum_figure(d, figs, cols), other_spectra_figure(d, figs, cols)
     sections = [
-        added_turbulence_section(d),
+        added_turbulence_section(d, added_figure(d, figs, cols)),
         section("Energy spectra", (spec or "<p>spectra.csv has no mean shell spectrum.</p>") + (spec_other or ""), "spectra",
-                f"Shell-summed E(k) averaged over the window, with the guide slope {slope}; the right panel divides each "
-                "run by the reference, so energy a run adds at high k shows as a curve above 1 right of k_cut."),
-        section("Energy and enstrophy over time", ser or "<p>series.csv is empty.</p>", "series"),
-        section("Vorticity PDFs", pdf or "<p>pdf.csv is empty.</p>", "pdf",
+                f"Shell-summed E(k) of the bulk averaged over the window, with the guide slope {slope} on every spatial "
+                "spectrum; the middle panel divides each run by the reference, the right one by the nu_t = 0 run, so "
+                "energy a run adds at high k shows as a curve above 1 right of k_cut."),
+        section("Energy and enstrophy over time", series_figure(d, figs, cols) or "<p>series.csv is empty.</p>", "series",
+                "The shaded band is the averaging window of every time mean on this page."),
+        section("Vorticity PDFs", pdf_figure(d, figs, cols) or "<p>pdf.csv is empty.</p>", "pdf",
                 "Heavier tails than the reference mean more intense vortices."),
-        images_section(d, times_filter),
-        budget_section(d, bud),
+        images_section(d, figs),
+        budget_section(d, budget_figure(d, figs, cols)),
         benchmark_section(d),
         summary_section(d),
+        record_section(d),
         parameters_section(d),
-        provenance_section(d, script_args),
     ]
-    nav = " ".join(f'<a href="#{a}">{t}</a>' for a, t in [
-        ("added", "added turbulence"), ("spectra", "spectra"), ("series", "time series"), ("pdf", "PDFs"),
-        ("images", "fields"), ("budget", "energy budget"), ("benchmark", "benchmark"), ("summary", "statistics"),
-        ("parameters", "parameters"), ("provenance", "provenance")])
-    page = f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>mpapic report: {html.escape(case)}</title>
-<style>{CSS}</style></head><body>
-<h1>mpapic report: {html.escape(case)}</h1>
-<p>{html.escape(os.path.abspath(run_dir))} &middot; reference <b>{html.escape(d.labels[0])}</b> &middot;
-runs: {html.escape(', '.join(d.labels[1:]))} &middot; <span id="image-check"></span></p>
-<nav>{nav}</nav>
-{failures_html(d)}
-{''.join(sections)}
-{IMAGE_CHECK}
-</body></html>
-"""
+    if other:
+        sections.append(against_section(d, other))
+    sections.append(provenance_section(d, script_args))
+    anchors = [("added", "added turbulence"), ("spectra", "spectra"), ("series", "time series"), ("pdf", "PDFs"),
+               ("images", "fields"), ("budget", "energy budget"), ("benchmark", "benchmark"), ("summary", "statistics"),
+               ("record", "runs"), ("parameters", "parameters")] + ([("against", "against B")] if other else []) + \
+              [("provenance", "provenance")]
+    nav = " ".join(f'<a href="#{a}">{t}</a>' for a, t in anchors)
+    mesh, _ = d.reference_mesh()
+    header = (f"<p>{html.escape(os.path.abspath(run_dir))} &middot; reference <b>{html.escape(d.labels[0])}</b> "
+              f"(OpenFOAM, {html.escape(str(mesh))} mesh) &middot; runs: {html.escape(', '.join(d.labels[1:]))}</p>"
+              + files_html(d))
+    body = failures_html(d) + "".join(sections)
     path = os.path.join(out_dir, "index.html")
     with open(path, "w") as f:
-        f.write(page)
+        f.write(page(f"mpapic report: {case}", header, nav, body))
+    print(f"report: {os.path.abspath(path)}", flush=True)
+
+
+# ---------------------------------------------------------------- convergence study
+
+
+def write_convergence_report(study_dir, script_args):
+    cpath = os.path.join(study_dir, "convergence.json")
+    c = read_json(cpath)
+    if not isinstance(c, dict) or c.get("schema") != "mpapic.convergence":
+        raise BadInput(f"{cpath}: schema: expected \"mpapic.convergence\"")
+    out_dir = os.path.join(study_dir, "report")
+    figs = Figures(out_dir)
+    levels = c.get("levels") or []
+    level_names = [" × ".join(str(n) for n in l.get("cells", [])) for l in levels]
+    lrows = []
+    for l, name in zip(levels, level_names):
+        rep = os.path.join(study_dir, l.get("dir", ""), "report", "index.html")
+        lrows.append([html.escape(name), fmt(l.get("h")), html.escape(l.get("status", "")), fmt(l.get("seconds")),
+                      link(rep, "report", out_dir), link(os.path.join(study_dir, l.get("log", "")), "log", out_dir)])
+    body = table(["level", "h", "status", "wall s", "report", "log"], lrows, "num")
+
+    dist = c.get("distance") or []
+    drows = []
+    for r in dist:
+        drows.append([html.escape(r["run"]), html.escape(r["distance"])] + [fmt(v, 3) for v in r.get("values", [])]
+                     + [", ".join(fmt(o, 3) for o in r.get("orders", []))]
+                     + ["yes" if r.get("shrinks") else ("no" if r.get("shrinks") is False else "&ndash;")])
+    dist_html = table(["run", "distance from " + html.escape(c.get("reference", "the reference"))] + level_names
+                      + ["observed order per refinement", "shrinks with h"], drows, "num") if drows else \
+        "<p>Not every level was compared: no distance table.</p>"
+    fig = None
+    if dist:
+        hs = [l.get("h") for l in levels]
+        f, ax = plt.subplots(figsize=(7, 4.6))
+        for r in dist:
+            if "velocity L2" not in r["distance"] and "enstrophy" not in r["distance"]:
+                continue
+            pts = [(h, v) for h, v in zip(hs, r["values"]) if v]
+            if pts:
+                ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", label=f"{r['run']}: {r['distance']}")
+        if ax.lines:
+            h0, v0 = hs[0], max(l.get_ydata()[0] for l in ax.lines)
+            ax.loglog([h0, hs[-1]], [v0, v0 * (hs[-1] / h0)], "k:", lw=1, label="h¹")
+            ax.loglog([h0, hs[-1]], [v0, v0 * (hs[-1] / h0) ** 2], "k--", lw=1, label="h²")
+            ax.set_xlabel("grid spacing h")
+            ax.set_ylabel("distance from OpenFOAM")
+            ax.set_title("APIC-OpenFOAM distance against h")
+            ax.grid(True, which="both", alpha=0.25)
+            ax.legend(fontsize=7)
+            fig = figs.save(f, "distance.png", "distance from OpenFOAM against h")
+        else:
+            plt.close(f)
+    show = ("kinetic_energy", "enstrophy", "bulk_kinetic_energy", "bulk_enstrophy", "final_kinetic_energy", "vortex_count",
+            "error_velocity_l2_rel", "ratio_enstrophy", "ratio_enstrophy_vs_nut0", "ratio_high_k_energy", "cd_mean",
+            "energy_total_change", "energy_measured_change_projection")
+    mrows = []
+    for r in c.get("metrics") or []:
+        if r["quantity"] not in show:
+            continue
+        mrows.append([html.escape(r["run"]), html.escape(r["quantity"])] + [fmt(v) for v in r["values"]]
+                     + [html.escape(r["behaviour"]), fmt(r.get("order"), 3), fmt(r.get("richardson")),
+                        f"{100 * r['gci_fine']:.3g} %" if r.get("gci_fine") is not None else "&ndash;"])
+    metrics_html = table(["run", "metric"] + level_names + ["behaviour", "observed order p", "Richardson estimate",
+                                                            "GCI (finest)"], mrows, "num")
+    intro = ("Each level is a full mpapic pair with domain.cells doubled. For a metric f on grids with spacing h, h/2, h/4 "
+             "(f₃, f₂, f₁): observed order p = ln((f₃ − f₂)/(f₂ − f₁)) / ln 2, Richardson estimate f₁ + (f₁ − f₂)/(2ᵖ − 1), "
+             "and the grid convergence index of the finest grid GCI = 1.25 |(f₁ − f₂)/f₁| / (2ᵖ − 1) (Roache; the three-grid "
+             "procedure of ASME V&amp;V 20). 'oscillatory': the differences change sign, 'diverging': they grow; then no "
+             "order is given. All metrics are in convergence.json; the table shows a selection.")
+    body = (section("Levels", body, "levels")
+            + section("Distance from OpenFOAM per level", dist_html + (fig or ""), "distance",
+                      "The same distances at every level, each measured on that level's own grid; the order is "
+                      "log₂(d(2h)/d(h)) between successive levels.")
+            + section("Observed order, Richardson estimate, GCI", metrics_html, "metrics", intro)
+            + section("Provenance", table(["key", "value"], [[k, html.escape(str(c.get(k)))] for k in
+                                                              ("case", "case_file", "overrides", "nu_t", "written")]
+                                          + [["report by", html.escape(" ".join(script_args))]], "kv"), "provenance"))
+    nav = " ".join(f'<a href="#{a}">{t}</a>' for a, t in [("levels", "levels"), ("distance", "distance"),
+                                                           ("metrics", "orders"), ("provenance", "provenance")])
+    header = (f"<p>{html.escape(os.path.abspath(study_dir))} &middot; {len(levels)} levels &middot; "
+              f"{link(cpath, 'convergence.json', out_dir)}</p>")
+    path = os.path.join(out_dir, "index.html")
+    with open(path, "w") as f:
+        f.write(page(f"mpapic convergence: {c.get('case', '?')}", header, nav, body))
     print(f"report: {os.path.abspath(path)}", flush=True)
 
 
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("run")
-    ap.add_argument("--times", default="", help="comma-separated times of the field images to show")
+    ap.add_argument("other", nargs="?", help="a second batch to set beside RUN (same as --against)")
+    ap.add_argument("--against", default=None)
     a = ap.parse_args(argv[1:])
+    against = a.against or a.other
     try:
-        times = [float(x) for x in a.times.split(",") if x.strip()]
-    except ValueError:
-        print(f"error: --times: expected numbers separated by commas, got {a.times!r}", file=sys.stderr)
-        return 2
-    try:
-        write_report(a.run, times, ["mpapic report"] + argv[1:])
+        if not os.path.exists(os.path.join(a.run, "compare", "metrics.json")) and \
+                os.path.exists(os.path.join(a.run, "convergence.json")):
+            write_convergence_report(a.run, ["mpapic report"] + argv[1:])
+        else:
+            write_report(a.run, against, ["mpapic report"] + argv[1:])
     except BadInput as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    except (KeyError, TypeError, AttributeError) as e:
+    except (KeyError, TypeError, AttributeError, IndexError) as e:
         # A metrics.json that does not follow data_formats/metrics.md.
         print(f"error: {os.path.join(a.run, 'compare', 'metrics.json')}: unexpected content ({type(e).__name__}: {e})",
               file=sys.stderr)

@@ -11,6 +11,10 @@ set_tests_properties(cavity_2d_ghia PROPERTIES LABELS "integration;slow" TIMEOUT
 # [pair] check, report, pair (tests/integration/*_cli.sh, tests/integration/pair_ci/).
 add_test(NAME check_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.sh $<TARGET_FILE:mpapic>)
 add_test(NAME report_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_browser.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
+set_tests_properties(report_browser PROPERTIES TIMEOUT 600 ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
+# mpapic converge at two tiny levels: convergence.json and its report.
+add_test(NAME converge_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/converge_cli.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
+set_tests_properties(converge_cli PROPERTIES TIMEOUT 600 ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
 add_test(NAME pair_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_batch.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 # Small real cases against stored references (tests/reference/NAME.json, written by
 # MPAPIC_UPDATE_REFERENCES=1 ctest -R pair_ci). Each uses both cores: one at a time.

@@ -18,7 +18,7 @@ expect() {  # expect CODE DESCRIPTION -- command...
   fi
 }
 cat >"$dir/metrics.json" <<'J'
-{"schema": "mpapic.metrics", "schema_version": 1, "metrics": {"openfoam.enstrophy": 100.0, "apic_nut0.01.ratio_enstrophy": 1.3}}
+{"schema": "mpapic.metrics", "schema_version": 2, "metrics": {"openfoam.enstrophy": 100.0, "apic_nut0.01.ratio_enstrophy": 1.3}}
 J
 cat >"$dir/ref.json" <<'J'
 {"metrics": {"openfoam.enstrophy": {"value": 101, "tolerance": "relative", "amount": 0.02},

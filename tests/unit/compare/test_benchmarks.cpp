@@ -66,6 +66,31 @@ reference = { velocity = 1.0, length = 0.1 }
   ASSERT_TRUE(p.contains("wake_uy"));
   EXPECT_NEAR(p["wake_uy"]["peak_frequency"].get<double>(), f, df);
 
+  // No clear peak: c_L as white noise (no frequency stands out), and a sine with only
+  // 1.5 periods in the window. St is null and the note says why.
+  {
+    std::ofstream forces(dir / "forces.csv");
+    forces << "time,cylinder_cd,cylinder_cl\n";
+    std::uint64_t s = 12345;
+    for (int i = 0; i <= 10000; ++i) {
+      s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+      forces << i * 1e-3 << ",3," << double(s >> 11) / double(1ULL << 53) - 0.5 << "\n";
+    }
+  }
+  auto noise = mpapic::compare::benchmark_of(dir, c, 2.0, "run", rows);
+  EXPECT_TRUE(noise["strouhal"].is_null());
+  EXPECT_NE(noise["strouhal_note"].get<std::string>().find("no dominant frequency"), std::string::npos);
+  {
+    std::ofstream forces(dir / "forces.csv");
+    forces << "time,cylinder_cd,cylinder_cl\n";
+    for (int i = 0; i <= 1000; ++i) forces << i * 1e-3 << ",3," << std::sin(2 * pi * 1.5 * i * 1e-3) << "\n";
+  }
+  auto slow = mpapic::compare::benchmark_of(dir, c, 0.0, "run", rows);
+  EXPECT_TRUE(slow["strouhal"].is_null());
+  EXPECT_NE(slow["strouhal_note"].get<std::string>().find("periods"), std::string::npos);
+  // The clean sine above: its peak stands far above the median bin.
+  EXPECT_GT(b["peak_contrast"].get<double>(), 1e3);
+
   std::ofstream(dir / "forces.csv") << "time,cylinder_cd,cylinder_cl\n0,1,x\n";
   try {
     mpapic::compare::benchmark_of(dir, c, 0.0, "run", rows);

@@ -30,7 +30,7 @@ struct TempDir {
 };
 
 const char* metrics_text = R"({
-  "schema": "mpapic.metrics", "schema_version": 1,
+  "schema": "mpapic.metrics", "schema_version": 2,
   "case": {"name": "vortex_sheet_2d"},
   "provenance": {"version": "0.1.0", "git_revision": "abc"},
   "metrics": {
@@ -150,7 +150,7 @@ TEST(Check, BadReferenceNamesFileAndKey) {
   expect_error(R"({"metric": {}})", "metrics");
   expect_error(R"({"metrics": {)", "not valid JSON");
   EXPECT_THROW(read_reference(d.path / "absent.json"), ReferenceError);
-  EXPECT_THROW(read_metrics_file(d.write("nometrics.json", R"({"schema": "mpapic.metrics", "schema_version": 1})")),
+  EXPECT_THROW(read_metrics_file(d.write("nometrics.json", R"({"schema": "mpapic.metrics", "schema_version": 2})")),
                ReferenceError);
   EXPECT_THROW(read_metrics_file(d.write("otherschema.json", R"({"schema": "x", "metrics": {}})")), ReferenceError);
 }

@@ -115,12 +115,12 @@ cd_max = [2.5, 2.7]
   double sum = 0;
   bool window = false, x = false;
   while (std::getline(sp, line)) {
-    if (line.rfind("ref,shell,velocity,0,", 0) == 0) sum += std::stod(line.substr(line.rfind(',') + 1));
-    window = window || line.rfind("ref,window,", 0) == 0;
-    x = x || line.rfind("ref,x,", 0) == 0;
+    if (line.rfind("ref,whole,shell,velocity,0,", 0) == 0) sum += std::stod(line.substr(line.rfind(',') + 1));
+    window = window || line.rfind("ref,whole,window,", 0) == 0;
+    x = x || line.rfind("ref,whole,x,", 0) == 0;
   }
   EXPECT_TRUE(window);
   EXPECT_TRUE(x);
-  EXPECT_NEAR(sum * doc["settings"]["shell_width"].get<double>(), doc["reference"]["frames"][0]["kinetic_energy"].get<double>(), 1e-12);
+  EXPECT_NEAR(sum * doc["settings"]["shell_width"].get<double>(), doc["reference"]["frames"][0]["whole"]["kinetic_energy"].get<double>(), 1e-12);
   if (!HasFailure()) fs::remove_all(root);
 }

@@ -171,16 +171,29 @@ TEST(CompareRuns, TaylorGreenPairAgainstKnownAnswers) {
   EXPECT_DOUBLE_EQ(doc["runs"][0]["parameters"]["nu_t"].get<double>(), 0.05);
   EXPECT_EQ(doc["grid"]["fluid_points"], N * N);
   // The energy budget of run.json, per unit mass (integrals / fluid volume).
-  EXPECT_NEAR(m.at("apic_nut0.05.energy_injected_predicted"), 0.03, 1e-12);
-  EXPECT_NEAR(m.at("apic_nut0.05.energy_exchange_change_measured"), 0.019, 1e-12);
-  EXPECT_NEAR(m.at("apic_nut0.05.energy_total_change_measured"), 0.40 - 0.55, 1e-12);
-  EXPECT_NEAR(doc["runs"][0]["energy_budget"]["per_output"][1]["phase_change"]["viscosity"].get<double>(), -0.1, 1e-12);
+  // One name per quantity from run.json on: injection, measured_change.<phase>.
+  EXPECT_NEAR(m.at("apic_nut0.05.energy_injection"), 0.03, 1e-12);
+  EXPECT_NEAR(m.at("apic_nut0.05.energy_predicted_exchange_change"), 0.02, 1e-12);
+  EXPECT_NEAR(m.at("apic_nut0.05.energy_measured_change_exchange"), 0.019, 1e-12);
+  EXPECT_NEAR(m.at("apic_nut0.05.energy_total_change"), 0.40 - 0.55, 1e-12);
+  EXPECT_NEAR(doc["runs"][0]["energy_budget"]["per_output"][1]["measured_change"]["viscosity"].get<double>(), -0.1, 1e-12);
   EXPECT_TRUE(doc["reference"]["energy_budget"].is_null());
   // Averaged over t = 0.1, 0.2: KE = A^2/4, sampled at cell centres exactly.
   double ke_ref = (std::pow(amp_ref(0.1), 2) + std::pow(amp_ref(0.2), 2)) / 8;
   EXPECT_NEAR(m.at("openfoam.kinetic_energy"), ke_ref, 1e-12);
   EXPECT_NEAR(m.at("apic_nut0.05.kinetic_energy"), 1.21 * ke_ref, 1e-12);
   EXPECT_NEAR(m.at("apic_nut0.05.ratio_enstrophy"), 1.21, 1e-10);
+  // The test run is 1.1 x the reference at every frame: the ratio of the means is exact
+  // although both series fall by half over the window. The paired (delta-method) error
+  // is 0; treating the two series as independent would give ~0.4.
+  EXPECT_NEAR(m.at("apic_nut0.05.ratio_enstrophy_stderr"), 0.0, 1e-12);
+  EXPECT_GT(m.at("openfoam.kinetic_energy_stderr"), 0.01);
+  EXPECT_EQ(doc["runs"][0]["added_turbulence"]["region"], "bulk");
+  EXPECT_TRUE(doc["runs"][0]["added_turbulence"]["vs_nut0"].is_null());  // no nu_t = 0 run here
+  // Periodic, no solid: no wall band, the bulk is the whole domain.
+  EXPECT_EQ(doc["grid"]["band_points"], 0);
+  EXPECT_DOUBLE_EQ(m.at("openfoam.bulk_enstrophy"), m.at("openfoam.enstrophy"));
+  EXPECT_EQ(m.count("openfoam.band_enstrophy"), 0u);
   // All Taylor-Green energy sits at |k| = sqrt 2, far below k_cut = pi / (4 h) = 4.
   EXPECT_LT(m.at("openfoam.high_k_energy"), 1e-20);
   EXPECT_NEAR(m.at("apic_nut0.05.error_velocity_l2_rel"), 0.1, 1e-10);
@@ -196,12 +209,28 @@ TEST(CompareRuns, TaylorGreenPairAgainstKnownAnswers) {
   std::ifstream sp(root / "compare" / "spectra.csv");
   std::string line;
   std::getline(sp, line);
-  EXPECT_EQ(line, "run,kind,signal,time,k,energy");
+  EXPECT_EQ(line, "run,region,kind,signal,time,k,energy");
   double sum = 0;
-  while (std::getline(sp, line))
-    if (line.rfind("openfoam,shell,velocity,mean,", 0) == 0) sum += std::stod(line.substr(line.rfind(',') + 1));
+  while (std::getline(sp, line)) {
+    if (line.rfind("openfoam,whole,shell_mean,velocity,,", 0) == 0) sum += std::stod(line.substr(line.rfind(',') + 1));
+    // time, k, energy: numbers or empty (the mean is its own kind), never a word.
+    std::vector<std::string> cells;
+    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+      b = line.find(',', a);
+      if (b == std::string::npos) b = line.size();
+      cells.push_back(line.substr(a, b - a));
+    }
+    ASSERT_EQ(cells.size(), 7u) << line;
+    for (int c = 4; c < 7; ++c)
+      if (!cells[c].empty()) {
+        std::size_t used = 0;
+        std::stod(cells[c], &used);
+        EXPECT_EQ(used, cells[c].size()) << line;
+      }
+  }
   EXPECT_NEAR(sum * doc["settings"]["shell_width"].get<double>(), ke_ref, 1e-12);
-  for (auto f : {"series.csv", "pdf.csv", "images/vorticity_t0.2000.png", "images/difference_apic_nut0.05_t0.2000.png"})
+  for (auto f : {"series.csv", "pdf.csv", "images/vorticity_t0.2000.png", "images/difference_apic_nut0.05_t0.2000.png",
+                 "images/vorticity_t0.1000.csv"})
     EXPECT_TRUE(fs::exists(root / "compare" / f)) << f;
 
   // Bad input: a missing run directory names it.

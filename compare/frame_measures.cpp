@@ -1,0 +1,93 @@
+#include "compare/frame_measures.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "compare/vorticity.hpp"
+
+namespace mpapic::compare {
+
+std::optional<double> RegionValues::operator[](const std::string& key) const {
+  auto it = std::find(frame_keys.begin(), frame_keys.end(), key);
+  return it == frame_keys.end() ? std::nullopt : value[it - frame_keys.begin()];
+}
+
+FrameMeasurer::FrameMeasurer(const SampleGrid& grid, double k_cut, double theta, int vortex_min_area,
+                             const std::vector<double>& window)
+    : grid_(grid), k_cut_(k_cut), theta_(theta), vortex_min_area_(vortex_min_area) {
+  std::array<bool, 3> taper{};
+  for (int a = 0; a < grid.dim; ++a) taper[a] = !grid.periodic[a];
+  full_ = std::make_unique<SpectralAnalyzer>(grid, taper);
+  if (!window.empty()) {
+    window_ = grid_window(grid, window);
+    std::array<bool, 3> all{};
+    for (int a = 0; a < grid.dim; ++a) all[a] = true;
+    windowed_ = std::make_unique<SpectralAnalyzer>(window_->grid, all);
+  }
+}
+
+FrameMeasurer::~FrameMeasurer() = default;
+
+FrameMeasures FrameMeasurer::measure(const SampledFrame& f, const RegionMasks& masks, const SampledFrame* ref,
+                                     const FrameMeasures* ref_m) {
+  FrameMeasures out;
+  out.time = f.time;
+  const auto& whole = masks[Region::whole];
+  const auto grad = velocity_gradient(grid_, f.velocity, whole);
+  out.omega = vorticity(grad);
+  const auto indicator = vortex_indicator(grid_, grad);
+  auto idx = [](const char* key) { return std::size_t(std::find(frame_keys.begin(), frame_keys.end(), key) - frame_keys.begin()); };
+
+  for (Region r : all_regions) {
+    const auto& m = masks[r];
+    RegionValues& v = out.region[std::size_t(r)];
+    const std::size_t n = std::count(m.begin(), m.end(), 1);
+    if (n > 0) {
+      FieldStatistics st = field_statistics(grid_, f.velocity, out.omega, indicator, f.microrotation, theta_, m, vortex_min_area_);
+      Spectrum shell = full_->shell(f.velocity, m);
+      v.value[idx("kinetic_energy")] = st.kinetic_energy;
+      v.value[idx("enstrophy")] = st.enstrophy;
+      v.value[idx("vorticity_rms")] = st.vorticity_rms;
+      v.value[idx("vorticity_mean")] = st.vorticity_mean;
+      v.value[idx("vorticity_skewness")] = st.vorticity_skewness;
+      v.value[idx("vorticity_flatness")] = st.vorticity_flatness;
+      v.value[idx("microrotation_energy")] = st.microrotation_energy;
+      v.value[idx("vortex_count")] = st.vortex_count;
+      v.value[idx("high_k_energy")] = shell.above(k_cut_);
+      out.spectra.push_back({"shell", r, std::move(shell)});
+      for (int a = 0; a < grid_.dim; ++a)
+        if (grid_.periodic[a]) out.spectra.push_back({std::string(1, "xyz"[a]), r, full_->line(f.velocity, m, a)});
+      if (ref && ref_m) {
+        // Against the reference on the same points: L2 (mean over the region) and max.
+        double ev = 0, evm = 0, ew = 0, ewm = 0, rv = 0, rw = 0;
+        for (std::size_t p = 0; p < m.size(); ++p) {
+          if (!m[p]) continue;
+          double dv = 0, dw = 0;
+          for (int c = 0; c < 3; ++c) {
+            const double a = f.velocity[3 * p + c] - ref->velocity[3 * p + c];
+            const double b = out.omega[3 * p + c] - ref_m->omega[3 * p + c];
+            dv += a * a, dw += b * b;
+            rv += ref->velocity[3 * p + c] * ref->velocity[3 * p + c];
+            rw += ref_m->omega[3 * p + c] * ref_m->omega[3 * p + c];
+          }
+          ev += dv, ew += dw, evm = std::max(evm, std::sqrt(dv)), ewm = std::max(ewm, std::sqrt(dw));
+        }
+        v.value[idx("error_velocity_l2")] = std::sqrt(ev / double(n));
+        v.value[idx("error_velocity_max")] = evm;
+        v.value[idx("error_vorticity_l2")] = std::sqrt(ew / double(n));
+        v.value[idx("error_vorticity_max")] = ewm;
+        if (rv > 0) v.value[idx("error_velocity_l2_rel")] = std::sqrt(ev / rv);
+        if (rw > 0) v.value[idx("error_vorticity_l2_rel")] = std::sqrt(ew / rw);
+      }
+    }
+  }
+  if (windowed_) {
+    std::vector<double> wv;
+    std::vector<std::uint8_t> wm;
+    crop(grid_, *window_, f.velocity, whole, wv, wm);
+    if (std::count(wm.begin(), wm.end(), 1) > 0) out.spectra.push_back({"window", Region::whole, windowed_->shell(wv, wm)});
+  }
+  return out;
+}
+
+}  // namespace mpapic::compare
