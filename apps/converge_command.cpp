@@ -14,6 +14,7 @@
 
 #include "apps/commands.hpp"
 #include "compare/convergence.hpp"
+#include "compare/run_inputs.hpp"
 #include "compare/report/child_process.hpp"
 #include "data_formats/case_file.hpp"
 #include "data_formats/json_file.hpp"
@@ -71,7 +72,12 @@ int run_converge(const Options& opt) {
                   {"seconds", r.seconds}, {"status", r.ok() ? "ok" : "failed"}};
     const fs::path metrics = dir / "compare" / "metrics.json";
     if (fs::exists(metrics)) {
-      const json doc = read_metrics_json(metrics);
+      json doc;
+      try {
+        doc = read_metrics_json(metrics);
+      } catch (const std::runtime_error& e) {
+        throw compare::InputError(e.what());  // names the file; exit 2
+      }
       level["metrics"] = doc["metrics"];
       if (doc.contains("reference") && doc["reference"].contains("label")) reference = doc["reference"]["label"].get<std::string>();
       if (!r.ok()) level["status"] = "partial";  // a run failed; the rest was compared
@@ -123,17 +129,7 @@ void add_converge_command(CLI::App& app) {
   cmd->add_option("--mesh", opt->mesh, "OpenFOAM mesh: matched | bodyfitted (default: the case's)");
   cmd->add_option("--set", opt->overrides, "override a case key at every level: --set time.end=1");
   cmd->add_flag("--quiet", opt->quiet, "only step lines (full output in DIR/logs and each level's logs)");
-  cmd->callback([opt] {
-    int code = 2;
-    try {
-      code = run_converge(*opt);
-    } catch (const CaseError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-    } catch (const std::runtime_error& e) {
-      std::cerr << "error: " << e.what() << "\n";
-    }
-    if (code != 0) throw CLI::RuntimeError(code);
-  });
+  returns_code(cmd, [opt] { return run_converge(*opt); });  // CaseError: exit 2 (main.cpp)
 }
 
 }  // namespace mpapic::apps

@@ -46,30 +46,31 @@ void add_report_command(CLI::App& app) {
   cmd->add_option("RUN", opt->run, "run directory holding compare/ (mpapic compare or pair), or a converge study")->required();
   cmd->add_option("RUN_B", opt->other, "a second batch to set beside RUN, metric by metric (e.g. another resolution or commit)");
   cmd->add_option("--against", opt->against, "the same as RUN_B");
-  cmd->callback([opt] {
+  returns_code(cmd, [opt] {
     const fs::path run = opt->run;
     std::error_code ec;
     if (!fs::is_directory(run, ec)) {
       std::cerr << "error: " << run.string() << ": not a directory (expected a run directory)\n";
-      throw CLI::RuntimeError(2);
+      return 2;
     }
     const fs::path script = report_script();
     if (!fs::exists(script, ec)) {
       std::cerr << "error: report script not found at " << script.string() << "\n";
-      throw CLI::RuntimeError(2);
+      return 2;
     }
     std::vector<std::string> argv{python(), script.string(), run.string()};
     const std::string other = opt->against.empty() ? opt->other : opt->against;
     if (!other.empty()) {
       if (!fs::is_directory(other, ec)) {
         std::cerr << "error: " << other << ": not a directory (expected a second run directory)\n";
-        throw CLI::RuntimeError(2);
+        return 2;
       }
       argv.insert(argv.end(), {"--against", other});
     }
     const ChildResult r = run_child(argv, {}, [](const std::string& line) { std::cout << line << "\n" << std::flush; });
     if (r.exit_code == 127) std::cerr << "error: cannot run python3 (install python3-matplotlib)\n";
-    if (!r.ok()) throw CLI::RuntimeError(r.exit_code == 2 ? 2 : (r.exit_code == 127 ? 2 : 1));
+    if (r.ok()) return 0;
+    return r.exit_code == 2 || r.exit_code == 127 ? 2 : 1;
   });
 }
 

@@ -20,8 +20,8 @@ namespace mpapic::compare {
 
 // Whether a temporal PSD has a frequency worth calling "the" frequency (St): the window
 // must hold at least min_periods periods of the highest bin, and that bin must stand
-// min_contrast times above the median bin (a shedding peak stands 10^3..10^6 above it;
-// broadband turbulence or a transient stays within ~10).
+// min_contrast times above the median bin. Measured: channel_2d_ci's shedding peak stands
+// 5e4 (APIC) to 1e9 (OpenFOAM) above it; vortex_sheet_2d_ci's disc c_L, broadband, 4..5.
 inline constexpr double min_periods = 3, min_contrast = 20;
 struct PeakTest {
   double frequency = 0;  // the highest bin, refined (peak_frequency)

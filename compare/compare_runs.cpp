@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
+#include <sstream>
 #include <map>
 #include <memory>
 #include <numbers>
@@ -16,6 +16,7 @@
 #include "compare/time_average.hpp"
 #include "compare/vorticity.hpp"
 #include "data_formats/case_file.hpp"
+#include "data_formats/file_write.hpp"
 #include "data_formats/metrics.hpp"
 #include "data_formats/provenance.hpp"
 #include "mpapic_version.hpp"
@@ -439,8 +440,7 @@ json write_images(const Inputs& in, const Timeline& tl, const Measured& ms, cons
     // images/vorticity_tT.csv: x, y, in_bulk, then omega_z of every run (empty: masked).
     const std::string csv = "images/vorticity_" + time_tag(t) + ".csv";
     {
-      std::ofstream f(out / csv);
-      if (!f) throw InputError((out / csv).string() + ": cannot write");
+      std::ostringstream f;
       f << "x,y,bulk";
       for (auto& l : labels) f << "," << l;
       f << "\n";
@@ -451,6 +451,7 @@ json write_images(const Inputs& in, const Timeline& tl, const Measured& ms, cons
           for (auto& p : panels) f << "," << csv_number(p[q]);
           f << "\n";
         }
+      write_text_file(out / csv, f.str());
     }
     images.push_back({{"file", csv}, {"kind", "vorticity_slice"}, {"time", t}, {"runs", labels},
                       {"range", {-wmax, wmax}}, {"difference_range", {-dmax, dmax}}, {"percentile", percentile},

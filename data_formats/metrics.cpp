@@ -1,11 +1,13 @@
 #include "data_formats/metrics.hpp"
 
+#include "data_formats/file_write.hpp"
 #include "data_formats/json_file.hpp"
 
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <exception>
+#include <sstream>
 #include <stdexcept>
 
 namespace mpapic {
@@ -24,15 +26,23 @@ nlohmann::json json_number(std::optional<double> v) {
 }
 
 namespace {
-std::ofstream open_out(const fs::path& file) {
-  std::ofstream out(file);
-  if (!out) throw std::runtime_error(file.string() + ": cannot write");
-  return out;
-}
+// The CSV text is built whole and written through a temporary (file_write.hpp).
+struct CsvOut {
+  fs::path file;
+  std::ostringstream text;
+  ~CsvOut() noexcept(false) {
+    if (std::uncaught_exceptions() == 0) write_text_file(file, text.str());
+  }
+  template <class T>
+  CsvOut& operator<<(const T& v) {
+    text << v;
+    return *this;
+  }
+};
 }  // namespace
 
 void write_series_csv(const fs::path& file, const std::vector<std::string>& columns, const std::vector<SeriesRow>& rows) {
-  auto out = open_out(file);
+  CsvOut out{file, {}};
   out << "run,region,time";
   for (auto& c : columns) out << "," << c;
   out << "\n";
@@ -44,7 +54,7 @@ void write_series_csv(const fs::path& file, const std::vector<std::string>& colu
 }
 
 void write_spectra_csv(const fs::path& file, const std::vector<SpectrumRow>& rows) {
-  auto out = open_out(file);
+  CsvOut out{file, {}};
   out << "run,region,kind,signal,time,k,energy\n";
   for (auto& r : rows)
     out << r.run << "," << r.region << "," << r.kind << "," << r.signal << "," << csv_number(r.time) << "," << csv_number(r.k) << ","
@@ -52,7 +62,7 @@ void write_spectra_csv(const fs::path& file, const std::vector<SpectrumRow>& row
 }
 
 void write_pdf_csv(const fs::path& file, const std::vector<PdfRow>& rows) {
-  auto out = open_out(file);
+  CsvOut out{file, {}};
   out << "run,region,kind,time,bin_center,density\n";
   for (auto& r : rows) out << r.run << "," << r.region << "," << r.kind << "," << csv_number(r.time) << "," << csv_number(r.bin_center) << "," << csv_number(r.density) << "\n";
 }

@@ -18,6 +18,15 @@ fail() { echo "FAIL: $*"; exit 1; }
 "$mpapic" pair "$src/tests/integration/pair_ci/vortex_sheet_2d_ci.toml" --nu-t 0,0.01 --out "$dir/run" --quiet \
   --set "domain.cells=[32,16]" --set time.end=1 --set compare.average_from=0.5 >"$dir/pair.out" 2>&1 \
   || { cat "$dir/pair.out"; fail "mpapic pair"; }
+# The OpenFOAM folder opens in ParaView (case.foam) and Allclean removes what Allrun makes,
+# keeping the case: system/, 0.orig, mpapic's forces.csv.
+foam="$dir/run/openfoam"
+[ -f "$foam/case.foam" ] && [ -x "$foam/Allclean" ] && [ -x "$foam/Allrun" ] || fail "no case.foam / Allclean / Allrun"
+cp -r "$foam" "$dir/foam_copy" && "$dir/foam_copy/Allclean" || fail "Allclean"
+[ ! -e "$dir/foam_copy/VTK" ] && [ ! -e "$dir/foam_copy/log.blockMesh" ] && [ ! -e "$dir/foam_copy/1" ] \
+  && [ ! -e "$dir/foam_copy/constant/polyMesh" ] || fail "Allclean left outputs: $(ls "$dir/foam_copy")"
+[ -d "$dir/foam_copy/0.orig" ] && [ -f "$dir/foam_copy/system/controlDict" ] && [ -f "$dir/foam_copy/forces.csv" ] \
+  || fail "Allclean removed the case: $(ls "$dir/foam_copy")"
 "$py" - "$dir/run" <<'P'
 import json, os, sys
 run = sys.argv[1]
