@@ -481,6 +481,32 @@ def read_slice(path, labels):
     return fields, bulk
 
 
+def panel_grid(panels, ext, limit, label, cmap, bulk=None):
+    """(title, 2D array) panels, three to a row, with axes and a colour bar each, on the
+    symmetric range [-limit, limit]; the dotted line bounds the bulk when given."""
+    import numpy as np
+
+    aspect = (ext[3] - ext[2]) / (ext[1] - ext[0]) if ext else 0.5
+    ncol = min(3, len(panels))
+    nrow = (len(panels) + ncol - 1) // ncol
+    width = 5.4
+    fig, axs = plt.subplots(nrow, ncol, figsize=(width * ncol, width * aspect * nrow + 0.9 * nrow), squeeze=False)
+    for n, (title, field) in enumerate(panels):
+        ax = axs[n // ncol][n % ncol]
+        m = ax.imshow(np.ma.masked_invalid(field), origin="lower", cmap=cmap, vmin=-limit, vmax=limit, extent=ext,
+                      interpolation="nearest")
+        if bulk is not None:
+            ax.contour(bulk, levels=[0.5], colors="0.35", linewidths=0.6, extent=ext, linestyles=":")
+        ax.set_title(title, fontsize=11)
+        ax.set_xlabel("x")
+        ax.set_ylabel("y")
+        fig.colorbar(m, ax=ax, shrink=0.8, label=label)
+    for n in range(len(panels), nrow * ncol):
+        axs[n // ncol][n % ncol].axis("off")
+    fig.tight_layout()
+    return fig
+
+
 def field_figures(d, figs):
     """Vorticity panels with axes and colour bars on the robust range compare chose, and
     every difference at one time on one shared range."""
@@ -502,42 +528,14 @@ def field_figures(d, figs):
         t = im.get("time")
         w = im["range"][1]
         dw = im["difference_range"][1]
-        aspect = (ext[3] - ext[2]) / (ext[1] - ext[0]) if ext else 0.5
-        ncol = min(3, len(labels))
-        nrow = (len(labels) + ncol - 1) // ncol
-        panel_w = 5.4
-        fig, axs = plt.subplots(nrow, ncol, figsize=(panel_w * ncol, panel_w * aspect * nrow + 0.9 * nrow), squeeze=False)
-        for n, lab in enumerate(labels):
-            ax = axs[n // ncol][n % ncol]
-            m = ax.imshow(np.ma.masked_invalid(np.array(fields[lab])), origin="lower", cmap=cmap, vmin=-w, vmax=w, extent=ext,
-                          interpolation="nearest")
-            ax.contour(np.array(bulk), levels=[0.5], colors="0.35", linewidths=0.6, extent=ext, linestyles=":")
-            ax.set_title(f"{lab}: ω_z at t = {fmt(t)}", fontsize=11)
-            ax.set_xlabel("x")
-            ax.set_ylabel("y")
-            fig.colorbar(m, ax=ax, shrink=0.8, label="ω_z")
-        for n in range(len(labels), nrow * ncol):
-            axs[n // ncol][n % ncol].axis("off")
-        fig.tight_layout()
-        out.append(figs.save(fig, f"vorticity_t{t:.4f}.png", f"vorticity at t = {t}"))
-        tests = labels[1:]
-        if tests:
-            ncol = min(3, len(tests))
-            nrow = (len(tests) + ncol - 1) // ncol
-            fig, axs = plt.subplots(nrow, ncol, figsize=(panel_w * ncol, panel_w * aspect * nrow + 0.9 * nrow), squeeze=False)
-            ref = np.array(fields[labels[0]])
-            for n, lab in enumerate(tests):
-                ax = axs[n // ncol][n % ncol]
-                m = ax.imshow(np.ma.masked_invalid(np.array(fields[lab]) - ref), origin="lower", cmap=cmap, vmin=-dw, vmax=dw,
-                              extent=ext, interpolation="nearest")
-                ax.set_title(f"{lab} − {labels[0]}: Δω_z at t = {fmt(t)}", fontsize=11)
-                ax.set_xlabel("x")
-                ax.set_ylabel("y")
-                fig.colorbar(m, ax=ax, shrink=0.8, label="Δω_z")
-            for n in range(len(tests), nrow * ncol):
-                axs[n // ncol][n % ncol].axis("off")
-            fig.tight_layout()
-            out.append(figs.save(fig, f"difference_t{t:.4f}.png", f"vorticity differences at t = {t}"))
+        ref = np.array(fields[labels[0]])
+        bulk = np.array(bulk)
+        panels = [(f"{lab}: ω_z at t = {fmt(t)}", np.array(fields[lab])) for lab in labels]
+        out.append(figs.save(panel_grid(panels, ext, w, "ω_z", cmap, bulk), f"vorticity_t{t:.4f}.png", f"vorticity at t = {t}"))
+        diffs = [(f"{lab} − {labels[0]}: Δω_z at t = {fmt(t)}", np.array(fields[lab]) - ref) for lab in labels[1:]]
+        if diffs:
+            out.append(figs.save(panel_grid(diffs, ext, dw, "Δω_z", cmap), f"difference_t{t:.4f}.png",
+                                 f"vorticity differences at t = {t}"))
     return out
 
 
