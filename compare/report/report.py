@@ -596,10 +596,12 @@ def findings_html(d):
         parts = [f"<b>{html.escape(r.get('label', '?'))}</b> ({params_text(r)}): bulk high-k energy "
                  f"{fmt_ratio(vs_ref.get('high_k_energy'))} the reference's"]
         if at.get("vs_nut0"):
-            parts.append(f" and {fmt_ratio(vs0.get('high_k_energy'))} the nu_t = 0 run's; enstrophy "
-                         f"{fmt_ratio(vs0.get('enstrophy'))} the nu_t = 0 run's")
-        parts.append(f"; enstrophy {fmt_ratio(vs_ref.get('enstrophy'))}, vortex count {fmt_ratio(vs_ref.get('vortex_count'))} "
-                     "the reference's")
+            parts.append(f" and {fmt_ratio(vs0.get('high_k_energy'))} the nu_t = 0 run's; bulk enstrophy "
+                         f"{fmt_ratio(vs0.get('enstrophy'))} the nu_t = 0 run's and {fmt_ratio(vs_ref.get('enstrophy'))} "
+                         "the reference's")
+        else:
+            parts.append(f"; bulk enstrophy {fmt_ratio(vs_ref.get('enstrophy'))} the reference's")
+        parts.append(f"; vortex count {fmt_ratio(vs_ref.get('vortex_count'))} the reference's")
         b = r.get("energy_budget") or {}
         exch, tot = (b.get("measured_change") or {}).get("exchange"), b.get("total_change")
         if exch is not None and tot is not None and (b.get("injection") or 0) > 0:
