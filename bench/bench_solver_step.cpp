@@ -1,38 +1,83 @@
-// ms per solver step, and per phase, for taylor_green_2d at 128^2, 256^2, 512^2 and the 3D
-// Taylor-Green vortex at 64^3, 4 particles per cell. Target for later tuning: at most
-// 15 ms per step at 256^2 on 2 cores. Run: build/bench/bench_solver_step
-// (OMP_NUM_THREADS sets the threads).
+// ms per solver step, and per phase, for the shipped Taylor-Green cases: taylor_green_2d at
+// 128^2, 256^2, 512^2 (4 particles per cell) and taylor_green_3d at 64^3 and 128^3 (8 per
+// cell; 128^3 runs 10 steps, 16.8 M particles). Time is wall time, CPU the process's CPU
+// time (all threads); the counters give ms per step of each phase, the particle rate
+// (particles times steps per wall second) and the peak resident set size so far.
+// Targets (issue 12): 256^2 <= 30 ms on 1 thread, <= 15 ms on 2; 64^3 <= 300 ms; 128^3
+// within 8 GiB. Run: build/bench/bench_solver_step [--benchmark_filter=...]
+// (OMP_NUM_THREADS sets the threads; bench/solver_throughput.sh prints a table).
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 #include <string>
 
 #include "data_formats/case_file.hpp"
 #include "solver/simulation.hpp"
+#include "solver/thread_policy.hpp"
 
 namespace {
+
+double peak_rss_mib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
 
 template <int Dim>
 void solver_step(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
+  const int per_cell = static_cast<int>(state.range(1));
   const std::string source = std::string(MPAPIC_SOURCE_DIR) + (Dim == 2 ? "/cases/taylor_green_2d.toml" : "/cases/taylor_green_3d.toml");
   const std::string cells = Dim == 2 ? "[" + std::to_string(n) + "," + std::to_string(n) + "]"
                                      : "[" + std::to_string(n) + "," + std::to_string(n) + "," + std::to_string(n) + "]";
-  const mpapic::Case c = mpapic::load_case(source, {"domain.cells=" + cells, "apic.particles_per_cell=4", "time.end=100",
-                                                    "time.output_interval=100"});
+  const mpapic::Case c = mpapic::load_case(source, {"domain.cells=" + cells, "apic.particles_per_cell=" + std::to_string(per_cell),
+                                                    "time.end=100", "time.output_interval=100"});
   mpapic::Simulation<Dim> sim(c);
   sim.advance(sim.choose_dt(c.time.end));  // warm start of the pressure solve
   const auto before = sim.phase_seconds();
   for (auto _ : state) sim.advance(sim.choose_dt(c.time.end));
   const auto after = sim.phase_seconds();
+  const double steps = static_cast<double>(state.iterations());
   for (int p = 0; p < static_cast<int>(mpapic::Phase::count); ++p)
-    state.counters[std::string(mpapic::phase_names[p]) + "_ms"] =
-        benchmark::Counter(1e3 * (after[p] - before[p]) / static_cast<double>(state.iterations()));
+    state.counters[std::string(mpapic::phase_names[p]) + "_ms"] = benchmark::Counter(1e3 * (after[p] - before[p]) / steps);
   state.counters["particles"] = static_cast<double>(sim.particles().size());
+  state.counters["particle_rate"] =
+      benchmark::Counter(static_cast<double>(sim.particles().size()) * steps, benchmark::Counter::kIsRate);
+  state.counters["peak_rss_MiB"] = peak_rss_mib();
 }
 
-BENCHMARK(solver_step<2>)->Arg(128)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(solver_step<3>)->Arg(64)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(solver_step<2>)
+    ->ArgNames({"n", "ppc"})
+    ->Args({128, 4})
+    ->Args({256, 4})
+    ->Args({512, 4})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
+BENCHMARK(solver_step<3>)
+    ->ArgNames({"n", "ppc"})
+    ->Args({64, 8})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
+// Last, as peak_rss_MiB is the process's: 128^3 at 8 per cell, 10 steps.
+BENCHMARK(solver_step<3>)
+    ->ArgNames({"n", "ppc"})
+    ->Args({128, 8})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(10)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  mpapic::prefer_passive_wait(argv);  // as mpapic itself runs
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

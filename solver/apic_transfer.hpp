@@ -56,12 +56,13 @@ struct KernelWeights {
   int index[Dim][2][W];   // sample index along the axis (wrapped on periodic axes), -1 beyond a wall
   double w[Dim][2][W];    // N(u - base - o)
   double g[Dim][2][W];    // affine factor along the axis (Affine only)
-  double d[Dim][2][W];    // x_i - x_p along the axis, length (Affine only)
+  double frac[Dim][2];    // u - base: the particle from the first node, grid units
+  double h;
   int cell[Dim];          // the particle's cell (clamped into the grid)
   bool cut = false;       // some node of some shift beyond a non-periodic side
 
   KernelWeights(const GridShape<Dim>& grid, double inv_h, const std::array<double, Dim>& x) {
-    const double h = grid.h;
+    h = grid.h;
     for (int a = 0; a < Dim; ++a) {
       const double u0 = (x[a] - grid.origin[a]) * inv_h;
       const int n = grid.n[a];
@@ -70,13 +71,10 @@ struct KernelWeights {
         const double u = s ? u0 - 0.5 : u0;
         double dw[W];
         const int base = K::stencil(u, w[a][s], dw);
-        if constexpr (Affine) {
-          const double f = u - base;
-          for (int o = 0; o < W; ++o) {
-            d[a][s][o] = (o - f) * h;
-            g[a][s][o] = K::affine_from_gradient ? dw[o] * inv_h : w[a][s][o] * (o - f) * (K::inverse_d * inv_h);
-          }
-        }
+        frac[a][s] = u - base;
+        if constexpr (Affine)
+          for (int o = 0; o < W; ++o)
+            g[a][s][o] = K::affine_from_gradient ? dw[o] * inv_h : w[a][s][o] * (o - frac[a][s]) * (K::inverse_d * inv_h);
         const int dims = n + (s == 0 && !grid.periodic[a] ? 1 : 0);
         if (base >= 0 && base + W <= dims) {  // inside: no wrap, nothing dropped
           for (int o = 0; o < W; ++o) index[a][s][o] = base + o;
@@ -98,6 +96,9 @@ struct KernelWeights {
     }
   }
 
+  // x_i - x_p along axis a of node o, shift s (length).
+  double d(int a, int s, int o) const { return (o - frac[a][s]) * h; }
+
   // Calls visit(linear index, weight, offset x_i - x_p, affine weights) for each node of
   // the channel's stencil inside the array (the general path: walls, solids).
   template <class Visit>
@@ -105,18 +106,17 @@ struct KernelWeights {
     const int* i0 = index[0][ch.shift[0]];
     const double* w0 = w[0][ch.shift[0]];
     const double* g0 = g[0][ch.shift[0]];
-    const double* d0 = d[0][ch.shift[0]];
     std::array<double, Dim> offset{}, affine{};
     if constexpr (Dim == 2) {
       const int s1 = ch.shift[1];
       for (int oy = 0; oy < W; ++oy) {
         if (index[1][s1][oy] < 0) continue;
-        if constexpr (Affine) offset[1] = d[1][s1][oy];
+        offset[1] = d(1, s1, oy);
         const std::size_t row = static_cast<std::size_t>(index[1][s1][oy]) * ch.stride[1];
         for (int ox = 0; ox < W; ++ox) {
           if (i0[ox] < 0) continue;
+          offset[0] = d(0, ch.shift[0], ox);
           if constexpr (Affine) {
-            offset[0] = d0[ox];
             affine[0] = g0[ox] * w[1][s1][oy];
             affine[1] = w0[ox] * g[1][s1][oy];
           }
@@ -127,17 +127,17 @@ struct KernelWeights {
       const int s1 = ch.shift[1], s2 = ch.shift[2];
       for (int oz = 0; oz < W; ++oz) {
         if (index[2][s2][oz] < 0) continue;
-        if constexpr (Affine) offset[2] = d[2][s2][oz];
+        offset[2] = d(2, s2, oz);
         for (int oy = 0; oy < W; ++oy) {
           if (index[1][s1][oy] < 0) continue;
-          if constexpr (Affine) offset[1] = d[1][s1][oy];
+          offset[1] = d(1, s1, oy);
           const std::size_t row = static_cast<std::size_t>(index[2][s2][oz]) * ch.stride[2] +
                                   static_cast<std::size_t>(index[1][s1][oy]) * ch.stride[1];
           const double wyz = w[1][s1][oy] * w[2][s2][oz];
           for (int ox = 0; ox < W; ++ox) {
             if (i0[ox] < 0) continue;
+            offset[0] = d(0, ch.shift[0], ox);
             if constexpr (Affine) {
-              offset[0] = d0[ox];
               affine[0] = g0[ox] * wyz;
               affine[1] = w0[ox] * g[1][s1][oy] * w[2][s2][oz];
               affine[2] = w0[ox] * w[1][s1][oy] * g[2][s2][oz];
@@ -232,7 +232,7 @@ struct KernelWeights {
     for (int o = 0; o < W; ++o) {
       ix[o] = index[0][s0][o];
       wx[o] = w[0][s0][o];
-      dx[o] = d[0][s0][o];
+      dx[o] = d(0, s0, o);
     }
     const double c0 = cp[0];
     auto row_of = [&](double* fr, double* mr, double wyz, double a) {
@@ -249,7 +249,7 @@ struct KernelWeights {
       std::size_t ry[W];
       for (int oy = 0; oy < W; ++oy) {
         wy[oy] = w[1][s1][oy];
-        ay[oy] = qp + c1 * d[1][s1][oy];
+        ay[oy] = qp + c1 * d(1, s1, oy);
         ry[oy] = index[1][s1][oy] < 0 ? 0 : static_cast<std::size_t>(index[1][s1][oy]) * ch.stride[1];
       }
       for (int oy = 0; oy < W; ++oy) {
@@ -262,11 +262,11 @@ struct KernelWeights {
       for (int oz = 0; oz < W; ++oz) {
         if (Checked && index[2][s2][oz] < 0) continue;
         const std::size_t plane = static_cast<std::size_t>(index[2][s2][oz]) * ch.stride[2];
-        const double az = qp + c2 * d[2][s2][oz], wz = w[2][s2][oz];
+        const double az = qp + c2 * d(2, s2, oz), wz = w[2][s2][oz];
         for (int oy = 0; oy < W; ++oy) {
           if (Checked && index[1][s1][oy] < 0) continue;
           const std::size_t row = plane + static_cast<std::size_t>(index[1][s1][oy]) * ch.stride[1];
-          row_of(f + row, m + row, w[1][s1][oy] * wz, az + c1 * d[1][s1][oy]);
+          row_of(f + row, m + row, w[1][s1][oy] * wz, az + c1 * d(1, s1, oy));
         }
       }
     }
@@ -471,7 +471,7 @@ void particles_to_grid(const GridShape<Dim>& g, const std::vector<Particle<Dim>>
   const double inv_h = 1.0 / g.h;
   bins.for_each([&](std::size_t pi) {
     const Particle<Dim>& p = particles[pi];
-    const KernelWeights<Dim, K> k(g, inv_h, p.x);
+    const KernelWeights<Dim, K, false> k(g, inv_h, p.x);
     for (int ch = 0; ch < nch; ++ch) {
       if (k.cut) k.template scatter<true>(layout[ch], p.q[ch], p.c[ch], f[ch], m[ch]);
       else k.template scatter<false>(layout[ch], p.q[ch], p.c[ch], f[ch], m[ch]);

@@ -30,27 +30,6 @@ inline double dot(const std::vector<double>& a, const std::vector<double>& b) {
   return s;
 }
 
-// y = x + beta y
-inline void xpby(const std::vector<double>& x, double beta, std::vector<double>& y) {
-  const auto n = static_cast<std::ptrdiff_t>(x.size());
-#pragma omp parallel for schedule(static) if (n > parallel_threshold)
-  for (std::ptrdiff_t i = 0; i < n; ++i) y[i] = x[i] + beta * y[i];
-}
-
-// x += alpha p, r -= alpha q in one pass; returns |r|^2.
-inline double update_solution_and_residual(double alpha, const std::vector<double>& p, const std::vector<double>& q,
-                                           std::vector<double>& x, std::vector<double>& r) {
-  const auto n = static_cast<std::ptrdiff_t>(x.size());
-  double rr = 0;
-#pragma omp parallel for reduction(+ : rr) schedule(static) if (n > parallel_threshold)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    x[i] += alpha * p[i];
-    r[i] -= alpha * q[i];
-    rr += r[i] * r[i];
-  }
-  return rr;
-}
-
 inline void remove_mean(std::vector<double>& v) {
   if (v.empty()) return;
   const auto n = static_cast<std::ptrdiff_t>(v.size());
@@ -113,12 +92,27 @@ CgResult conjugate_gradient_projected(ApplyA&& apply_a, ApplyM&& apply_m, Projec
   project_null(z);
   p = z;
   double rz = dot(r, z);
+  const auto nn = static_cast<std::ptrdiff_t>(n);
   for (int k = 1; k <= max_iterations; ++k) {
     apply_a(p, q);
-    const double pq = dot(p, q);
+    // p.q, then x += alpha p, r -= alpha q with |r|^2: one parallel region.
+    double pq = 0, rr = 0;
+#pragma omp parallel if (nn > parallel_threshold)
+    {
+#pragma omp for reduction(+ : pq) schedule(static)
+      for (std::ptrdiff_t i = 0; i < nn; ++i) pq += p[i] * q[i];
+      if (pq > 0.0) {
+        const double alpha = rz / pq;
+#pragma omp for reduction(+ : rr) schedule(static)
+        for (std::ptrdiff_t i = 0; i < nn; ++i) {
+          x[i] += alpha * p[i];
+          r[i] -= alpha * q[i];
+          rr += r[i] * r[i];
+        }
+      }
+    }
     if (!(pq > 0.0)) break;  // breakdown: A not positive definite on p (or NaN)
-    const double alpha = rz / pq;
-    r_norm = std::sqrt(update_solution_and_residual(alpha, p, q, x, r));
+    r_norm = std::sqrt(rr);
     result.iterations = k;
     result.relative_residual = r_norm / b_norm;
     if (result.relative_residual <= relative_tolerance) {
@@ -127,9 +121,19 @@ CgResult conjugate_gradient_projected(ApplyA&& apply_a, ApplyM&& apply_m, Projec
     }
     apply_m(r, z);
     project_null(z);
-    const double rz_new = dot(r, z);
+    // r.z, then p = z + beta p: one parallel region.
+    double rz_new = 0;
+#pragma omp parallel if (nn > parallel_threshold)
+    {
+#pragma omp for reduction(+ : rz_new) schedule(static)
+      for (std::ptrdiff_t i = 0; i < nn; ++i) rz_new += r[i] * z[i];
+      if (rz_new > 0.0) {
+        const double beta = rz_new / rz;
+#pragma omp for schedule(static)
+        for (std::ptrdiff_t i = 0; i < nn; ++i) p[i] = z[i] + beta * p[i];
+      }
+    }
     if (!(rz_new > 0.0)) break;  // preconditioner not positive definite (or NaN)
-    xpby(z, rz_new / rz, p);
     rz = rz_new;
   }
   project_null(x);

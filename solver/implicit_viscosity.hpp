@@ -18,8 +18,8 @@ namespace mpapic {
 template <int Dim>
 class ImplicitViscosity {
  public:
-  ImplicitViscosity(const GridShape<Dim>& g, const GridConstraints<Dim>& k) : g_(g) {
-    const double ih2 = 1.0 / (g.h * g.h);
+  ImplicitViscosity(const GridShape<Dim>& g, const GridConstraints<Dim>& k) : g_(g), ih2_(1.0 / (g.h * g.h)) {
+    const double ih2 = ih2_;
     for (int a = 0; a < Dim; ++a) {
       auto& op = ops_[a];
       const auto& f = k.face_value[a];
@@ -52,7 +52,7 @@ class ImplicitViscosity {
             }
             const std::size_t ln = GridShape<Dim>::linear(f.dims, nb);
             if (number[ln] >= 0) {
-              op.neighbour.push_back(number[ln]);
+              op.neighbour.push_back(static_cast<int>(number[ln]));
               op.diag[e] += ih2;
               continue;
             }
@@ -75,36 +75,56 @@ class ImplicitViscosity {
     std::vector<Vec3d> impulse_on_solids;  // momentum given to each obstacle over the step
   };
 
-  // v <- (I - s lap)^-1 v on free faces, s = nu dt.
+  // v <- (I - s lap)^-1 v on free faces, s = nu dt. The matrix is a_e x_e - s/h^2 sum x_nb
+  // with a_e = 1 + s diag_e, built once per solve (no division in the matrix loop); the
+  // vectors live across solves.
   Result solve(double s, double tolerance, FaceVelocity<Dim>& v, std::size_t obstacles) const {
     Result res;
     res.impulse_on_solids.assign(obstacles, Vec3d{0, 0, 0});
     const double hd = std::pow(g_.h, Dim);
+    const double off = s * ih2_;
     for (int a = 0; a < Dim; ++a) {
       const auto& op = ops_[a];
+      Work& w = work_[a];
       const std::size_t n = op.face.size();
-      std::vector<double> b(n), x(n);
-      for (std::size_t e = 0; e < n; ++e) b[e] = x[e] = v[a].data[op.face[e]];
-      for (const auto& dl : op.dirichlet) b[dl.row] += s * dl.coef * dl.value;
+      const long nn = static_cast<long>(n);
+      w.b.resize(n);
+      w.x.resize(n);
+      w.a.resize(n);
+      w.inv_a.resize(n);
+      const double* va = v[a].data.data();
+#pragma omp parallel for schedule(static) if (nn > cg_vector::parallel_threshold)
+      for (long e = 0; e < nn; ++e) {
+        w.b[e] = w.x[e] = va[op.face[e]];
+        w.a[e] = 1 + s * op.diag[e];
+        w.inv_a[e] = 1 / w.a[e];
+      }
+      for (const auto& dl : op.dirichlet) w.b[dl.row] += s * dl.coef * dl.value;
+      const double* diag = w.a.data();
+      const int* nb = op.neighbour.data();
+      const std::size_t* start = op.start.data();
       auto apply = [&](const std::vector<double>& in, std::vector<double>& out) {
         out.resize(n);
-        const long nn = static_cast<long>(n);
-#pragma omp parallel for schedule(static) if (nn > 8192)
+        const double* x = in.data();
+        double* y = out.data();
+#pragma omp parallel for schedule(static) if (nn > cg_vector::parallel_threshold)
         for (long e = 0; e < nn; ++e) {
-          double sum = op.diag[e] * in[e];
-          for (std::size_t j = op.start[e]; j < op.start[e + 1]; ++j) sum -= in[op.neighbour[j]] / (g_.h * g_.h);
-          out[e] = in[e] + s * sum;
+          double sum = 0;
+          for (std::size_t j = start[e]; j < start[e + 1]; ++j) sum += x[nb[j]];
+          y[e] = diag[e] * x[e] - off * sum;
         }
       };
       auto jacobi = [&](const std::vector<double>& in, std::vector<double>& out) {
         out.resize(n);
-        for (std::size_t e = 0; e < n; ++e) out[e] = in[e] / (1 + s * op.diag[e]);
+#pragma omp parallel for schedule(static) if (nn > cg_vector::parallel_threshold)
+        for (long e = 0; e < nn; ++e) out[e] = in[e] * w.inv_a[e];
       };
-      const CgResult r = conjugate_gradient(apply, jacobi, b, x, tolerance, 1000);
+      auto no_null_space = [](std::vector<double>&) {};
+      const CgResult r = conjugate_gradient_projected(apply, jacobi, no_null_space, w.b, w.x, tolerance, 1000, w.cg);
       res.iterations = std::max(res.iterations, r.iterations);
-      for (std::size_t e = 0; e < n; ++e) v[a].data[op.face[e]] = x[e];
+      for (std::size_t e = 0; e < n; ++e) v[a].data[op.face[e]] = w.x[e];
       for (const auto& dl : op.dirichlet)
-        if (dl.solid >= 0) res.impulse_on_solids[dl.solid][a] -= s * dl.coef * (dl.value - x[dl.row]) * hd;
+        if (dl.solid >= 0) res.impulse_on_solids[dl.solid][a] -= s * dl.coef * (dl.value - w.x[dl.row]) * hd;
     }
     return res;
   }
@@ -119,11 +139,17 @@ class ImplicitViscosity {
     std::vector<std::size_t> face;     // free face -> linear index
     std::vector<double> diag;          // sum of link coefficients
     std::vector<std::size_t> start;    // CSR rows of free neighbours
-    std::vector<long> neighbour;
+    std::vector<int> neighbour;
     std::vector<DirichletLink> dirichlet;
   };
+  struct Work {
+    std::vector<double> b, x, a, inv_a;  // right side, solution, diagonal and its inverse
+    CgWorkspace cg;
+  };
   GridShape<Dim> g_;
+  double ih2_;
   std::array<ComponentOperator, Dim> ops_;
+  mutable std::array<Work, Dim> work_;  // solve() is not reentrant
 };
 
 }  // namespace mpapic

@@ -146,7 +146,8 @@ int run_dim(const Case& c, const RunOptions& opt) {
   run["build_flags"] = std::string(mpapic::build_compiler) + ", " + mpapic::build_flags;
   run["cpu_model"] = cpu_model();
   run["threads"] = omp_get_max_threads();
-  run["omp_wait_policy"] = std::getenv("OMP_WAIT_POLICY") ? std::getenv("OMP_WAIT_POLICY") : "";
+  for (const char* var : {"OMP_WAIT_POLICY", "GOMP_SPINCOUNT"})
+    run[var] = std::getenv(var) ? std::getenv(var) : "";
   run["start_time"] = iso_time(std::time(nullptr));
   run["dimension"] = Dim;
   run["cells"] = std::vector<int>(c.domain.cells.begin(), c.domain.cells.begin() + Dim);
