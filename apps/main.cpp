@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   mpapic::apps::add_check_command(app);
   mpapic::apps::add_report_command(app);
   mpapic::apps::add_pair_command(app);
+  mpapic::apps::add_converge_command(app);
   // Exit status: 0 done, 1 failed (a write, a child, a check), 2 bad input, 3 blow-up.
   try {
     app.parse(argc, argv);

@@ -68,7 +68,8 @@ enum class Advection { rk2, rk3 };
 // Pressure-transport splitting of one step: Chorin's (advect dt, project), whose projection
 // removes energy in proportion to dt, or advection-reflection (Zehnder, Narain &
 // Thomaszewski 2018: advect dt/2, project and reflect, advect dt/2, project): 8x less
-// projection loss at CFL 1 on the vortex sheet (solver/validation.md), the default.
+// projection loss at CFL 1 on the vortex sheet (solver/validation.md). Default Chorin until
+// the CI references are regenerated under reflection (solver/validation.md).
 enum class Splitting { chorin, reflection };
 
 struct ApicSpec {
@@ -76,7 +77,7 @@ struct ApicSpec {
   int particles_per_cell = 4;
   std::uint64_t seed = 1;
   Advection advection = Advection::rk2;
-  Splitting splitting = Splitting::reflection;
+  Splitting splitting = Splitting::chorin;
 };
 
 enum class SolidMethod { fractions, voxels };
@@ -154,6 +155,7 @@ struct CompareSpec {
   double high_k_fraction = 0.25;   // energy above this fraction of the Nyquist wavenumber
   double average_from = 0.0;       // time averages start here
   std::vector<double> window;      // [x0, x1, y0, y1(, z0, z1)] for windowed spectra; empty: none
+  int wall_band = 3;               // cells from walls and solids reported apart from the bulk (0: none)
 };
 
 struct LimitsSpec {

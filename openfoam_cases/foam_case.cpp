@@ -155,6 +155,20 @@ std::string allrun_text(const FoamCase& fc) {
   return s;
 }
 
+// Removes what Allrun makes (meshes, time directories, logs, postProcessing, VTK) and keeps
+// what mpapic foam wrote (system/, constant/ dictionaries, 0.orig, the CSV files).
+std::string allclean_text() {
+  return "#!/bin/sh\n"
+         "# Written by mpapic foam. Removes what Allrun makes; keeps the case itself (system/, constant/*Properties,\n"
+         "# 0.orig with the initial fields) and mpapic's files (forces.csv, probes.csv, foam_run.json).\n"
+         "cd \"${0%/*}\" || exit 1\n"
+         "for d in [0-9]* -[0-9]*; do\n"
+         "  case \"$d\" in 0.orig|*[!0-9.e+-]*) continue ;; esac\n"
+         "  [ -d \"$d\" ] && rm -rf \"$d\"\n"
+         "done\n"
+         "rm -rf processor* postProcessing VTK constant/polyMesh log.*\n";
+}
+
 }  // namespace
 
 double velocity_scale(const Case& c) {
@@ -244,7 +258,11 @@ FoamCase write_foam_case(const Case& c, const FoamOptions& options, const fs::pa
   fc.solve_steps.push_back({"foamToVTK", {"-fields", "(U p vorticity)"}, "foamToVTK"});
 
   write_text(dir / "Allrun", allrun_text(fc));
-  fs::permissions(dir / "Allrun", fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add);
+  write_text(dir / "Allclean", allclean_text());
+  for (auto f : {"Allrun", "Allclean"})
+    fs::permissions(dir / f, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add);
+  // ParaView's built-in OpenFOAM reader opens a case through an empty file named *.foam.
+  write_text(dir / "case.foam", "");
   return fc;
 }
 
