@@ -512,6 +512,14 @@ void read_obstacles(TableReader& root, Case& c) {
       o.reference_length = rr.positive("length", o.reference_length);
       rr.finish();
     }
+    // An obstacle wider than the domain: say so on its own size, not only on its centre.
+    double smallest = 1e300;
+    for (int a = 0; a < dim; ++a)
+      if (o.shape != ObstacleShape::cylinder || std::abs(o.axis[a]) <= 0.999) smallest = std::min(smallest, c.domain.size[a]);
+    if (2 * extent >= smallest)
+      r.fail(o.shape == ObstacleShape::box ? "size" : "radius",
+             "an obstacle smaller than the domain (its extent " + std::to_string(2 * extent) + " >= the domain's " +
+                 std::to_string(smallest) + ")");
     // A cylinder spans the domain along its axis; only its cross-section must fit.
     DomainSpec cross = c.domain;
     if (o.shape == ObstacleShape::cylinder)

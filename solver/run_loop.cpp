@@ -88,8 +88,10 @@ void prepare_output(const std::filesystem::path& out) {
 }
 
 // A time step this much shorter than the output interval makes no progress worth having:
-// a velocity of 1e300 (dt ~ 1e-300) would loop at t = 0 for ever. Stop it as a blow-up.
-constexpr double dt_floor_fraction = 1e-9;
+// a velocity of 1e300 (dt ~ 1e-300) would loop at t = 0 for ever, and 2^31 (dt ~ 1e-10)
+// would take 10^8 steps per frame. A million steps per frame is far beyond any case here
+// (the shipped cases take 10 to 30). Stop it as a blow-up naming the cause.
+constexpr double dt_floor_fraction = 1e-6;
 
 // Streams (probes.csv, forces.csv) are appended row by row; a failed write stops the run.
 void check_stream(const std::ostream& s, const std::filesystem::path& file) {

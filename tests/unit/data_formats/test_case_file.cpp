@@ -218,3 +218,17 @@ TEST(CaseFile, StringsMustBeValidUtf8) {
   EXPECT_FALSE(valid_utf8("\xe2\x82"));          // truncated
   EXPECT_FALSE(valid_utf8("\xf4\x90\x80\x80"));  // past U+10FFFF
 }
+
+// Found by the bad-case generator: obstacle.0.radius = 2147483648 was refused on
+// obstacle[0].center; the key at fault is the radius.
+TEST(CaseFile, AnObstacleWiderThanTheDomainIsRefusedOnItsSize) {
+  const std::string with_obstacle = minimal + R"(
+[[obstacle]]
+shape = "disc"
+center = [1.0, 0.5]
+radius = 0.1
+)";
+  const std::string e = error_of(with_obstacle, {"obstacle.0.radius=2147483648"});
+  EXPECT_NE(e.find("obstacle[0].radius: expected an obstacle smaller than the domain"), std::string::npos) << e;
+  EXPECT_NE(error_of(with_obstacle, {"obstacle.0.center=[1.0,0.05]"}).find("obstacle[0].center"), std::string::npos);
+}

@@ -108,5 +108,16 @@ output_interval = 0.5
   EXPECT_LE(j["steps"].get<long>(), 1);
 }
 
+// Found by the bad-case generator: initial.velocity = 2^31 gave dt ~ 1e-10, 10^8 steps per
+// frame (a run that never ends in practice). More than 10^6 steps per frame is a blow-up.
+TEST(RunLoop, AMillionStepsPerFrameIsABlowUp) {
+  const fs::path out = fresh_dir("fast");
+  const Case c = test_cases::taylor_green(2, 8, "graphics", 0.0, 0.01, 2147483648.0, 0.0, 0.1,
+                                          {"time.output_interval=0.05"});
+  EXPECT_EQ(run_case(c, {out, true}), 3);
+  const std::string m = run_json(out)["message"];
+  EXPECT_NE(m.find("below the floor 5e-08"), std::string::npos) << m;
+}
+
 }  // namespace
 }  // namespace mpapic
