@@ -11,10 +11,12 @@
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <omp.h>
 #include <sstream>
 
 #include "data_formats/case_geometry.hpp"
 #include "data_formats/file_write.hpp"
+#include "data_formats/provenance.hpp"
 #include "mpapic_version.hpp"
 #include "solver/apic_transfer.hpp"
 #include "solver/simulation.hpp"
@@ -46,12 +48,6 @@ double at_cell_centre(const GridShape<Dim>& g, const StaggeredField<Dim>& f, con
 std::string iso_time(std::time_t t) {
   char buf[64];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
-}
-
-std::string host_name() {
-  char buf[256] = {0};
-  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
   return buf;
 }
 
@@ -149,6 +145,11 @@ int run_dim(const Case& c, const RunOptions& opt) {
   run["version"] = mpapic::version;
   run["git_revision"] = mpapic::git_revision;
   run["host"] = host_name();
+  run["build_flags"] = std::string(mpapic::build_compiler) + ", " + mpapic::build_flags;
+  run["cpu_model"] = cpu_model();
+  run["threads"] = omp_get_max_threads();
+  for (const char* var : {"OMP_WAIT_POLICY", "GOMP_SPINCOUNT"})
+    run[var] = std::getenv(var) ? std::getenv(var) : "";
   run["start_time"] = iso_time(std::time(nullptr));
   run["dimension"] = Dim;
   run["cells"] = std::vector<int>(c.domain.cells.begin(), c.domain.cells.begin() + Dim);
