@@ -112,13 +112,13 @@ python3 -c "import json,sys; json.load(open(sys.argv[1]))" "$dir/full/run.json" 
 
 # --- check's reference reader --------------------------------------------------------------------
 cat >"$dir/metrics.json" <<'J'
-{"schema": "mpapic.metrics", "schema_version": 1, "metrics": {"a": 1.0}}
+{"schema": "mpapic.metrics", "schema_version": 2, "metrics": {"a": 1.0}}
 J
 echo '{"metrics": {"a": {"value": 1e400, "tolerance": "relative", "amount": 0.1}}}' >"$dir/ref_big.json"
 expect 2 "ref_big.json: not valid JSON" "1e400 in the reference" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/ref_big.json"
 mkdir -p "$dir/ref_dir"
 expect 2 "ref_dir: is a directory" "a directory as --reference" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/ref_dir"
-echo '{"schema": 5, "schema_version": 1, "metrics": {"a": 1.0}}' >"$dir/metrics_schema5.json"
+echo '{"schema": 5, "schema_version": 2, "metrics": {"a": 1.0}}' >"$dir/metrics_schema5.json"
 echo '{"metrics": {"a": {"value": 1.0, "tolerance": "relative", "amount": 0.1}}}' >"$dir/ref.json"
 expect 2 "metrics_schema5.json" "\"schema\": 5 in metrics.json" -- "$mpapic" check "$dir/metrics_schema5.json" --reference "$dir/ref.json"
 echo '{"schema": "mpapic.metrics", "schema_version": "1", "metrics": {"a": 1.0}}' >"$dir/metrics_v1s.json"
