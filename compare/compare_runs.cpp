@@ -280,7 +280,7 @@ json parameters_of(const Case& c, const std::string& solver, const std::vector<s
     p["nu_t"] = m.nu_t;
     p["theta"] = m.theta;
     p["gamma"] = m.gamma;
-    p["scheme"] = m.scheme == ExchangeScheme::explicit_euler ? "explicit" : m.scheme == ExchangeScheme::semi_implicit ? "semi-implicit" : "implicit";
+    p["scheme"] = exchange_scheme_name(m.scheme);
     p["exchange_on"] = m.exchange_on == ExchangeOn::grid ? "grid" : "particle";
   }
   p["overrides"] = overrides;

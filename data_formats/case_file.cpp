@@ -310,15 +310,15 @@ void read_sections(TableReader& root, Case& c) {
     m.nu_t = r.non_negative("nu_t", m.nu_t);
     m.theta = r.positive("theta", m.theta);
     m.gamma = r.non_negative("gamma", m.gamma);
-    m.scheme = r.choice<ExchangeScheme>("scheme", m.scheme,
-                                        {{"explicit", ExchangeScheme::explicit_euler},
-                                         {"semi-implicit", ExchangeScheme::semi_implicit},
-                                         {"implicit", ExchangeScheme::implicit_euler}});
+    m.scheme = r.choice<ExchangeScheme>("scheme", m.scheme, exchange_scheme_names());
     m.exchange_on = r.choice<ExchangeOn>("exchange_on", m.exchange_on, {{"grid", ExchangeOn::grid}, {"particle", ExchangeOn::particle}});
     m.wall = r.choice<WallMicrorotation>("wall_microrotation", m.wall,
                                          {{"no-spin", WallMicrorotation::no_spin},
                                           {"half-vorticity", WallMicrorotation::half_vorticity},
                                           {"rigid", WallMicrorotation::rigid}});
+    if (m.exchange_on == ExchangeOn::particle && m.scheme != ExchangeScheme::explicit_euler &&
+        m.scheme != ExchangeScheme::semi_implicit)
+      r.fail("scheme", "explicit or semi-implicit with exchange_on = \"particle\" (the coupled schemes solve on the grid)");
     r.finish();
   }
   c.apic.particles_per_cell = dim == 2 ? 4 : 8;

@@ -47,7 +47,21 @@ struct FluidSpec {
 };
 
 enum class MicropolarModel { graphics, eringen };
-enum class ExchangeScheme { explicit_euler, semi_implicit, implicit_euler };
+enum class ExchangeScheme { explicit_euler, semi_implicit, implicit_euler, crank_nicolson };
+// Case-file names of the exchange schemes: one table for parsing and printing.
+inline const std::vector<std::pair<const char*, ExchangeScheme>>& exchange_scheme_names() {
+  static const std::vector<std::pair<const char*, ExchangeScheme>> names = {
+      {"explicit", ExchangeScheme::explicit_euler},
+      {"semi-implicit", ExchangeScheme::semi_implicit},
+      {"implicit", ExchangeScheme::implicit_euler},
+      {"crank-nicolson", ExchangeScheme::crank_nicolson}};
+  return names;
+}
+inline const char* exchange_scheme_name(ExchangeScheme s) {
+  for (const auto& [name, value] : exchange_scheme_names())
+    if (value == s) return name;
+  return "?";
+}
 enum class ExchangeOn { grid, particle };
 enum class WallMicrorotation { no_spin, half_vorticity, rigid };
 

@@ -109,6 +109,31 @@ class ImplicitViscosity {
     return res;
   }
 
+  // The same operator for a coupled solve (solver/implicit_exchange.hpp): out = -lap v on free
+  // faces, 0 on prescribed ones. with_prescribed: the prescribed neighbours enter with their
+  // values (the full affine operator); otherwise as 0 (its linear part).
+  void negative_laplacian(const FaceVelocity<Dim>& v, bool with_prescribed, FaceVelocity<Dim>& out) const {
+    const double ih2 = 1.0 / (g_.h * g_.h);
+    for (int a = 0; a < Dim; ++a) {
+      const auto& op = ops_[a];
+      std::fill(out[a].data.begin(), out[a].data.end(), 0.0);
+      for (std::size_t e = 0; e < op.face.size(); ++e) {
+        double sum = op.diag[e] * v[a].data[op.face[e]];
+        for (std::size_t j = op.start[e]; j < op.start[e + 1]; ++j) sum -= v[a].data[op.face[op.neighbour[j]]] * ih2;
+        out[a].data[op.face[e]] = sum;
+      }
+      if (with_prescribed)
+        for (const auto& dl : op.dirichlet) out[a].data[op.face[dl.row]] -= dl.coef * dl.value;
+    }
+  }
+  // Momentum given to each solid by the viscous term with coefficient s (nu dt) acting on v.
+  void add_impulse_on_solids(double s, const FaceVelocity<Dim>& v, std::vector<Vec3d>& impulse) const {
+    const double hd = std::pow(g_.h, Dim);
+    for (int a = 0; a < Dim; ++a)
+      for (const auto& dl : ops_[a].dirichlet)
+        if (dl.solid >= 0) impulse[dl.solid][a] -= s * dl.coef * (dl.value - v[a].data[ops_[a].face[dl.row]]) * hd;
+  }
+
  private:
   struct DirichletLink {
     std::size_t row;

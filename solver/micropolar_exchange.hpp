@@ -4,6 +4,8 @@
 // on the grid with the mimetic curls, or on particles from C_p and G_p (the seed's form).
 
 #include <cmath>
+#include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 #include "data_formats/case_file.hpp"
@@ -20,7 +22,12 @@ namespace mpapic {
 struct ExchangeBudget {
   double injection = 0;
   double dissipation = 0;
-  int iterations = 0;  // linear solver iterations (gamma > 0 or implicit)
+  int iterations = 0;  // linear solver iterations (gamma > 0 or a coupled scheme)
+  // Coupled schemes (solver/implicit_exchange.hpp): the scheme's own energy loss
+  // (theta - 1/2)|u1 - u0|_M^2 (0 for Crank-Nicolson), and whether the solve converged.
+  double numerical_damping = 0;
+  double relative_residual = 0;
+  bool converged = true;
 };
 
 // Microrotation the wall condition prescribes at a fixed location.
@@ -44,22 +51,23 @@ void impose_wall_microrotation(const GridConstraints<Dim>& k, const std::vector<
       }
 }
 
-// Flattens the free microrotation entries, and back.
-template <int Dim>
-struct FreeRotation {
-  const GridConstraints<Dim>& k;
+// Flattens the entries of a field set that no constraint fixes, and back (scatter writes the
+// free entries only).
+template <int Dim, std::size_t N>
+struct FreeEntries {
   std::vector<std::pair<int, std::size_t>> entries;
-  explicit FreeRotation(const GridConstraints<Dim>& kk, const Microrotation<Dim>& w) : k(kk) {
-    for (int r = 0; r < MicropolarLayout<Dim>::rotation_components; ++r)
-      for (std::size_t l = 0; l < w[r].size(); ++l)
-        if (!k.rot_fixed[r][l]) entries.push_back({r, l});
+  explicit FreeEntries(const std::array<std::vector<std::uint8_t>, N>& fixed) {
+    for (int r = 0; r < static_cast<int>(N); ++r)
+      for (std::size_t l = 0; l < fixed[r].size(); ++l)
+        if (!fixed[r][l]) entries.push_back({r, l});
   }
-  void gather(const Microrotation<Dim>& w, std::vector<double>& x) const {
+  std::size_t size() const { return entries.size(); }
+  void gather(const std::array<StaggeredField<Dim>, N>& f, std::vector<double>& x) const {
     x.resize(entries.size());
-    for (std::size_t e = 0; e < entries.size(); ++e) x[e] = w[entries[e].first].data[entries[e].second];
+    for (std::size_t e = 0; e < entries.size(); ++e) x[e] = f[entries[e].first].data[entries[e].second];
   }
-  void scatter(const std::vector<double>& x, Microrotation<Dim>& w) const {
-    for (std::size_t e = 0; e < entries.size(); ++e) w[entries[e].first].data[entries[e].second] = x[e];
+  void scatter(const std::vector<double>& x, std::array<StaggeredField<Dim>, N>& f) const {
+    for (std::size_t e = 0; e < entries.size(); ++e) f[entries[e].first].data[entries[e].second] = x[e];
   }
 };
 
@@ -101,6 +109,8 @@ ExchangeBudget exchange_on_grid(const GridShape<Dim>& g, const GridConstraints<D
                                 const std::vector<ObstacleSpec>& obstacles, const MicropolarSpec& mp,
                                 double dt, double tolerance, FaceVelocity<Dim>& v, Microrotation<Dim>& w) {
   constexpr int NW = MicropolarLayout<Dim>::rotation_components;
+  if (mp.scheme != ExchangeScheme::explicit_euler && mp.scheme != ExchangeScheme::semi_implicit)
+    throw std::invalid_argument("exchange_on_grid: coupled schemes go through coupled_exchange (implicit_exchange.hpp)");
   ExchangeBudget budget;
   const double nt = mp.nu_t, th = mp.theta;
   Microrotation<Dim> cv = make_microrotation<Dim>(g);
@@ -119,35 +129,16 @@ ExchangeBudget exchange_on_grid(const GridShape<Dim>& g, const GridConstraints<D
     for (int r = 0; r < NW; ++r)
       for (std::size_t l = 0; l < w[r].size(); ++l)
         if (!k.rot_fixed[r][l]) w_new[r].data[l] = (th * w[r].data[l] + dt * nt * cv[r].data[l]) / diag;
-    const bool implicit = mp.scheme == ExchangeScheme::implicit_euler;
-    if (mp.gamma > 0 || implicit) {
-      // Free entries solve A w = Theta w(n) + dt nu_t curl v(n) with, on top of diag I,
-      //   gamma > 0:  + dt gamma (-lap)             (SPD, CG)
-      //   implicit:   - dt^2 nu_t^2 curl curl        (indefinite: CG on the normal equations)
-      FreeRotation<Dim> free(k, w);
+    if (mp.gamma > 0) {
+      // Free entries solve ((Theta + 2 dt nu_t) I + dt gamma (-lap)) w = Theta w(n) + dt nu_t curl v(n)
+      // (SPD, CG); fixed values move to the rhs.
+      FreeEntries<Dim, NW> free(k.rot_fixed);
       Microrotation<Dim> full = w_new, tmp = make_microrotation<Dim>(g);
-      FaceVelocity<Dim> faces = make_face_velocity<Dim>(g);
-      SideConditions<Dim> homogeneous = k.sides;
-      for (auto& wv : homogeneous.wall_velocity) wv = {0, 0, 0};
       auto apply_full = [&](Microrotation<Dim>& x, Microrotation<Dim>& out) {
+        negative_laplacian(g, x, tmp);
         for (int r = 0; r < NW; ++r)
-          for (std::size_t l = 0; l < x[r].size(); ++l) out[r].data[l] = diag * x[r].data[l];
-        if (mp.gamma > 0) {
-          negative_laplacian(g, x, tmp);
-          for (int r = 0; r < NW; ++r)
-            for (std::size_t l = 0; l < x[r].size(); ++l) out[r].data[l] += dt * mp.gamma * tmp[r].data[l];
-        }
-        if (implicit) {
-          curl_of_microrotation<Dim>(g, x, faces);
-          for (int a = 0; a < Dim; ++a)
-            for (std::size_t l = 0; l < faces[a].size(); ++l)
-              if (k.face_fixed[a][l]) faces[a].data[l] = 0;
-          curl_of_velocity<Dim>(g, homogeneous, faces, tmp);
-          for (int r = 0; r < NW; ++r)
-            for (std::size_t l = 0; l < x[r].size(); ++l) out[r].data[l] -= dt * dt * nt * nt * tmp[r].data[l];
-        }
+          for (std::size_t l = 0; l < x[r].size(); ++l) out[r].data[l] = diag * x[r].data[l] + dt * mp.gamma * tmp[r].data[l];
       };
-      // Operator on the free entries, fixed ones at zero; their values move to the rhs.
       auto apply_free = [&](const std::vector<double>& in, std::vector<double>& out) {
         Microrotation<Dim> x = make_microrotation<Dim>(g), y = make_microrotation<Dim>(g);
         free.scatter(in, x);
@@ -167,18 +158,7 @@ ExchangeBudget exchange_on_grid(const GridShape<Dim>& g, const GridConstraints<D
       for (std::size_t e = 0; e < rhs.size(); ++e) rhs[e] -= lift[e];
       free.gather(w_new, x);
       auto identity = [](const std::vector<double>& in, std::vector<double>& out) { out = in; };
-      CgResult res;
-      if (!implicit) {
-        res = conjugate_gradient(apply_free, identity, rhs, x, tolerance, 2000);
-      } else {
-        std::vector<double> mrhs, t;
-        apply_free(rhs, mrhs);  // A symmetric: solve A^2 x = A rhs
-        auto square = [&](const std::vector<double>& in, std::vector<double>& out) {
-          apply_free(in, t);
-          apply_free(t, out);
-        };
-        res = conjugate_gradient(square, identity, mrhs, x, tolerance, 5000);
-      }
+      const CgResult res = conjugate_gradient(apply_free, identity, rhs, x, tolerance, 2000);
       budget.iterations = res.iterations;
       free.scatter(x, w_new);
     }

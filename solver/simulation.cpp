@@ -7,7 +7,7 @@
 
 #include "data_formats/case_geometry.hpp"
 #include "solver/apic_transfer.hpp"
-#include "solver/micropolar_exchange.hpp"
+#include "solver/implicit_exchange.hpp"
 #include "solver/pressure_projection.hpp"
 
 namespace mpapic {
@@ -211,15 +211,27 @@ void Simulation<Dim>::apply_body_force(double dt) {
 
 template <int Dim>
 void Simulation<Dim>::exchange_grid(double dt) {
-  const ExchangeBudget b = exchange_on_grid<Dim>(grid_, constraints_, case_.obstacles, case_.micropolar, dt,
-                                                 1e-10, v_, w_);
+  // Coupled schemes also carry the eringen model's micropolar viscosity and its force on solids.
+  std::vector<Vec3d> impulse(case_.obstacles.size(), Vec3d{0, 0, 0});
+  const ExchangeBudget b = grid_exchange<Dim>(grid_, constraints_, case_.obstacles, case_.micropolar, viscosity_.get(),
+                                              dt, 1e-10, v_, w_, &impulse);
+  if (!b.converged) {
+    std::ostringstream m;
+    m << "blow-up at step " << step_ + 1 << ", t = " << time_ << ", phase exchange: the coupled solve stopped at relative residual "
+      << b.relative_residual << " after " << b.iterations
+      << " iterations (dt near the scheme's pole, dt lambda+ = 1 / implicit weight: solver/implicit_exchange.md)";
+    throw BlowUp(m.str());
+  }
+  if (current_)
+    for (std::size_t k = 0; k < impulse.size() && k < current_->force.size(); ++k)
+      for (int a = 0; a < Dim; ++a) current_->force[k][a] += case_.fluid.density * impulse[k][a] / dt;
   budget_.injection += b.injection;
   budget_.dissipation += b.dissipation;
 }
 
 template <int Dim>
 void Simulation<Dim>::apply_viscosity(double dt, StepReport& r) {
-  const double nu_v = case_.micropolar.nu_v(case_.fluid.nu);
+  const double nu_v = viscosity_phase_nu(case_.micropolar, case_.fluid.nu);
   if (!viscosity_ || nu_v <= 0) return;
   const auto res = viscosity_->solve(nu_v * dt, 1e-10, v_, case_.obstacles.size());
   r.viscosity_iterations = res.iterations;
