@@ -86,6 +86,60 @@ TEST(CoupledMode, AmplificationIsTheSchemeFormulaPerMode) {
   EXPECT_GT(std::abs(r_grid - r_cont), 1e-3);
 }
 
+// The same in 3D (one code path): the Taylor-Green mode in each coordinate plane, psi on the
+// normal's edges, v = curl psi in the plane; one step multiplies each eigenvector by R.
+TEST(CoupledMode, AmplificationIn3DEachPlane) {
+  const Case c = test_cases::taylor_green(3, 12, "graphics", 0.0, 0.05, 0.0, 0.0, 1.0);
+  const auto g = case_grid<3>(c);
+  const auto k = build_constraints<3>(c, g);
+  const ImplicitViscosity<3> viscosity(g, k);
+  const double k2 = modes::modified_k2(1, 1, g.h);
+  for (int pn = 0; pn < 3; ++pn) {
+    const int pa = (pn + 1) % 3, pb = (pn + 2) % 3;
+    Microrotation<3> psi = make_microrotation<3>(g);
+    for (std::size_t l = 0; l < psi[pn].size(); ++l) {
+      const auto x = g.position(psi[pn].stagger, GridShape<3>::unlinear(psi[pn].dims, l));
+      psi[pn].data[l] = std::sin(x[pa]) * std::sin(x[pb]);
+    }
+    FaceVelocity<3> shape = make_face_velocity<3>(g);
+    curl_of_microrotation<3>(g, psi, shape);
+    auto project = [&](const FaceVelocity<3>& v, const Microrotation<3>& w) {
+      double va = 0, ss = 0, wb = 0, pp = 0;
+      for (int d = 0; d < 3; ++d)
+        for (std::size_t l = 0; l < v[d].size(); ++l) {
+          va += v[d].data[l] * shape[d].data[l];
+          ss += shape[d].data[l] * shape[d].data[l];
+        }
+      for (std::size_t l = 0; l < w[pn].size(); ++l) {
+        wb += w[pn].data[l] * psi[pn].data[l];
+        pp += psi[pn].data[l] * psi[pn].data[l];
+      }
+      return std::array<double, 2>{va / ss, wb / pp};
+    };
+    for (ExchangeScheme scheme : {ExchangeScheme::implicit_euler, ExchangeScheme::crank_nicolson})
+      for (const char* model : {"graphics", "eringen"}) {
+        const MicropolarSpec mp = spec(model, scheme, 0.5);
+        const auto A = amplitude_matrix(micropolar_viscosity(mp), mp.nu_t, mp.theta, 0.0, k2);
+        const auto l = modes::eigenvalues(A);
+        const double dt = 0.7 / std::abs(l[1]);
+        for (int root = 0; root < 2; ++root) {
+          const auto e = modes::eigenvector(A, l[root]);
+          FaceVelocity<3> v = shape;
+          Microrotation<3> w = psi;
+          for (auto& f : v)
+            for (double& x : f.data) x *= e[0];
+          for (auto& f : w)
+            for (double& x : f.data) x *= e[1];
+          ASSERT_TRUE(coupled_exchange<3>(g, k, {}, mp, &viscosity, dt, 1e-14, v, w).converged);
+          const auto got = project(v, w);
+          const double R = coupled_amplification(scheme, dt * l[root]);
+          EXPECT_NEAR(got[0] / e[0], R, 1e-10) << "plane normal " << pn << " " << name(scheme) << " " << model;
+          EXPECT_NEAR(got[1] / e[1], R, 1e-10) << "plane normal " << pn << " " << name(scheme) << " " << model;
+        }
+      }
+  }
+}
+
 // Crank-Nicolson's region of absolute stability is exactly Re z <= 0: it never damps the
 // graphics model's growing root and never amplifies a decaying one; backward Euler damps
 // growth for z > 2 (and both have a pole: z = 1, z = 2).
