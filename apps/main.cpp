@@ -9,8 +9,10 @@
 #include "data_formats/reference.hpp"
 #include "mpapic_version.hpp"
 #include "solver/simulation.hpp"
+#include "solver/thread_policy.hpp"
 
 int main(int argc, char** argv) {
+  mpapic::prefer_passive_wait(argv);  // before the first parallel region
   CLI::App app{"mpapic: micropolar APIC against OpenFOAM, measured"};
   app.set_version_flag("--version", std::string(mpapic::version) + " (" + mpapic::git_revision + ")");
   app.require_subcommand(1);
@@ -21,6 +23,7 @@ int main(int argc, char** argv) {
   mpapic::apps::add_check_command(app);
   mpapic::apps::add_report_command(app);
   mpapic::apps::add_pair_command(app);
+  mpapic::apps::add_converge_command(app);
   // Exit status: 0 done, 1 failed (a write, a child, a check), 2 bad input, 3 blow-up.
   try {
     app.parse(argc, argv);

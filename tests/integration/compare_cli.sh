@@ -22,7 +22,7 @@ done
 python3 - "$out/compare/metrics.json" <<'PY' || fail "metrics.json content"
 import json, sys
 d = json.load(open(sys.argv[1]))
-assert d["schema"] == "mpapic.metrics" and d["schema_version"] == 1
+assert d["schema"] == "mpapic.metrics" and d["schema_version"] == 2
 assert d["reference"]["label"] == "openfoam" and d["runs"][0]["label"] == "bodyfitted"
 m = d["metrics"]
 # The same flow on two meshes of one resolution: close, ratios near 1.
@@ -30,6 +30,11 @@ assert 0.8 < m["bodyfitted.ratio_enstrophy"] < 1.25, m["bodyfitted.ratio_enstrop
 assert m["bodyfitted.error_velocity_l2_rel"] < 0.2, m["bodyfitted.error_velocity_l2_rel"]
 assert d["grid"]["fluid_points"] < 64 * 32  # the disc is masked
 assert d["reference"]["benchmark"]["obstacle"] == "disc"
+# The matched mesh's staircase and the O-grid differ most at the disc: the band around it
+# carries more of the difference than the bulk (wall_band = 3 by default).
+assert d["grid"]["band_points"] > 0 and d["grid"]["bulk_points"] + d["grid"]["band_points"] == d["grid"]["fluid_points"]
+assert m["bodyfitted.band_error_velocity_l2_rel"] > m["bodyfitted.bulk_error_velocity_l2_rel"], m
+assert "bodyfitted.ratio_enstrophy_stderr" in m
 print("metrics ok:", {k: round(v, 4) for k, v in m.items() if k.startswith("bodyfitted.")})
 PY
 expect2() {  # expect2 TEXT cmd...: exit status 2 and TEXT in the message
