@@ -387,15 +387,15 @@ void read_sections(TableReader& root, Case& c) {
     m.nu_t = r.non_negative("nu_t", m.nu_t);
     m.theta = r.positive("theta", m.theta);
     m.gamma = r.non_negative("gamma", m.gamma);
-    m.scheme = r.choice<ExchangeScheme>("scheme", m.scheme,
-                                        {{"explicit", ExchangeScheme::explicit_euler},
-                                         {"semi-implicit", ExchangeScheme::semi_implicit},
-                                         {"implicit", ExchangeScheme::implicit_euler}});
+    m.scheme = r.choice<ExchangeScheme>("scheme", m.scheme, exchange_scheme_names());
     m.exchange_on = r.choice<ExchangeOn>("exchange_on", m.exchange_on, {{"grid", ExchangeOn::grid}, {"particle", ExchangeOn::particle}});
     m.wall = r.choice<WallMicrorotation>("wall_microrotation", m.wall,
                                          {{"no-spin", WallMicrorotation::no_spin},
                                           {"half-vorticity", WallMicrorotation::half_vorticity},
                                           {"rigid", WallMicrorotation::rigid}});
+    if (m.exchange_on == ExchangeOn::particle && m.scheme != ExchangeScheme::explicit_euler &&
+        m.scheme != ExchangeScheme::semi_implicit)
+      r.fail("scheme", "explicit or semi-implicit with exchange_on = \"particle\" (the coupled schemes solve on the grid)");
     r.finish();
   }
   c.apic.particles_per_cell = dim == 2 ? 4 : 8;
@@ -514,6 +514,14 @@ void read_obstacles(TableReader& root, Case& c) {
       o.reference_length = rr.positive("length", o.reference_length);
       rr.finish();
     }
+    // An obstacle wider than the domain: say so on its own size, not only on its centre.
+    double smallest = 1e300;
+    for (int a = 0; a < dim; ++a)
+      if (o.shape != ObstacleShape::cylinder || std::abs(o.axis[a]) <= 0.999) smallest = std::min(smallest, c.domain.size[a]);
+    if (2 * extent >= smallest)
+      r.fail(o.shape == ObstacleShape::box ? "size" : "radius",
+             "an obstacle smaller than the domain (its extent " + std::to_string(2 * extent) + " >= the domain's " +
+                 std::to_string(smallest) + ")");
     // A cylinder spans the domain along its axis; only its cross-section must fit.
     DomainSpec cross = c.domain;
     if (o.shape == ObstacleShape::cylinder)
