@@ -23,8 +23,7 @@ grep -q "\[pair 3/6 apic_nut0.01\] .* t = 0.20 step 20" "$dir/out1" || fail "chi
 grep -q "^compare --ref $dir/run/openfoam --test $dir/run/apic_nut0 --test $dir/run/apic_nut0.01 --out $dir/run/compare" "$dir/calls" \
   || { cat "$dir/calls"; fail "compare not given exactly the finished runs"; }
 grep -q "^run $case_file --out $dir/run/apic_nut0.02 --set micropolar.nu_t=0.02" "$dir/calls" || fail "run args"
-[ -s "$dir/run/report/index.html" ] || fail "no report"
-grep -q "apic_nut0.02: exit 3 (blow-up)" "$dir/run/report/index.html" || fail "report does not name the failed run"
+grep -q "^report $dir/run" "$dir/calls" || fail "report not called on the run folder"
 grep -q "blow-up: CFL 7.3" "$dir/run/logs/apic_nut0.02.log" || fail "child stderr not logged"
 /usr/bin/python3 - "$dir/run/pair.json" <<'P' || fail "pair.json"
 import json, sys

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Stands in for the sub-steps of mpapic pair (MPAPIC_CHILD_EXECUTABLE) in pair_batch.sh:
-# foam/run/compare write minimal outputs (compare: the synthetic RUN/compare), the run
-# with nu_t = $FAKE_FAIL_NUT blows up (exit 3), report is the real one. Every call is
-# appended to $FAKE_CALLS so the test can see what pair asked for.
+# foam/run/compare/report write minimal outputs, the run with nu_t = $FAKE_FAIL_NUT blows
+# up (exit 3). The real report on a real pair is tested by report_browser.sh (the old
+# synthetic compare fixture went with the metrics schema 2). Every call is appended to
+# $FAKE_CALLS so the test can see what pair asked for.
 set -uo pipefail
 echo "$*" >>"$FAKE_CALLS"
 cmd=$1; shift
@@ -27,10 +28,11 @@ case "$cmd" in
     echo '{}' >"$out/run.json"
     ;;
   compare)
-    tmp=$(mktemp -d)
-    /usr/bin/python3 "$FAKE_SRC/tests/integration/report/make_synthetic_run.py" "$tmp" >/dev/null || exit 1
-    rm -rf "$out" && mv "$tmp/compare" "$out" && rm -rf "$tmp"
+    mkdir -p "$out" && echo '{}' >"$out/metrics.json"
     echo "compared"
+    ;;
+  report)
+    mkdir -p "$1/report" && echo "<html>fake report of $1</html>" >"$1/report/index.html"
     ;;
   *)
     exec "$FAKE_REAL_MPAPIC" "$cmd" "$@"
