@@ -1,6 +1,7 @@
 #include "compare/benchmarks.hpp"
 
 #include <algorithm>
+#include <iostream>
 #include <limits>
 
 #include "compare/run_inputs.hpp"
@@ -13,7 +14,9 @@ using nlohmann::json;
 
 namespace {
 TimeSeriesTable read_table(const fs::path& f) {
-  return reading(f, [&] { return read_time_series_csv(f); });
+  TimeSeriesTable t = reading(f, [&] { return read_time_series_csv(f); });
+  if (!t.warning.empty()) std::cerr << "warning: " << t.warning << "\n";
+  return t;
 }
 }  // namespace
 

@@ -69,10 +69,15 @@ void write_pdf_csv(const fs::path& file, const std::vector<PdfRow>& rows) {
 
 nlohmann::json read_metrics_json(const fs::path& file) {
   nlohmann::json j = read_json_file(file);
-  if (!j.is_object() || j.value("schema", "") != metrics_schema)
-    throw std::runtime_error(file.string() + ": schema: expected \"" + std::string(metrics_schema) + "\"");
-  if (j.value("schema_version", 0) != metrics_schema_version)
-    throw std::runtime_error(file.string() + ": schema_version: expected " + std::to_string(metrics_schema_version));
+  auto got = [&](const char* key) { return j.contains(key) ? ", got " + j[key].dump() : ", got nothing"; };
+  if (!j.is_object()) throw std::runtime_error(file.string() + ": expected a JSON object");
+  if (!j.contains("schema") || !j["schema"].is_string() || j["schema"].get<std::string>() != metrics_schema)
+    throw std::runtime_error(file.string() + ": schema: expected \"" + std::string(metrics_schema) + "\"" + got("schema"));
+  // An integer, not a number that truncates to one (1.5 or 2.0000001 are not versions).
+  const nlohmann::json* v = j.contains("schema_version") ? &j["schema_version"] : nullptr;
+  if (!v || !v->is_number_integer() || v->get<long long>() != metrics_schema_version)
+    throw std::runtime_error(file.string() + ": schema_version: expected the integer " + std::to_string(metrics_schema_version) +
+                             got("schema_version"));
   if (!j.contains("metrics") || !j["metrics"].is_object())
     throw std::runtime_error(file.string() + ": metrics: expected an object");
   return j;

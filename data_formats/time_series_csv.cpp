@@ -47,6 +47,14 @@ TimeSeriesTable read_time_series_csv(const std::filesystem::path& file) {
   while (std::getline(in, line)) {
     ++lineno;
     if (line.empty() || line == "\r" || line[0] == '#') continue;
+    if (in.eof()) {
+      // No newline after it: the writer was stopped mid-row (kill -9 of a run appending
+      // samples). Even if it parses, its last number may be cut short: drop it, say so.
+      t.warning = file.string() + ":" + std::to_string(lineno) +
+                  ": last row has no line end (the run was stopped while writing it); dropped it, read " +
+                  std::to_string(t.time.size()) + " complete rows";
+      break;
+    }
     auto cells = split(line);
     if (cells.size() != t.columns.size() + 1)
       throw std::runtime_error(file.string() + ":" + std::to_string(lineno) + ": expected " +

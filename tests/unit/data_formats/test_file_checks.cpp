@@ -14,6 +14,7 @@
 #include "data_formats/file_write.hpp"
 #include "data_formats/grid_frame.hpp"
 #include "data_formats/reference.hpp"
+#include "tests/support/error_message.hpp"
 
 namespace mpapic {
 namespace {
@@ -36,15 +37,7 @@ std::string slurp(const fs::path& f) {
 
 void spit(const fs::path& f, const std::string& text) { std::ofstream(f, std::ios::binary) << text; }
 
-template <class F>
-std::string message_of(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using mpapic::testing::message_of;
 
 // Runs `body` in a child process whose files may not grow past `limit` bytes (a full
 // disk, as far as write(2) can tell: EFBIG). Returns the child's exit code.
