@@ -5,6 +5,7 @@ add_library(mpapic_data_formats
   grid_frame_vtk.cpp
   foam_vtk.cpp
   time_series_csv.cpp
+  force_coefficients.cpp
   metrics.cpp
   json_file.cpp
   file_write.cpp

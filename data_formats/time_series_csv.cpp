@@ -75,4 +75,48 @@ TimeSeriesTable read_time_series_csv(const std::filesystem::path& file) {
   return t;
 }
 
+std::vector<std::string> forces_csv_columns(const Case& c) {
+  std::vector<std::string> cols;
+  for (const auto& o : c.obstacles) {
+    for (int a = 0; a < c.domain.dim; ++a) cols.push_back(o.name + "_f" + "xyz"[a]);
+    cols.push_back(o.name + "_cd");
+    cols.push_back(o.name + "_cl");
+  }
+  return cols;
+}
+
+std::vector<std::string> probes_csv_columns(const Case& c, bool with_microrotation) {
+  std::vector<std::string> cols;
+  const int dim = c.domain.dim;
+  for (const auto& p : c.probes) {
+    for (int a = 0; a < dim; ++a) cols.push_back(p.name + "_u" + "xyz"[a]);
+    cols.push_back(p.name + "_p");
+    // Microrotation: one component (about z) in 2D, three in 3D.
+    if (with_microrotation)
+      for (int a = dim == 2 ? 2 : 0; a < 3; ++a) cols.push_back(p.name + "_w" + "xyz"[a]);
+  }
+  return cols;
+}
+
+std::string csv_header_line(const std::vector<std::string>& columns) {
+  std::string s = "time";
+  for (const auto& col : columns) s += "," + col;
+  return s + "\n";
+}
+
+namespace {
+void append_number(std::string& s, double v) {
+  char buf[40];
+  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  s.append(buf, end);
+}
+}  // namespace
+
+std::string csv_row_line(double time, const std::vector<double>& values) {
+  std::string s;
+  append_number(s, time);
+  for (double v : values) s += ',', append_number(s, v);
+  return s + "\n";
+}
+
 }  // namespace mpapic

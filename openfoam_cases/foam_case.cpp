@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "data_formats/case_geometry.hpp"
+#include "data_formats/force_coefficients.hpp"
 
 namespace mpapic::openfoam {
 
@@ -28,9 +29,11 @@ Vec3d in_mesh(const Case& c, const MeshPlan& m, Vec3d x) {
   return x;
 }
 
-// Reference area for forceCoeffs: L times the slab thickness in 2D, L^2 in 3D.
-double reference_area(const Case& c, const ObstacleSpec& o, const MeshPlan& m) {
-  return c.domain.dim == 2 ? o.reference_length * m.thickness : o.reference_length * o.reference_length;
+// Aref for OpenFOAM's own forceCoeffs (postProcessing/coefficients_*): the area of
+// data_formats/force_coefficients.hpp, times the slab thickness in 2D (OpenFOAM's force is
+// over the slab), so its coefficients are the ones in forces.csv.
+double foam_reference_area(const Case& c, const ObstacleSpec& o, const MeshPlan& m) {
+  return reference_area(c, o) * (c.domain.dim == 2 ? m.thickness : 1.0);
 }
 
 FoamDictionary control_dict(const Case& c, const FoamCase& fc) {
@@ -71,7 +74,7 @@ FoamDictionary control_dict(const Case& c, const FoamCase& fc) {
     k.set("log", "false").set("patches", foam::list({o.name})).set("rho", "rhoInf").set("rhoInf", c.fluid.density);
     k.set("CofR", foam::vector(cofr)).set("liftDir", foam::vector({0, 1, 0})).set("dragDir", foam::vector({1, 0, 0}));
     k.set("pitchAxis", foam::vector({0, 0, 1})).set("magUInf", o.reference_velocity).set("lRef", o.reference_length);
-    k.set("Aref", reference_area(c, o, fc.mesh));
+    k.set("Aref", foam_reference_area(c, o, fc.mesh));
   }
   if (!c.probes.empty()) {
     FoamDictionary& p = functions.sub("probes");

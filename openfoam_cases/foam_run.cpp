@@ -15,6 +15,10 @@
 #include <sstream>
 #include <thread>
 
+#include "data_formats/file_write.hpp"
+#include "data_formats/force_coefficients.hpp"
+#include "data_formats/time_series_csv.hpp"
+
 namespace mpapic::openfoam {
 
 std::string foam_path_problem(const std::filesystem::path& dir) {
@@ -305,14 +309,10 @@ std::string foam_version(const fs::path& log) {
 std::size_t write_forces_csv(const Case& c, const FoamCase& fc) {
   if (c.obstacles.empty()) return 0;
   const int dim = c.domain.dim;
-  const char* comp = "xyz";
-  // time -> columns of every obstacle, in order
+  // time -> the forces.csv values of every obstacle, in order
   std::map<double, std::vector<double>> rows;
-  std::string header = "time";
   for (std::size_t o = 0; o < c.obstacles.size(); ++o) {
     const auto& ob = c.obstacles[o];
-    for (int a = 0; a < dim; ++a) header += "," + ob.name + "_f" + comp[a];
-    header += "," + ob.name + "_cd," + ob.name + "_cl";
     Table t = read_dat(post_file(fc, "forces_" + ob.name, "force.dat"));
     // v1912 force.dat: Time total_x total_y total_z pressure_x ... viscous_x ...
     std::size_t total = 0;
@@ -321,64 +321,50 @@ std::size_t write_forces_csv(const Case& c, const FoamCase& fc) {
     if (total == 0) throw FoamRunError("unexpected header in force.dat of forces_" + ob.name + " (no total_x column)");
     // Forces per unit depth in 2D: the slab is one cell thick.
     const double depth = dim == 2 ? fc.mesh.thickness : 1.0;
-    const double span = dim == 2 ? 1.0 : ob.reference_length;
-    const double q = 0.5 * c.fluid.density * ob.reference_velocity * ob.reference_velocity * ob.reference_length * span;
     for (auto& r : t.rows) {
       if (r.size() < total + 3) continue;
       auto& row = rows[r[0]];
       row.resize(o * (dim + 2));  // an obstacle missing at this time leaves the row short: dropped below
-      for (int a = 0; a < dim; ++a) row.push_back(r[total + a] / depth);
-      row.push_back(r[total] / depth / q);
-      row.push_back(r[total + 1] / depth / q);
+      append_force_values(row, c, ob, {r[total] / depth, r[total + 1] / depth, r[total + 2] / depth});
     }
   }
-  std::ofstream out(fc.dir / "forces.csv");
-  out << header << "\n";
-  out.precision(10);
+  std::string text = csv_header_line(forces_csv_columns(c));
   std::size_t n = 0;
   const std::size_t width = c.obstacles.size() * (dim + 2);
   for (auto& [time, row] : rows) {
     if (row.size() != width) continue;
-    out << time;
-    for (double v : row) out << "," << v;
-    out << "\n";
+    text += csv_row_line(time, row);
     ++n;
   }
+  write_text_file(fc.dir / "forces.csv", text);
   return n;
 }
 
 std::size_t write_probes_csv(const Case& c, const FoamCase& fc) {
   if (c.probes.empty()) return 0;
   const int dim = c.domain.dim;
-  const char* comp = "xyz";
   Table U = read_dat(post_file(fc, "probes", "U"));
   Table p = read_dat(post_file(fc, "probes", "p"));
   const std::size_t np = c.probes.size();
   std::map<double, std::vector<double>> pressure;
   for (auto& r : p.rows)
     if (r.size() == np + 1) pressure[r[0]] = std::vector<double>(r.begin() + 1, r.end());
-  std::ofstream out(fc.dir / "probes.csv");
-  out << "time";
-  for (auto& pr : c.probes) {
-    for (int a = 0; a < dim; ++a) out << "," << pr.name << "_u" << comp[a];
-    out << "," << pr.name << "_p";
-  }
-  out << "\n";
-  out.precision(10);
+  std::string text = csv_header_line(probes_csv_columns(c, false));
   std::size_t n = 0;
   for (auto& r : U.rows) {
     if (r.size() != 1 + 3 * np) continue;
     auto it = pressure.find(r[0]);
     if (it == pressure.end()) continue;
-    out << r[0];
     // Pressure: OpenFOAM's p is kinematic (p / rho); the solver writes the same.
+    std::vector<double> row;
     for (std::size_t i = 0; i < np; ++i) {
-      for (int a = 0; a < dim; ++a) out << "," << r[1 + 3 * i + a];
-      out << "," << it->second[i];
+      for (int a = 0; a < dim; ++a) row.push_back(r[1 + 3 * i + a]);
+      row.push_back(it->second[i]);
     }
-    out << "\n";
+    text += csv_row_line(r[0], row);
     ++n;
   }
+  write_text_file(fc.dir / "probes.csv", text);
   return n;
 }
 

@@ -16,7 +16,9 @@
 
 #include "data_formats/case_geometry.hpp"
 #include "data_formats/file_write.hpp"
+#include "data_formats/force_coefficients.hpp"
 #include "data_formats/provenance.hpp"
+#include "data_formats/time_series_csv.hpp"
 #include "mpapic_version.hpp"
 #include "solver/apic_transfer.hpp"
 #include "solver/simulation.hpp"
@@ -94,18 +96,6 @@ void check_stream(const std::ostream& s, const std::filesystem::path& file) {
   if (!s) throw WriteError(file.string() + ": write failed (disk full?)");
 }
 
-// Reference area per unit density and speed for c = 2 F / (rho U^2 A): L in 2D (force per
-// unit depth), L times the span for a 3D cylinder, L^2 otherwise.
-double reference_area(const Case& c, const ObstacleSpec& o) {
-  if (c.domain.dim == 2) return o.reference_length;
-  if (o.shape == ObstacleShape::cylinder) {
-    double span = 0;
-    for (int a = 0; a < 3; ++a) span += std::abs(o.axis[a]) * c.domain.size[a];
-    return o.reference_length * span;
-  }
-  return o.reference_length * o.reference_length;
-}
-
 template <int Dim>
 int run_dim(const Case& c, const RunOptions& opt) {
   namespace fs = std::filesystem;
@@ -113,26 +103,15 @@ int run_dim(const Case& c, const RunOptions& opt) {
   const auto wall_start = std::chrono::steady_clock::now();
   prepare_output(opt.out);
   Simulation<Dim> sim(c);
-  const char* axes = "xyz";
   constexpr int NW = Simulation<Dim>::NW;
 
   const fs::path probes_file = opt.out / "probes.csv", forces_file = opt.out / "forces.csv";
   std::ofstream probes(probes_file), forces(forces_file);
   check_stream(probes, probes_file);
   check_stream(forces, forces_file);
-  probes << std::setprecision(10) << "time";
-  for (const auto& p : c.probes) {
-    for (int a = 0; a < Dim; ++a) probes << "," << p.name << "_u" << axes[a];
-    probes << "," << p.name << "_p";
-    for (int r = 0; r < NW; ++r) probes << "," << p.name << "_w" << axes[rotation_axis<Dim>(r)];
-  }
-  probes << "\n";
-  forces << std::setprecision(10) << "time";
-  for (const auto& o : c.obstacles) {
-    for (int a = 0; a < Dim; ++a) forces << "," << o.name << "_f" << axes[a];
-    forces << "," << o.name << "_cd," << o.name << "_cl";
-  }
-  forces << "\n";
+  // Columns and c_D, c_L as the OpenFOAM side writes them (data_formats/time_series_csv.hpp).
+  probes << csv_header_line(probes_csv_columns(c, true));
+  forces << csv_header_line(forces_csv_columns(c));
   probes.flush();
   forces.flush();
   check_stream(probes, probes_file);
@@ -235,23 +214,18 @@ int run_dim(const Case& c, const RunOptions& opt) {
       pressure_max = std::max(pressure_max, r.pressure_iterations);
       last_iterations = r.pressure_iterations;
       max_divergence = std::max(max_divergence, r.max_divergence);
-      probes << sim.time();
+      std::vector<double> row;
       for (const auto& p : c.probes) {
         std::array<double, Dim> x;
         for (int a = 0; a < Dim; ++a) x[a] = p.position[a];
-        for (int a = 0; a < Dim; ++a) probes << "," << sample_linear<Dim>(sim.grid(), sim.velocity()[a], x);
-        probes << "," << sample_linear<Dim>(sim.grid(), sim.pressure(), x);
-        for (int r2 = 0; r2 < NW; ++r2) probes << "," << sample_linear<Dim>(sim.grid(), sim.microrotation()[r2], x);
+        for (int a = 0; a < Dim; ++a) row.push_back(sample_linear<Dim>(sim.grid(), sim.velocity()[a], x));
+        row.push_back(sample_linear<Dim>(sim.grid(), sim.pressure(), x));
+        for (int r2 = 0; r2 < NW; ++r2) row.push_back(sample_linear<Dim>(sim.grid(), sim.microrotation()[r2], x));
       }
-      probes << "\n";
-      forces << sim.time();
-      for (std::size_t k = 0; k < c.obstacles.size(); ++k) {
-        const auto& o = c.obstacles[k];
-        const double q = 0.5 * c.fluid.density * o.reference_velocity * o.reference_velocity * reference_area(c, o);
-        for (int a = 0; a < Dim; ++a) forces << "," << r.force[k][a];
-        forces << "," << r.force[k][0] / q << "," << r.force[k][1] / q;
-      }
-      forces << "\n";
+      probes << csv_row_line(sim.time(), row);
+      row.clear();
+      for (std::size_t k = 0; k < c.obstacles.size(); ++k) append_force_values(row, c, c.obstacles[k], r.force[k]);
+      forces << csv_row_line(sim.time(), row);
       if (std::abs(sim.time() - next_output) <= 1e-9 * std::max(1.0, end)) {
         probes.flush();
         forces.flush();

@@ -1,0 +1,40 @@
+#include "data_formats/force_coefficients.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace mpapic {
+
+double reference_area(const Case& c, const ObstacleSpec& o) {
+  const double L = o.reference_length;
+  if (c.domain.dim == 2) return L;
+  switch (o.shape) {
+    case ObstacleShape::sphere:
+      return std::numbers::pi * L * L / 4;
+    case ObstacleShape::cylinder: {
+      // The cylinder spans the domain along its axis (case_file.md).
+      double span = 0;
+      for (int a = 0; a < 3; ++a) span += std::abs(o.axis[a]) * c.domain.size[a];
+      return L * span;
+    }
+    case ObstacleShape::box:
+      return L * o.size[2];
+    case ObstacleShape::disc:
+      break;  // 2D only (load_case refuses a disc in 3D)
+  }
+  return L * L;
+}
+
+ForceCoefficients force_coefficients(const Case& c, const ObstacleSpec& o, const Vec3d& force) {
+  const double q = 0.5 * c.fluid.density * o.reference_velocity * o.reference_velocity * reference_area(c, o);
+  return {force[0] / q, force[1] / q};
+}
+
+void append_force_values(std::vector<double>& row, const Case& c, const ObstacleSpec& o, const Vec3d& force) {
+  for (int a = 0; a < c.domain.dim; ++a) row.push_back(force[a]);
+  const ForceCoefficients k = force_coefficients(c, o, force);
+  row.push_back(k.drag);
+  row.push_back(k.lift);
+}
+
+}  // namespace mpapic
