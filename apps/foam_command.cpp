@@ -37,7 +37,7 @@ std::string clock_text(double seconds) {
 }
 
 struct Options {
-  std::string file, out, mesh;
+  std::string file, out, mesh, csv_only;
   std::vector<std::string> overrides;
   int np = 0;
   bool quiet = false, no_run = false;
@@ -51,6 +51,49 @@ std::string command_line() {
   for (char ch : all) out += ch == '\0' ? ' ' : ch;
   while (!out.empty() && out.back() == ' ') out.pop_back();
   return out;
+}
+
+// --csv-only DIR: forces.csv and probes.csv again from DIR/postProcessing, OpenFOAM not run.
+// The case file and --mesh must be those the case was written with (Allrun passes its
+// case.toml and mesh); the mesh plan gives the 2D slab thickness the forces are over.
+int rebuild_csv(const Options& opt) {
+  Case c;
+  FoamCase fc;
+  try {
+    c = load_case(opt.file, opt.overrides);
+    FoamOptions fo;
+    fo.mesh = c.openfoam.mesh;
+    if (opt.mesh == "matched") fo.mesh = FoamMesh::matched;
+    if (opt.mesh == "bodyfitted") fo.mesh = FoamMesh::bodyfitted;
+    fc = plan_foam_case(c, fo, opt.csv_only);
+  } catch (const CaseError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
+  const fs::path post = fc.dir / "postProcessing";
+  if (!fs::is_directory(post)) {
+    std::cerr << "error: " << post.string() << ": no such folder (--csv-only reads an OpenFOAM case that ran: its Allrun "
+              << "or mpapic foam)\n";
+    return 2;
+  }
+  try {
+    if (c.obstacles.empty() && c.probes.empty()) {
+      if (!opt.quiet) std::cerr << "mpapic foam --csv-only: " << c.name << " has no obstacles and no probes: nothing to write\n";
+      return 0;
+    }
+    if (!c.obstacles.empty()) {
+      const std::size_t n = write_forces_csv(c, fc);
+      if (!opt.quiet) std::cerr << "  " << (fc.dir / "forces.csv").string() << ": " << n << " rows\n";
+    }
+    if (!c.probes.empty()) {
+      const std::size_t n = write_probes_csv(c, fc);
+      if (!opt.quiet) std::cerr << "  " << (fc.dir / "probes.csv").string() << ": " << n << " rows\n";
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
 }
 
 int run_foam(const Options& opt) {
@@ -158,14 +201,23 @@ void add_foam_command(CLI::App& app) {
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("foam", "Write the case as an OpenFOAM case in RUN/openfoam/ and run it");
   cmd->add_option("CASE", opt->file, "case file (TOML)")->required();
-  cmd->add_option("--out", opt->out, "run folder; the OpenFOAM case goes to RUN/openfoam/")->required();
+  auto* out = cmd->add_option("--out", opt->out, "run folder; the OpenFOAM case goes to RUN/openfoam/");
   cmd->add_option("--set", opt->overrides, "override a key: --set time.end=0.1");
   cmd->add_option("--mesh", opt->mesh, "matched (the case grid, obstacle cells removed) or bodyfitted (O-grid); default openfoam.mesh")
       ->check(CLI::IsMember({"matched", "bodyfitted"}));
   cmd->add_option("--np", opt->np, "MPI ranks (decomposePar + mpirun); default openfoam.np")->check(CLI::PositiveNumber);
   cmd->add_flag("--quiet", opt->quiet, "no progress output");
-  cmd->add_flag("--no-run", opt->no_run, "write the case, its mesh and initial fields; do not start the solver");
-  returns_code(cmd, [opt] {
+  auto* no_run = cmd->add_flag("--no-run", opt->no_run, "write the case, its mesh and initial fields; do not start the solver");
+  auto* csv = cmd->add_option("--csv-only", opt->csv_only,
+                              "rebuild DIR/forces.csv and DIR/probes.csv from DIR/postProcessing of an OpenFOAM case "
+                              "written by mpapic foam (run by its Allrun, which calls this); runs no OpenFOAM. CASE and "
+                              "--mesh as the case was written (DIR/case.toml holds it)")
+                  ->type_name("DIR");
+  csv->excludes(out)->excludes(no_run);
+  out->excludes(csv);
+  returns_code(cmd, [opt, out, csv] {
+    if (csv->count() > 0) return rebuild_csv(*opt);
+    if (out->count() == 0) throw CLI::RequiredError("--out (or --csv-only DIR)");
     opt->command_line = command_line();
     return run_foam(*opt);
   });

@@ -1,6 +1,7 @@
 #include "openfoam_cases/foam_case.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -128,22 +129,37 @@ void write_text(const fs::path& file, const std::string& text) {
   out << text;
 }
 
+// This executable's path, for scripts that call mpapic back ("" if unknown). A binary
+// relinked while it runs reads "... (deleted)": the path is what a later call will find.
+std::string mpapic_executable() {
+  std::error_code ec;
+  std::string p = fs::read_symlink("/proc/self/exe", ec).string();
+  if (ec) return "";
+  const std::string deleted = " (deleted)";
+  if (p.size() > deleted.size() && p.ends_with(deleted)) p.resize(p.size() - deleted.size());
+  return p;
+}
+
+// A word for sh: as is when it holds only characters sh never reads specially.
 std::string shell_quote(const std::string& s) {
-  if (s.find_first_of(" ()'\"$*?") == std::string::npos) return s;
+  const bool plain = !s.empty() && std::all_of(s.begin(), s.end(), [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) || std::string("_./+-=:,@%").find(ch) != std::string::npos;
+  });
+  if (plain) return s;
   std::string q = "'";
   for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
   return q + "'";
 }
 
-std::string allrun_text(const FoamCase& fc) {
+std::string allrun_text(const Case& c, const FoamCase& fc) {
   std::string s =
       "#!/bin/sh\n"
-      "# Written by mpapic foam. Reruns this case by hand: mesh, fields, solver, VTK.\n"
+      "# Written by mpapic foam. Reruns this case by hand: mesh, fields, solver, VTK, forces.csv, probes.csv.\n"
       "cd \"${0%/*}\" || exit 1\n"
       "export WM_PROJECT_DIR=\"${WM_PROJECT_DIR:-/usr/share/openfoam}\"\n"
       "run() { log=$1; shift; echo \"Running $1 (log.$log)\"; \"$@\" > \"log.$log\" 2>&1 || { echo \"$1 failed, see log.$log\"; tail -n 20 \"log.$log\"; exit 1; }; }\n"
       "# The initial fields in 0.orig are for the final mesh: keep them out of subsetMesh's way.\n"
-      "rm -rf 0 processor* postProcessing VTK\n";
+      "rm -rf 0 processor* postProcessing VTK forces.csv probes.csv\n";
   auto line = [&](const FoamStep& st) {
     std::string l = "run " + st.log + " ";
     if (st.parallel) l += "mpirun --allow-run-as-root --oversubscribe -np " + std::to_string(fc.options.np) + " ";
@@ -155,6 +171,17 @@ std::string allrun_text(const FoamCase& fc) {
   for (auto& st : fc.mesh_steps) s += line(st);
   s += "cp -r 0.orig 0\n";
   for (auto& st : fc.solve_steps) s += line(st);
+  // forces.csv and probes.csv hold mpapic's columns and coefficients (data_formats/
+  // force_coefficients.md): mpapic writes them, so the format has one writer.
+  if (!c.obstacles.empty() || !c.probes.empty()) {
+    s += "# forces.csv, probes.csv from postProcessing/ by mpapic (MPAPIC=/path/to/mpapic chooses it;\n"
+         "# else the mpapic that wrote this case, else the one on PATH).\n"
+         "mpapic=${MPAPIC:-" + shell_quote(mpapic_executable()) + "}\n"
+         "[ -x \"$mpapic\" ] || mpapic=mpapic\n"
+         "echo \"Running mpapic foam --csv-only (forces.csv, probes.csv)\"\n"
+         "\"$mpapic\" foam case.toml --csv-only . --mesh " + std::string(fc.options.mesh == FoamMesh::matched ? "matched" : "bodyfitted") +
+         " --quiet || { echo \"mpapic foam --csv-only failed\"; exit 1; }\n";
+  }
   return s;
 }
 
@@ -163,7 +190,7 @@ std::string allrun_text(const FoamCase& fc) {
 std::string allclean_text() {
   return "#!/bin/sh\n"
          "# Written by mpapic foam. Removes what Allrun makes; keeps the case itself (system/, constant/*Properties,\n"
-         "# 0.orig with the initial fields) and mpapic's files (forces.csv, probes.csv, foam_run.json).\n"
+         "# 0.orig with the initial fields, case.toml) and mpapic's files (forces.csv, probes.csv, foam_run.json).\n"
          "cd \"${0%/*}\" || exit 1\n"
          "for d in [0-9]* -[0-9]*; do\n"
          "  case \"$d\" in 0.orig|*[!0-9.e+-]*) continue ;; esac\n"
@@ -209,25 +236,36 @@ void check_foam_case(const Case& c, const FoamOptions& options) {
     throw CaseError(c.source.string() + ": fluid.gravity: icoFoam has no body force; expected zeros or openfoam.solver = \"pimpleFoam\"");
 }
 
-FoamCase write_foam_case(const Case& c, const FoamOptions& options, const fs::path& dir) {
+FoamCase plan_foam_case(const Case& c, const FoamOptions& options, const fs::path& dir) {
   check_foam_case(c, options);
   FoamCase fc;
   fc.dir = fs::absolute(dir);  // utilities run with the case as their cwd
   fc.options = options;
   fc.solver = c.openfoam.solver;
   fc.mesh = plan_mesh(c, options.mesh);
+  fc.mesh_steps.push_back({"blockMesh", {}, "blockMesh"});
+  for (auto& cut : fc.mesh.cuts) {
+    fc.mesh_steps.push_back({"topoSet", {"-dict", "system/topoSetDict." + cut.obstacle}, "topoSet." + cut.obstacle});
+    fc.mesh_steps.push_back({"subsetMesh", {"fluid", "-patch", cut.obstacle, "-overwrite"}, "subsetMesh." + cut.obstacle});
+  }
+  fc.mesh_steps.push_back({"checkMesh", {}, "checkMesh"});
+  if (options.np > 1) fc.solve_steps.push_back({"decomposePar", {"-force"}, "decomposePar"});
+  fc.solve_steps.push_back({fc.solver, {}, fc.solver, options.np > 1});
+  if (options.np > 1) fc.solve_steps.push_back({"reconstructPar", {}, "reconstructPar"});
+  fc.solve_steps.push_back({"foamToVTK", {"-fields", "(U p vorticity)"}, "foamToVTK"});
+  return fc;
+}
+
+FoamCase write_foam_case(const Case& c, const FoamOptions& options, const fs::path& dir) {
+  FoamCase fc = plan_foam_case(c, options, dir);
   fs::create_directories(dir / "system");
   fs::create_directories(dir / "constant");
 
   write_foam_file(dir / "system/blockMeshDict", "dictionary", "blockMeshDict", fc.mesh.block_mesh, "system");
-  fc.mesh_steps.push_back({"blockMesh", {}, "blockMesh"});
   for (auto& cut : fc.mesh.cuts) {
     std::string dict = "topoSetDict." + cut.obstacle;
     write_foam_file(dir / "system" / dict, "dictionary", dict, cut.topo_set, "system");
-    fc.mesh_steps.push_back({"topoSet", {"-dict", "system/" + dict}, "topoSet." + cut.obstacle});
-    fc.mesh_steps.push_back({"subsetMesh", {"fluid", "-patch", cut.obstacle, "-overwrite"}, "subsetMesh." + cut.obstacle});
   }
-  fc.mesh_steps.push_back({"checkMesh", {}, "checkMesh"});
 
   write_foam_file(dir / "system/controlDict", "dictionary", "controlDict", control_dict(c, fc), "system");
   write_foam_file(dir / "system/fvSchemes", "dictionary", "fvSchemes", fv_schemes(c, fc), "system");
@@ -255,12 +293,9 @@ FoamCase write_foam_case(const Case& c, const FoamOptions& options, const fs::pa
     write_foam_file(dir / "constant/g", "uniformDimensionedVectorField", "g", g, "constant");
   }
 
-  if (options.np > 1) fc.solve_steps.push_back({"decomposePar", {"-force"}, "decomposePar"});
-  fc.solve_steps.push_back({fc.solver, {}, fc.solver, options.np > 1});
-  if (options.np > 1) fc.solve_steps.push_back({"reconstructPar", {}, "reconstructPar"});
-  fc.solve_steps.push_back({"foamToVTK", {"-fields", "(U p vorticity)"}, "foamToVTK"});
-
-  write_text(dir / "Allrun", allrun_text(fc));
+  // The case as loaded (after --set), for Allrun's `mpapic foam case.toml --csv-only .`.
+  write_text(dir / "case.toml", c.resolved_toml);
+  write_text(dir / "Allrun", allrun_text(c, fc));
   write_text(dir / "Allclean", allclean_text());
   for (auto f : {"Allrun", "Allclean"})
     fs::permissions(dir / f, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add);

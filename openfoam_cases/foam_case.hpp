@@ -2,7 +2,8 @@
 // Writes an OpenFOAM case from a case file: system/ (blockMeshDict, topoSetDicts,
 // controlDict with forces/probes/vorticity, fvSchemes, fvSolution, decomposeParDict),
 // constant/ (transportProperties, turbulenceProperties), 0.orig/ from the mesh's cell
-// and face centres, and an Allrun script that repeats every step by hand.
+// and face centres, and an Allrun script that repeats every step by hand (ending with
+// `mpapic foam case.toml --csv-only .` for forces.csv and probes.csv).
 
 #include <filesystem>
 #include <string>
@@ -39,7 +40,12 @@ struct FoamCase {
 // Everything OpenFOAM needs on top of load_case; throws CaseError naming the key.
 void check_foam_case(const Case& c, const FoamOptions& options);
 
-// Writes system/, constant/ and Allrun into dir (created); the fields come after meshing.
+// The case's mesh plan and steps for dir, writing nothing (what write_foam_case writes and
+// runs; also how `mpapic foam --csv-only` reads a case written before).
+FoamCase plan_foam_case(const Case& c, const FoamOptions& options, const std::filesystem::path& dir);
+
+// Writes system/, constant/, case.toml (the case after --set), Allrun, Allclean and
+// case.foam into dir (created); the fields come after meshing.
 FoamCase write_foam_case(const Case& c, const FoamOptions& options, const std::filesystem::path& dir);
 
 // Writes 0.orig/{U,p} (and copies to 0/) from the mesh's cell and face centres, as read

@@ -59,6 +59,9 @@ foam_case_test(vortex_sheet_2d_bodyfitted vortex_sheet_2d bodyfitted "time,disc_
 # OpenFOAM's MPI path: decomposePar, mpirun -np 2 ... -parallel, reconstructPar.
 foam_case_test(vortex_sheet_2d_np2 vortex_sheet_2d matched "time,disc_fx,disc_fy,disc_cd,disc_cl"
   "time,downstream_ux,downstream_uy,downstream_p" --set domain.cells=[64,32] --np 2 ${SHORT})
+# Allrun rebuilds forces.csv and probes.csv (mpapic foam --csv-only) the same as mpapic foam.
+set_tests_properties(foam_vortex_sheet_2d_bodyfitted foam_vortex_sheet_2d_np2 PROPERTIES
+  ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam;ALLRUN_CHECK=1")
 
 # Bad cases are refused before OpenFOAM starts (exit 2, the key named, nothing written).
 set(FOAM_REFUSED ${CMAKE_CURRENT_SOURCE_DIR}/foam_refused.sh)

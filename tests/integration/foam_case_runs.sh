@@ -37,6 +37,30 @@ check_csv() {
 }
 if [ "$forces_header" != "-" ]; then check_csv "$d/forces.csv" "$forces_header"; fi
 if [ "$probes_header" != "-" ]; then check_csv "$d/probes.csv" "$probes_header"; fi
+# forces.csv and probes.csv again from postProcessing/, as mpapic foam wrote them, byte for
+# byte: by `mpapic foam case.toml --csv-only DIR` (the case.toml written into the folder),
+# and with ALLRUN_CHECK=1 by Allrun run from a copy of the folder (it reruns everything and
+# ends with that call, through the mpapic that wrote the case).
+csvs=""
+if [ "$forces_header" != "-" ]; then csvs="$csvs forces.csv"; fi
+if [ "$probes_header" != "-" ]; then csvs="$csvs probes.csv"; fi
+if [ -n "$csvs" ]; then
+  mkdir -p "$out/first"
+  for f in $csvs; do mv "$d/$f" "$out/first/$f"; done
+  "$mpapic" foam "$d/case.toml" --csv-only "$d" --mesh "$mesh" --quiet || fail "mpapic foam --csv-only: exit $?"
+  for f in $csvs; do cmp "$out/first/$f" "$d/$f" || fail "--csv-only rebuilt a different $f"; done
+  if [ "${ALLRUN_CHECK:-0}" = 1 ]; then
+    cp -r "$d" "$out/copy"
+    rm -f "$out/copy/forces.csv" "$out/copy/probes.csv"
+    "$out/copy/Allrun" > "$out/allrun.log" 2>&1 || { tail -20 "$out/allrun.log"; fail "Allrun"; }
+    grep -q "mpapic foam --csv-only" "$out/allrun.log" || fail "Allrun did not call mpapic foam --csv-only"
+    for f in $csvs; do cmp "$out/first/$f" "$out/copy/$f" || fail "Allrun rebuilt a different $f"; done
+  fi
+fi
+# Bad input: --csv-only on a folder that never ran.
+rc=0
+"$mpapic" foam "$d/case.toml" --csv-only "$out/nowhere" --mesh "$mesh" --quiet 2> "$out/nowhere.err" || rc=$?
+[ "$rc" = 2 ] && grep -q "nowhere/postProcessing" "$out/nowhere.err" || fail "--csv-only on a missing folder: exit $rc, $(cat "$out/nowhere.err")"
 python3 -c "import json,sys; r=json.load(open('$d/foam_run.json')); assert r['cells'] > 0 and r['openfoam_version'] and r['ran'], r" \
   || fail "foam_run.json incomplete"
 echo "ok: $case $mesh ($(python3 -c "import json; print(json.load(open('$d/foam_run.json'))['cells'])") cells)"
