@@ -24,7 +24,8 @@ int main(int argc, char** argv) {
   mpapic::apps::add_report_command(app);
   mpapic::apps::add_pair_command(app);
   mpapic::apps::add_converge_command(app);
-  // Exit status: 0 done, 1 failed (a write, a child, a check), 2 bad input, 3 blow-up.
+  // Exit status: 0 done, 1 failed (a write, a child, a check), 2 bad input, 3 blow-up,
+  // 4 interrupted by SIGTERM/SIGINT after writing a checkpoint (mpapic run; --restart continues).
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -23,6 +23,7 @@
 #include "compare/report/child_process.hpp"
 #include "compare/report/pair_plan.hpp"
 #include "data_formats/case_file.hpp"
+#include "data_formats/file_write.hpp"
 #include "data_formats/provenance.hpp"
 #include "openfoam_cases/foam_run.hpp"
 
@@ -127,7 +128,7 @@ class Batch {
 
   void save() {
     doc_["elapsed_seconds"] = elapsed();
-    std::ofstream(run_ / "pair.json") << doc_.dump(2) << "\n";
+    write_text_file(run_ / "pair.json", doc_.dump(2) + "\n");  // whole or not at all: the report reads it
   }
 
   static std::string join(const std::vector<std::string>& args) {
@@ -181,8 +182,7 @@ int run_pair(const Options& opt, const std::vector<std::string>& argv_text) {
   fs::create_directories(run / "logs");
   const BatchLock lock(run);  // a second pair into the same --out is refused, not mixed in
   // The resolved case (batch overrides applied) for compare, so it sees what the runs saw.
-  std::ofstream(run / "case.toml") << "# " << opt.case_file << " resolved by mpapic pair\n"
-                                   << base.resolved_toml << "\n";
+  write_text_file(run / "case.toml", "# " + opt.case_file + " resolved by mpapic pair\n" + base.resolved_toml + "\n");
   Batch batch(opt, run);
   batch.doc_["case"] = fs::absolute(opt.case_file).lexically_normal().string();
   batch.doc_["case_name"] = base.name;
@@ -223,8 +223,8 @@ int run_pair(const Options& opt, const std::vector<std::string>& argv_text) {
     s["key"] = key;
     foam_ok = s["status"] == "ok";
     if (foam_ok) {
-      std::ofstream(key_file) << key << "\n";
-      std::ofstream(foam_dir / ".mpapic_hash_input.toml") << foam_reference_text(base, mesh, np);
+      write_text_file(foam_dir / ".mpapic_hash_input.toml", foam_reference_text(base, mesh, np));
+      write_text_file(key_file, key + "\n");  // last: its presence says the reference is complete
     } else {
       failed.push_back("openfoam");
     }

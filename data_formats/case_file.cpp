@@ -427,6 +427,7 @@ void read_sections(TableReader& root, Case& c) {
     tm.output_interval = r.positive("output_interval", std::nullopt);
     tm.max_dt = r.non_negative("max_dt", 0.0);
     tm.blowup_cfl = r.number("blowup_cfl", std::max(5.0, 5 * tm.cfl), "a number > time.cfl", [&](double x) { return x > tm.cfl; });
+    tm.checkpoint_interval = r.non_negative("checkpoint_interval", 0.0);
     r.finish();
   }
   if (const toml::table* t = root.table("initial")) {

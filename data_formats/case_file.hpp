@@ -108,6 +108,7 @@ struct TimeSpec {
   double output_interval = 0.1;
   double max_dt = 0.0;       // 0: no cap besides CFL and output times
   double blowup_cfl = 5.0;   // measured CFL above this stops the run
+  double checkpoint_interval = 0.0;  // simulated time between checkpoints; 0: none (a signal still writes one)
 };
 
 enum class InitialType { rest, uniform, taylor_green, shear_layer, double_shear_layer, abc };

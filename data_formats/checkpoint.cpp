@@ -2,6 +2,8 @@
 // VTK's XML parser. Layout in checkpoint.md.
 #include "data_formats/checkpoint.hpp"
 
+#include "data_formats/file_write.hpp"
+
 #include <hdf5.h>
 #include <vtkNew.h>
 #include <vtkXMLDataElement.h>
@@ -41,6 +43,7 @@ class Handle {
     if (id_ >= 0) close_(id_);
   }
   hid_t get() const { return id_; }
+  hid_t release() { return std::exchange(id_, -1); }
   bool valid() const { return id_ >= 0; }
 
  private:
@@ -198,14 +201,6 @@ void write_format(hid_t f, const char* format) {
   write_numeric_attribute(f, "format_version", H5T_STD_I64LE, H5T_NATIVE_INT64, &format_version, 1);
 }
 
-fs::path temporary_for(const fs::path& file) { return fs::path(file.string() + ".tmp"); }
-
-void replace_file(const fs::path& tmp, const fs::path& file) {
-  std::error_code ec;
-  fs::rename(tmp, file, ec);
-  if (ec) fail(file, "cannot move " + tmp.string() + " into place: " + ec.message());
-}
-
 }  // namespace
 
 // ---- checkpoints ---------------------------------------------------------------------------
@@ -215,17 +210,9 @@ void write_checkpoint(const Checkpoint& c, const fs::path& file) {
   for (const auto& [name, v] : c.arrays) check_name(file, name);
   for (const auto& [name, v] : c.integers) check_name(file, name);
   for (const auto& [name, v] : c.attributes) check_name(file, name);
-  const fs::path tmp = temporary_for(file);
-  // A failed write leaves neither a partial file nor the old checkpoint damaged.
-  struct RemoveOnFailure {
-    const fs::path& path;
-    bool done = false;
-    ~RemoveOnFailure() {
-      std::error_code ec;
-      if (!done) fs::remove(path, ec);
-    }
-  } cleanup{tmp};
-  {
+  // Through a temporary (synced, then renamed): a failed or killed write leaves neither a
+  // partial file nor the old checkpoint damaged.
+  write_through_temporary(file, [&](const fs::path& tmp) {
     Handle f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
     if (!f.valid()) fail(file, "cannot create " + tmp.string());
     write_format(f.get(), checkpoint_format);
@@ -238,9 +225,8 @@ void write_checkpoint(const Checkpoint& c, const fs::path& file) {
       write_dataset(file, f.get(), "attributes/" + name, H5T_STD_U8LE, H5T_NATIVE_UCHAR, s.data(), {s.size()});
     }
     if (H5Fflush(f.get(), H5F_SCOPE_GLOBAL) < 0) fail(file, "cannot flush " + tmp.string());
-  }
-  replace_file(tmp, file);
-  cleanup.done = true;
+    if (H5Fclose(f.release()) < 0) fail(file, "cannot close " + tmp.string());
+  });
 }
 
 Checkpoint read_checkpoint(const fs::path& file) {
@@ -398,13 +384,7 @@ void write_hdf5_frame(const GridFrame& frame, const fs::path& h5_file, const fs:
   if (H5Fflush(f.get(), H5F_SCOPE_GLOBAL) < 0) fail(h5_file, "cannot flush");
 
   const std::string text = xdmf_text(list_frames(h5_file, f.get()), h5_reference(h5_file, xdmf_file));
-  const fs::path tmp = temporary_for(xdmf_file);
-  {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) fail(xdmf_file, "cannot write " + tmp.string());
-  }
-  replace_file(tmp, xdmf_file);
+  write_text_file(xdmf_file, text);
 }
 
 namespace {

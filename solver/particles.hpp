@@ -33,6 +33,7 @@ class UniformStream {
   explicit UniformStream(std::uint64_t seed) : engine_(seed) {}
   double next() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
   std::mt19937_64& engine() { return engine_; }
+  const std::mt19937_64& engine() const { return engine_; }
 
  private:
   std::mt19937_64 engine_;

@@ -66,6 +66,8 @@ class PressureProjection {
                           const std::array<StaggeredField<Dim>, Dim>& solid_velocity,
                           double relative_tolerance, int max_iterations);
   const StaggeredField<Dim>& phi() const { return phi_; }  // last solution on cells (cell staggering)
+  // The next solve's warm start, restored from a checkpoint (solver/simulation_checkpoint.cpp).
+  std::vector<double>& warm_start() { return phi_.data; }
   // Discrete divergence as defined above, on cells; cells with no open face get 0.
   StaggeredField<Dim> divergence(const std::array<StaggeredField<Dim>, Dim>& velocity,
                                  const std::array<StaggeredField<Dim>, Dim>& solid_velocity) const {

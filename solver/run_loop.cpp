@@ -1,5 +1,7 @@
 #include "solver/run_loop.hpp"
 
+#include <csignal>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,6 +17,7 @@
 #include <sstream>
 
 #include "data_formats/case_geometry.hpp"
+#include "data_formats/checkpoint.hpp"
 #include "data_formats/file_write.hpp"
 #include "data_formats/provenance.hpp"
 #include "mpapic_version.hpp"
@@ -57,15 +60,50 @@ std::string frame_name(int k) {
   return s.str();
 }
 
+// k for "fields_k.vti" (five digits), else -1.
+int frame_index(const std::string& n) {
+  if (n.size() != 16 || !n.starts_with("fields_") || !n.ends_with(".vti") ||
+      !std::all_of(n.begin() + 7, n.begin() + 12, [](char ch) { return ch >= '0' && ch <= '9'; }))
+    return -1;
+  return std::stoi(n.substr(7, 5));
+}
+
+// SIGTERM (Slurm's time limit, kill) and SIGINT (Ctrl-C) only set this flag; the loop
+// checks it after each step, writes a checkpoint and returns exit_interrupted.
+volatile std::sig_atomic_t stop_signal = 0;
+extern "C" void on_stop_signal(int sig) { stop_signal = sig; }
+
+// Installs the handlers for one run and puts the previous ones back.
+class StopSignals {
+ public:
+  StopSignals() {
+    stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    sigaction(SIGTERM, &sa, &old_term_);
+    sigaction(SIGINT, &sa, &old_int_);
+  }
+  ~StopSignals() {
+    sigaction(SIGTERM, &old_term_, nullptr);
+    sigaction(SIGINT, &old_int_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  struct sigaction old_term_ {}, old_int_ {};
+};
+
 // What `mpapic run` writes into its --out: a rerun removes these (and their temporaries)
 // first, so old frames or an old run.json never sit beside new ones. A folder that holds
 // other files and no run.json is not a run folder: refused, nothing is removed.
 bool written_by_run(const std::string& name) {
   std::string n = name;
   if (n.size() > 5 && n.front() == '.' && n.ends_with(".tmp")) n = n.substr(1, n.size() - 5);
-  if (n == "run.json" || n == "fields.pvd" || n == "probes.csv" || n == "forces.csv") return true;
-  return n.size() == 16 && n.starts_with("fields_") && n.ends_with(".vti") &&
-         std::all_of(n.begin() + 7, n.begin() + 12, [](char ch) { return ch >= '0' && ch <= '9'; });
+  if (n == "run.json" || n == "fields.pvd" || n == "probes.csv" || n == "forces.csv" || n == "checkpoint.h5") return true;
+  return frame_index(n) >= 0;
 }
 
 void prepare_output(const std::filesystem::path& out) {
@@ -94,6 +132,25 @@ void check_stream(const std::ostream& s, const std::filesystem::path& file) {
   if (!s) throw WriteError(file.string() + ": write failed (disk full?)");
 }
 
+template <int Dim>
+void write_csv_headers(const Case& c, std::ostream& probes, std::ostream& forces) {
+  const char* axes = "xyz";
+  constexpr int NW = Simulation<Dim>::NW;
+  probes << "time";
+  for (const auto& p : c.probes) {
+    for (int a = 0; a < Dim; ++a) probes << "," << p.name << "_u" << axes[a];
+    probes << "," << p.name << "_p";
+    for (int r = 0; r < NW; ++r) probes << "," << p.name << "_w" << axes[rotation_axis<Dim>(r)];
+  }
+  probes << "\n";
+  forces << "time";
+  for (const auto& o : c.obstacles) {
+    for (int a = 0; a < Dim; ++a) forces << "," << o.name << "_f" << axes[a];
+    forces << "," << o.name << "_cd," << o.name << "_cl";
+  }
+  forces << "\n";
+}
+
 // Reference area per unit density and speed for c = 2 F / (rho U^2 A): L in 2D (force per
 // unit depth), L times the span for a 3D cylinder, L^2 otherwise.
 double reference_area(const Case& c, const ObstacleSpec& o) {
@@ -106,33 +163,95 @@ double reference_area(const Case& c, const ObstacleSpec& o) {
   return o.reference_length * o.reference_length;
 }
 
+// Loop state a restart needs besides the simulation's (Simulation::save_state).
+std::int64_t checkpoint_integer(const Checkpoint& cp, const std::string& name, const std::filesystem::path& file) {
+  const auto it = cp.integers.find(name);
+  if (it == cp.integers.end() || it->second.size() != 1) throw PathError(file.string() + ": no '" + name + "' (not written by mpapic run)");
+  return it->second[0];
+}
+
+// The checkpoint of --restart, checked against the case it is asked to continue.
+Checkpoint read_restart_checkpoint(const Case& c, const std::filesystem::path& out) {
+  const std::filesystem::path file = checkpoint_file(out);
+  if (!std::filesystem::exists(file))
+    throw PathError(file.string() + ": no checkpoint to restart from (--restart needs one: time.checkpoint_interval "
+                    "> 0 writes them, and SIGTERM/SIGINT write one)");
+  Checkpoint cp;
+  try {
+    cp = read_checkpoint(file);
+  } catch (const std::runtime_error& e) {
+    throw PathError(e.what());
+  }
+  const auto toml = cp.attributes.find("case_toml");
+  if (toml == cp.attributes.end()) throw PathError(file.string() + ": no case_toml (not written by mpapic run)");
+  if (toml->second != c.resolved_toml)
+    throw PathError(file.string() + ": written by another case or other --set values than " + c.name +
+                    " now has; restart with the same case file and --set options (run.json holds them)");
+  return cp;
+}
+
+// A restart cuts the run directory back to what it held when the checkpoint was written:
+// rows appended and frames written after it go (the continued run writes them again, bit
+// for bit), so nothing is duplicated or missing.
+void cut_back_to_checkpoint(const std::filesystem::path& out, const Checkpoint& cp, std::vector<PvdEntry>& pvd) {
+  namespace fs = std::filesystem;
+  const fs::path file = checkpoint_file(out);
+  for (const char* name : {"probes", "forces"}) {
+    const fs::path csv = out / (std::string(name) + ".csv");
+    const auto bytes = static_cast<std::uintmax_t>(checkpoint_integer(cp, std::string("run/") + name + "_bytes", file));
+    std::error_code ec;
+    const std::uintmax_t size = fs::file_size(csv, ec);
+    if (ec || size < bytes)
+      throw PathError(csv.string() + ": shorter than when " + file.string() + " was written (" +
+                      std::to_string(bytes) + " bytes); the run directory was changed, cannot restart");
+    fs::resize_file(csv, bytes);
+  }
+  const int frames = static_cast<int>(checkpoint_integer(cp, "run/frame", file)) + 1;
+  const auto times = cp.arrays.find("run/frame_times");
+  if (times == cp.arrays.end() || static_cast<int>(times->second.size()) != frames)
+    throw PathError(file.string() + ": no run/frame_times for its " + std::to_string(frames) + " frames");
+  for (const auto& e : fs::directory_iterator(out)) {
+    const std::string n = e.path().filename().string();
+    const bool temporary = n.size() > 5 && n.front() == '.' && n.ends_with(".tmp") && written_by_run(n);
+    if (temporary || frame_index(n) >= frames) fs::remove(e.path());
+  }
+  pvd.clear();
+  for (int k = 0; k < frames; ++k) {
+    if (!fs::exists(out / frame_name(k)))
+      throw PathError((out / frame_name(k)).string() + ": missing, but " + file.string() + " lists it; cannot restart");
+    pvd.push_back({times->second[k], frame_name(k)});
+  }
+  write_pvd(pvd, out / "fields.pvd");
+}
+
 template <int Dim>
 int run_dim(const Case& c, const RunOptions& opt) {
   namespace fs = std::filesystem;
   using json = nlohmann::json;
   const auto wall_start = std::chrono::steady_clock::now();
-  prepare_output(opt.out);
+  Checkpoint restart;
+  if (opt.restart) restart = read_restart_checkpoint(c, opt.out);
+  else prepare_output(opt.out);
   Simulation<Dim> sim(c);
-  const char* axes = "xyz";
+  if (opt.restart) {
+    try {
+      sim.restore_state(restart);
+    } catch (const std::runtime_error& e) {
+      throw PathError(checkpoint_file(opt.out).string() + ": " + e.what());
+    }
+  }
   constexpr int NW = Simulation<Dim>::NW;
 
   const fs::path probes_file = opt.out / "probes.csv", forces_file = opt.out / "forces.csv";
-  std::ofstream probes(probes_file), forces(forces_file);
+  std::vector<PvdEntry> pvd;
+  if (opt.restart) cut_back_to_checkpoint(opt.out, restart, pvd);
+  const auto mode = opt.restart ? std::ios::app : std::ios::out;
+  std::ofstream probes(probes_file, mode), forces(forces_file, mode);
   check_stream(probes, probes_file);
   check_stream(forces, forces_file);
-  probes << std::setprecision(10) << "time";
-  for (const auto& p : c.probes) {
-    for (int a = 0; a < Dim; ++a) probes << "," << p.name << "_u" << axes[a];
-    probes << "," << p.name << "_p";
-    for (int r = 0; r < NW; ++r) probes << "," << p.name << "_w" << axes[rotation_axis<Dim>(r)];
-  }
-  probes << "\n";
-  forces << std::setprecision(10) << "time";
-  for (const auto& o : c.obstacles) {
-    for (int a = 0; a < Dim; ++a) forces << "," << o.name << "_f" << axes[a];
-    forces << "," << o.name << "_cd," << o.name << "_cl";
-  }
-  forces << "\n";
+  probes << std::setprecision(10);
+  forces << std::setprecision(10);
+  if (!opt.restart) write_csv_headers<Dim>(c, probes, forces);
   probes.flush();
   forces.flush();
   check_stream(probes, probes_file);
@@ -156,10 +275,28 @@ int run_dim(const Case& c, const RunOptions& opt) {
   run["h"] = c.domain.h();
   run["frames"] = json::array();
   run["status"] = "running";
-  std::vector<PvdEntry> pvd;
   long pressure_sum = 0;
   int pressure_max = 0;
-  double max_divergence = 0;
+  double max_divergence = 0, wall_before = 0;  // wall_before: the seconds of the runs a restart continues
+  int frame = 0;
+  if (opt.restart) {
+    // run.json as it was at the checkpoint (its frames are the ones kept), plus this restart.
+    const fs::path file = checkpoint_file(opt.out);
+    const json before = json::parse(restart.attributes.at("run/json"), nullptr, false);
+    if (before.is_discarded() || !before.is_object()) throw PathError(file.string() + ": run/json is not a JSON object");
+    const json restarted = {{"start_time", run["start_time"]}, {"host", run["host"]}, {"threads", run["threads"]},
+                            {"from_time", sim.time()}, {"from_step", sim.step_index()}};
+    run = before;
+    run["status"] = "running";
+    run["restarts"].push_back(restarted);
+    frame = static_cast<int>(checkpoint_integer(restart, "run/frame", file));
+    pressure_sum = checkpoint_integer(restart, "run/pressure_sum", file);
+    pressure_max = static_cast<int>(checkpoint_integer(restart, "run/pressure_max", file));
+    const auto& loop = restart.arrays["run/loop"];
+    if (loop.size() != 2) throw PathError(file.string() + ": no run/loop (max divergence, wall seconds)");
+    max_divergence = loop[0];
+    wall_before = loop[1];
+  }
 
   // run.json is rewritten (atomically) at the start, after every frame and at the end:
   // its frames are the complete ones, and a killed run says "running".
@@ -194,8 +331,34 @@ int run_dim(const Case& c, const RunOptions& opt) {
     run["particles"] = sim.particles().size();
     write_run_json();
   };
+  auto wall_seconds = [&] {
+    return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  };
+  // Everything a restart needs: the simulation's state, the loop's counters, how long
+  // probes.csv and forces.csv were, the frames' times and run.json as they are now. The
+  // streams are flushed first, so the lengths it records are on the disk.
+  auto write_run_checkpoint = [&] {
+    probes.flush();
+    forces.flush();
+    check_stream(probes, probes_file);
+    check_stream(forces, forces_file);
+    Checkpoint cp;
+    sim.save_state(cp);
+    cp.attributes["case_toml"] = c.resolved_toml;
+    cp.attributes["version"] = std::string(mpapic::version) + " (" + mpapic::git_revision + ")";
+    cp.attributes["run/json"] = run.dump(-1, ' ', false, json::error_handler_t::replace);
+    cp.integers["run/frame"] = {frame};
+    cp.integers["run/pressure_sum"] = {pressure_sum};
+    cp.integers["run/pressure_max"] = {pressure_max};
+    cp.integers["run/probes_bytes"] = {static_cast<std::int64_t>(probes.tellp())};
+    cp.integers["run/forces_bytes"] = {static_cast<std::int64_t>(forces.tellp())};
+    cp.arrays["run/loop"] = {max_divergence, wall_seconds()};
+    auto& times = cp.arrays["run/frame_times"];
+    for (const auto& e : pvd) times.push_back(e.time);
+    write_checkpoint(cp, checkpoint_file(opt.out));
+  };
   auto finish = [&](const std::string& status, const std::string& message) {
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    const double wall = wall_seconds();
     run["status"] = status;
     if (!message.empty()) run["message"] = message;
     run["steps"] = sim.step_index();
@@ -213,12 +376,16 @@ int run_dim(const Case& c, const RunOptions& opt) {
 
   const bool tty = isatty(fileno(stdout));
   auto last_print = std::chrono::steady_clock::now();
-  int frame = 0;
-  write_run_json();  // "running", before the first frame
-  write_frame(frame);
+  write_run_json();  // "running", before the first frame (a restart: its frames so far)
+  if (!opt.restart) write_frame(frame);
   const double interval = c.time.output_interval, end = c.time.end;
-  double next_output = std::min(end, interval);
+  double next_output = std::min(end, (frame + 1) * interval);
+  const double checkpoint_interval = c.time.checkpoint_interval;
+  // The first multiple of checkpoint_interval after now (a restart's checkpoint is behind it).
+  auto checkpoint_after = [&](double t) { return (std::floor(t / checkpoint_interval * (1 + 1e-12)) + 1) * checkpoint_interval; };
+  double next_checkpoint = checkpoint_interval > 0 ? checkpoint_after(sim.time()) : end * 2;
   int last_iterations = 0;
+  StopSignals signals;
   try {
     while (sim.time() < end * (1 - 1e-12)) {
       const double dt = sim.choose_dt(next_output);
@@ -259,6 +426,23 @@ int run_dim(const Case& c, const RunOptions& opt) {
         check_stream(forces, forces_file);
         write_frame(++frame);
         next_output = std::min(end, (frame + 1) * interval);
+      }
+      // Checkpoints do not shorten dt: written after the first step past each multiple.
+      const bool done = sim.time() >= end * (1 - 1e-12);
+      if (!done && sim.time() >= next_checkpoint * (1 - 1e-12)) {
+        write_run_checkpoint();
+        next_checkpoint = checkpoint_after(sim.time());
+      }
+      if (stop_signal && !done) {
+        const int sig = stop_signal;
+        write_run_checkpoint();
+        if (tty && !opt.quiet) std::cout << "\n";
+        std::ostringstream m;
+        m << (sig == SIGTERM ? "SIGTERM" : "SIGINT") << " at t = " << sim.time() << " (step " << sim.step_index()
+          << "): checkpoint written; continue with --restart";
+        std::cerr << "interrupted: " << m.str() << "\n";
+        finish("interrupted", m.str());
+        return exit_interrupted;
       }
       const auto now = std::chrono::steady_clock::now();
       const double since = std::chrono::duration<double>(now - last_print).count();
@@ -337,6 +521,8 @@ GridFrame field_frame(const Simulation<Dim>& s) {
 
 template GridFrame field_frame<2>(const Simulation<2>&);
 template GridFrame field_frame<3>(const Simulation<3>&);
+
+std::filesystem::path checkpoint_file(const std::filesystem::path& out) { return out / "checkpoint.h5"; }
 
 int run_case(const Case& c, const RunOptions& options) {
   return c.domain.dim == 2 ? run_dim<2>(c, options) : run_dim<3>(c, options);

@@ -20,6 +20,7 @@ namespace mpapic {
 
 template <int Dim>
 class PressureProjection;
+struct Checkpoint;  // data_formats/checkpoint.hpp
 
 // NaN/Inf or a CFL far over its limit: names the step, the time and the phase.
 class BlowUp : public std::runtime_error {
@@ -88,6 +89,13 @@ class Simulation {
   // Grid energy E = 1/2 |v|^2 + Theta/2 |w|^2 (fluid faces; wall faces weigh 1/2).
   double kinetic_energy() const;
   double microrotation_energy() const;
+
+  // Exact restart (solver/simulation_checkpoint.cpp): every piece of state a later step
+  // reads (particles, grid fields, the pressure warm start, RNG, step counters, budget),
+  // so a restored run continues bit for bit. restore_state throws std::runtime_error naming
+  // what does not fit this case.
+  void save_state(Checkpoint& c) const;
+  void restore_state(const Checkpoint& c);
 
   const Case& spec() const { return case_; }
   const GridShape<Dim>& grid() const { return grid_; }

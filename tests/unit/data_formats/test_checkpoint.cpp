@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "data_formats/checkpoint.hpp"
+#include "data_formats/file_write.hpp"
 
 using namespace mpapic;
 namespace fs = std::filesystem;
@@ -65,7 +66,7 @@ TEST(Checkpoint, RoundTripIsBitExact) {
   const Checkpoint c = sample_checkpoint();
   const fs::path file = scratch("roundtrip.h5");
   write_checkpoint(c, file);
-  EXPECT_FALSE(fs::exists(file.string() + ".tmp"));
+  EXPECT_FALSE(fs::exists(temporary_name(file)));
   const Checkpoint r = read_checkpoint(file);
   ASSERT_EQ(r.arrays.size(), c.arrays.size());
   for (const auto& [name, v] : c.arrays) {
@@ -113,7 +114,7 @@ TEST(Checkpoint, RejectsBadNamesAndForeignFiles) {
   c.arrays["a//b"] = {1.0};
   EXPECT_THROW(write_checkpoint(c, file), std::runtime_error);
   c.arrays.clear();
-  EXPECT_FALSE(fs::exists(file.string() + ".tmp"));
+  EXPECT_FALSE(fs::exists(temporary_name(file)));
   c.arrays["a"] = {1.0};
   c.arrays["a/b"] = {2.0};  // "a" both a value and a group
   try {
@@ -122,7 +123,7 @@ TEST(Checkpoint, RejectsBadNamesAndForeignFiles) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos);
   }
-  EXPECT_FALSE(fs::exists(file.string() + ".tmp"));  // a failed write leaves nothing behind
+  EXPECT_FALSE(fs::exists(temporary_name(file)));  // a failed write leaves nothing behind
   // A frame file is HDF5 but not a checkpoint.
   GridFrame frame;
   frame.cells = {2, 2, 1};

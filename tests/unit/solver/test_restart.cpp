@@ -1,0 +1,136 @@
+// Exact restart: Simulation::save_state / restore_state through an HDF5 checkpoint file.
+// A simulation restored after k steps and advanced m more must hold the same bits as the
+// one that ran k + m steps without stopping; a field, counter or RNG state the checkpoint
+// missed shows as a difference (particle order, the pressure warm start and the RNG each
+// change the bits when left out: inflow reseeding draws from the RNG, the CG stops at a
+// tolerance from its start point).
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "data_formats/case_file.hpp"
+#include "data_formats/checkpoint.hpp"
+#include "solver/simulation.hpp"
+#include "solver_test_cases.hpp"
+
+namespace mpapic {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A channel with inflow (reseeding), a disc (forces, cut cells), viscosity and the exchange.
+Case small_channel(const std::vector<std::string>& extra = {}) {
+  const std::string toml = R"(
+[case]
+name = "restart_channel"
+[domain]
+dim = 2
+size = [2.2, 0.4]
+cells = [110, 20]
+boundary = { x_min = "inflow", x_max = "outflow", y_min = "no-slip", y_max = "no-slip" }
+[fluid]
+nu = 1e-3
+[micropolar]
+nu_t = 0.01
+theta = 2.0
+[inflow]
+profile = "parabolic"
+max_velocity = 1.5
+[time]
+end = 1.0
+output_interval = 0.5
+[apic]
+splitting = "reflection"
+[[obstacle]]
+name = "cylinder"
+shape = "disc"
+center = [0.2, 0.2]
+radius = 0.05
+reference = { velocity = 1.0, length = 0.1 }
+)";
+  return parse_case(toml, "restart_channel", extra);
+}
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+template <int Dim>
+void expect_same_state(const Simulation<Dim>& a, const Simulation<Dim>& b) {
+  EXPECT_EQ(a.step_index(), b.step_index());
+  EXPECT_TRUE(a.time() == b.time()) << a.time() << " vs " << b.time();
+  ASSERT_EQ(a.particles().size(), b.particles().size());
+  EXPECT_EQ(std::memcmp(a.particles().data(), b.particles().data(), a.particles().size() * sizeof(Particle<Dim>)), 0)
+      << "particles differ";
+  for (int c = 0; c < Dim; ++c) EXPECT_TRUE(same_bits(a.velocity()[c].data, b.velocity()[c].data)) << "velocity " << c;
+  for (int r = 0; r < Simulation<Dim>::NW; ++r)
+    EXPECT_TRUE(same_bits(a.microrotation()[r].data, b.microrotation()[r].data)) << "microrotation " << r;
+  EXPECT_TRUE(same_bits(a.pressure().data, b.pressure().data)) << "pressure";
+  EXPECT_TRUE(a.budget().injection == b.budget().injection && a.budget().dissipation == b.budget().dissipation);
+}
+
+template <int Dim>
+void advance_steps(Simulation<Dim>& s, int steps) {
+  for (int k = 0; k < steps; ++k) s.advance(s.choose_dt(s.spec().time.end));
+}
+
+template <int Dim>
+void check_restart(const Case& c, int before, int after, const std::string& name) {
+  const fs::path file = fs::path(MPAPIC_BINARY_DIR) / "test_output" / "restart" / (name + ".h5");
+  fs::create_directories(file.parent_path());
+  Simulation<Dim> straight(c);
+  advance_steps(straight, before);
+  Checkpoint saved;
+  straight.save_state(saved);
+  write_checkpoint(saved, file);
+  advance_steps(straight, after);
+
+  Simulation<Dim> restarted(c);
+  restarted.restore_state(read_checkpoint(file));
+  EXPECT_EQ(restarted.step_index(), before);
+  advance_steps(restarted, after);
+  expect_same_state(straight, restarted);
+}
+
+TEST(Restart, AChannelRestoredFromItsCheckpointContinuesBitForBit) {
+  check_restart<2>(small_channel(), 9, 11, "channel");  // 9: not a multiple of the sorting cadence
+}
+
+TEST(Restart, A3DMicropolarRunRestoredFromItsCheckpointContinuesBitForBit) {
+  check_restart<3>(test_cases::taylor_green(3, 8, "graphics", 0.01, 0.02, 0.5, 0.2, 1.0), 5, 4, "tg3d");
+}
+
+TEST(Restart, ACheckpointOfAnotherGridIsRefusedNamingTheArray) {
+  Simulation<2> s(small_channel());
+  Checkpoint saved;
+  s.save_state(saved);
+  Simulation<2> other(small_channel({"domain.cells=[220,40]"}));
+  try {
+    other.restore_state(saved);
+    ADD_FAILURE() << "a 110 x 20 checkpoint restored into 220 x 40";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("grid/velocity_0"), std::string::npos) << e.what();
+  }
+  Simulation<3> three(test_cases::taylor_green(3, 4, "graphics", 0.01, 0.02, 0.5, 0.2, 1.0));
+  EXPECT_THROW(three.restore_state(saved), std::runtime_error);
+}
+
+TEST(Restart, TheCheckpointIntervalIsANonNegativeNumber) {
+  EXPECT_EQ(small_channel().time.checkpoint_interval, 0.0);
+  EXPECT_EQ(small_channel({"time.checkpoint_interval=0.25"}).time.checkpoint_interval, 0.25);
+  for (const char* bad : {"time.checkpoint_interval=-1", "time.checkpoint_interval=\"often\""}) {
+    try {
+      small_channel({bad});
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const CaseError& e) {
+      EXPECT_NE(std::string(e.what()).find("time.checkpoint_interval: expected a number >= 0"), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace mpapic
