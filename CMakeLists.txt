@@ -48,12 +48,14 @@ if(MPAPIC_FUZZ)
   return()
 endif()
 
-# Libraries depend downward only: apps -> compare, solver, openfoam_cases -> data_formats.
+# Libraries depend downward only: apps -> batch -> compare, solver, openfoam_cases ->
+# data_formats; batch's mpapic_process (child processes) sits below openfoam_cases and report.
 add_subdirectory(data_formats)
 add_subdirectory(solver)
 add_subdirectory(openfoam_cases)
 add_subdirectory(compare)
 add_subdirectory(compare/report)
+add_subdirectory(batch)
 add_subdirectory(apps)
 
 if(MPAPIC_BUILD_TESTS)

@@ -7,4 +7,4 @@ add_library(mpapic_openfoam_cases
   foam_run.cpp
 )
 target_include_directories(mpapic_openfoam_cases PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(mpapic_openfoam_cases PUBLIC mpapic_data_formats)
+target_link_libraries(mpapic_openfoam_cases PUBLIC mpapic_data_formats mpapic_process)

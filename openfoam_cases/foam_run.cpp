@@ -1,5 +1,7 @@
 #include "openfoam_cases/foam_run.hpp"
 
+#include "batch/child_process.hpp"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -184,38 +186,26 @@ StepTiming run_step(const FoamCase& fc, const FoamStep& step, double end_time, d
   std::string project = foam_project_dir();
 
   auto start = std::chrono::steady_clock::now();
-  pid_t pid = ::fork();
-  if (pid < 0) throw FoamRunError(std::string("cannot start ") + step.utility + ": " + std::strerror(errno));
-  if (pid == 0) {
-    // Child: own process group (so a stop reaches mpirun's ranks), cwd = case, output to the log.
-    ::setpgid(0, 0);
-    if (::chdir(fc.dir.c_str()) != 0) ::_exit(127);
-    int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd < 0) ::_exit(127);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    int null = ::open("/dev/null", O_RDONLY);
-    if (null >= 0) ::dup2(null, 0);
-    ::setenv("WM_PROJECT_DIR", project.c_str(), 1);
-    ::setenv("PWD", fs::absolute(fc.dir).c_str(), 1);  // OpenFOAM warns when PWD is not the cwd
-    std::vector<char*> args;
-    for (auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    ::execvp(args[0], args.data());
-    std::fprintf(stderr, "cannot run %s: %s\n", args[0], std::strerror(errno));
-    ::_exit(127);
-  }
-  ::setpgid(pid, pid);
+  // Own process group (so a stop reaches mpirun's ranks), cwd = case, output to the log.
+  ChildSpec spec;
+  spec.argv = argv;
+  spec.cwd = fc.dir;
+  spec.log = log;
+  spec.truncate_log = true;
+  spec.own_process_group = true;
+  spec.env = {{"WM_PROJECT_DIR", project}, {"PWD", fs::absolute(fc.dir).string()}};  // OpenFOAM warns when PWD is not the cwd
+  ChildProcess child(std::move(spec));
 
   const bool solver = step.utility == fc.solver;
   SolverProgress progress;
   std::ifstream follow;
   std::string pending;
   std::string failure;
-  int status = 0;
+  ChildResult result;
   auto last_report = start;
   while (true) {
-    pid_t r = ::waitpid(pid, &status, WNOHANG);
+    const std::optional<ChildResult> ended = child.poll(std::chrono::milliseconds(0));
+    if (ended) result = *ended;
     if (solver) {
       if (!follow.is_open()) follow.open(log);
       if (follow.is_open()) {
@@ -229,21 +219,20 @@ StepTiming run_step(const FoamCase& fc, const FoamStep& step, double end_time, d
         }
       }
       // Divergence: NaN, or a Courant number far past the limit the time step keeps.
-      if (r == 0 && (progress.nan || progress.courant_max > 100 * max_courant)) {
+      if (!ended && (progress.nan || progress.courant_max > 100 * max_courant)) {
         failure = progress.nan ? "the solution diverged (NaN in the solver log)"
                                : "the solution diverged (Courant number " + number_text(progress.courant_max) + ")";
-        ::kill(-pid, SIGTERM);
-        ::waitpid(pid, &status, 0);
+        child.terminate(SIGTERM);
+        result = child.wait();
         break;
       }
       auto now = std::chrono::steady_clock::now();
-      if (on_progress && (now - last_report > std::chrono::seconds(1) || r != 0)) {
+      if (on_progress && (now - last_report > std::chrono::seconds(1) || ended)) {
         on_progress(progress, std::chrono::duration<double>(now - start).count());
         last_report = now;
       }
     }
-    if (r == pid) break;
-    if (r < 0) throw FoamRunError(std::string("lost ") + step.utility + ": " + std::strerror(errno));
+    if (ended) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(solver ? 250 : 50));
   }
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -258,9 +247,9 @@ StepTiming run_step(const FoamCase& fc, const FoamStep& step, double end_time, d
   }
   if (failure.empty()) {
     if (text.find("FOAM FATAL") != std::string::npos) failure = step.utility + " stopped with a FOAM FATAL ERROR";
-    else if (WIFSIGNALED(status)) failure = step.utility + " was killed by signal " + std::to_string(WTERMSIG(status));
-    else if (WEXITSTATUS(status) == 127 && text.find("cannot run") != std::string::npos) failure = "cannot run " + argv[0];
-    else if (WEXITSTATUS(status) != 0) failure = step.utility + " exited with status " + std::to_string(WEXITSTATUS(status));
+    else if (result.signal) failure = step.utility + " was killed by signal " + std::to_string(result.signal);
+    else if (result.exit_code == 127 && text.find("cannot start") != std::string::npos) failure = "cannot run " + argv[0];
+    else if (result.exit_code != 0) failure = step.utility + " exited with status " + std::to_string(result.exit_code);
     else if (step.utility == "checkMesh" && text.find("Failed ") != std::string::npos) failure = "checkMesh found a bad mesh";
     else if (solver && progress.time < end_time * (1 - 1e-9) - 1e-12)
       failure = step.utility + " ended at t = " + number_text(progress.time) + " before time.end = " + number_text(end_time);

@@ -11,6 +11,7 @@ packages=(
   python3 python3-matplotlib python3-numpy python3-vtk9
   chromium
   clang libclang-rt-14-dev
+  slurm-wlm munge
 )
 missing=()
 for p in "${packages[@]}"; do
