@@ -16,6 +16,7 @@
 
 #include "apps/commands.hpp"
 #include "data_formats/case_file.hpp"
+#include "data_formats/file_write.hpp"
 #include "openfoam_cases/foam_case.hpp"
 #include "openfoam_cases/foam_run.hpp"
 #include "mpapic_version.hpp"
@@ -181,7 +182,7 @@ int run_foam(const Options& opt) {
       if (!c.probes.empty()) say("  probes.csv: " + std::to_string(p) + " rows\n");
     }
     report["wall_seconds"] = wall;
-    std::ofstream(dir / "foam_run.json") << report.dump(2) << "\n";
+    write_text_file(dir / "foam_run.json", report.dump(2) + "\n");  // through a temporary, checked
     say(opt.no_run ? "  written (mesh and fields; --no-run: solver not started). Run it with " + (dir / "Allrun").string() + "\n"
                    : "  results in " + dir.string() + " (VTK/, forces.csv, probes.csv, foam_run.json)\n");
   } catch (const FoamRunError& e) {

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "data_formats/case_geometry.hpp"
+#include "data_formats/file_write.hpp"
 #include "data_formats/force_coefficients.hpp"
 
 namespace mpapic::openfoam {
@@ -122,11 +123,11 @@ FoamDictionary fv_solution(const Case& c, const FoamCase& fc) {
   return d;
 }
 
+// Through a temporary and checked (data_formats/file_write.hpp): a full disk is an error
+// naming the file, never a truncated Allrun.
 void write_text(const fs::path& file, const std::string& text) {
   fs::create_directories(file.parent_path());
-  std::ofstream out(file);
-  if (!out) throw std::runtime_error(file.string() + ": cannot write");
-  out << text;
+  write_text_file(file, text);
 }
 
 // This executable's path, for scripts that call mpapic back ("" if unknown). A binary
