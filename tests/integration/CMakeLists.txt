@@ -18,6 +18,9 @@ set_tests_properties(converge_cli PROPERTIES TIMEOUT 600 ENVIRONMENT "WM_PROJECT
 # mpapic run killed with kill -9 / SIGTERM and continued with --restart: byte-identical output.
 add_test(NAME run_restart_kill COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/restart_kill.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 set_tests_properties(run_restart_kill PROPERTIES LABELS integration TIMEOUT 600)
+# mpapic pair --jobs N (runs side by side, threads split) and a binary deleted mid-pair.
+add_test(NAME pair_jobs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_jobs.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
+set_tests_properties(pair_jobs PROPERTIES LABELS integration TIMEOUT 600 ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
 add_test(NAME pair_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_batch.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 # Small real cases against stored references (tests/reference/NAME.json, written by
 # MPAPIC_UPDATE_REFERENCES=1 ctest -R pair_ci). Each uses both cores: one at a time.
@@ -62,6 +65,9 @@ foam_case_test(vortex_sheet_2d_bodyfitted vortex_sheet_2d bodyfitted "time,disc_
 # OpenFOAM's MPI path: decomposePar, mpirun -np 2 ... -parallel, reconstructPar.
 foam_case_test(vortex_sheet_2d_np2 vortex_sheet_2d matched "time,disc_fx,disc_fy,disc_cd,disc_cl"
   "time,downstream_ux,downstream_uy,downstream_p" --set domain.cells=[64,32] --np 2 ${SHORT})
+# Allrun rebuilds forces.csv and probes.csv (mpapic foam --csv-only) the same as mpapic foam.
+set_tests_properties(foam_vortex_sheet_2d_bodyfitted foam_vortex_sheet_2d_np2 PROPERTIES
+  ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam;ALLRUN_CHECK=1")
 
 # Bad cases are refused before OpenFOAM starts (exit 2, the key named, nothing written).
 set(FOAM_REFUSED ${CMAKE_CURRENT_SOURCE_DIR}/foam_refused.sh)
