@@ -521,8 +521,57 @@ std::array<double, Dim> sample_velocity(const GridShape<Dim>& g, double inv_h,
                                         const std::array<const StaggeredField<Dim>*, Dim>& v,
                                         const std::array<ChannelLayout<Dim>, Dim>& layout,
                                         const std::array<double, Dim>& x) {
-  const KernelWeights<Dim, LinearKernel, false> k(g, inv_h, x);
   std::array<double, Dim> u;
+  // Interior fast path (no wrap, nothing dropped on any axis and shift): the first node and
+  // fraction per axis and shift, then per component one pointer and constant offsets. The
+  // same weights and sum order as KernelWeights::value_whole, so the same bits.
+  int base[Dim][2];
+  double frac[Dim][2];
+  bool inside = true;
+  for (int a = 0; a < Dim; ++a) {
+    const double u0 = (x[a] - g.origin[a]) * inv_h;
+    for (int s = 0; s < 2; ++s) {
+      const double us = s ? u0 - 0.5 : u0;
+      const int b = floor_to_int(us);
+      base[a][s] = b;
+      frac[a][s] = us - b;
+      const int dims = g.n[a] + (s == 0 && !g.periodic[a] ? 1 : 0);
+      inside &= b >= 0 && b + 2 <= dims;
+    }
+  }
+  if (inside) {
+    for (int c = 0; c < Dim; ++c) {
+      const ChannelLayout<Dim>& l = layout[c];
+      const double* q = v[c]->data.data();
+      for (int a = 0; a < Dim; ++a) q += static_cast<std::size_t>(base[a][l.shift[a]]) * l.stride[a];
+      const double fx = frac[0][l.shift[0]], gx = 1.0 - fx;
+      auto row_sum = [&](const double* row) {
+        double sw = 0;
+        sw += gx * row[0];
+        sw += fx * row[1];
+        return sw;
+      };
+      const double fy = frac[1][l.shift[1]], gy = 1.0 - fy;
+      const std::size_t sy = l.stride[1];
+      auto plane_sum = [&](const double* plane) {
+        double t = 0;
+        t += gy * row_sum(plane);
+        t += fy * row_sum(plane + sy);
+        return t;
+      };
+      if constexpr (Dim == 2) {
+        u[c] = plane_sum(q);
+      } else {
+        const double fz = frac[2][l.shift[2]];
+        double t = 0;
+        t += (1.0 - fz) * plane_sum(q);
+        t += fz * plane_sum(q + l.stride[2]);
+        u[c] = t;
+      }
+    }
+    return u;
+  }
+  const KernelWeights<Dim, LinearKernel, false> k(g, inv_h, x);
   for (int a = 0; a < Dim; ++a) {
     const double* q = v[a]->data.data();
     if (!k.cut) {
