@@ -562,24 +562,33 @@ template <int Dim>
 void Simulation<Dim>::seed_cell(const Index<Dim>& cell, bool inflow, int side) {
   const auto offsets = jittered_offsets<Dim>(case_.apic.particles_per_cell, rng_);
   const double eps = 1e-4 * grid_.h;
-  auto field = [&](const Vec3d& x, int ch) {
-    if (ch < Dim) return inflow ? inflow_velocity(case_, side, x)[ch] : initial_velocity(case_, x)[ch];
-    return inflow ? 0.0 : initial_microrotation(case_, x)[rotation_axis<Dim>(ch - Dim)];
+  // Every channel at x: one evaluation of each initial (or inflow) field per point, shared
+  // by all channels (seeding 128^3 at 8 per cell evaluates 16.8 M particles x 7 points).
+  using Channels = std::array<double, Particle<Dim>::channels>;
+  auto fields_at = [&](const Vec3d& x) {
+    Channels q{};
+    const Vec3d v = inflow ? inflow_velocity(case_, side, x) : initial_velocity(case_, x);
+    for (int a = 0; a < Dim; ++a) q[a] = v[a];
+    if (!inflow) {
+      const Vec3d w = initial_microrotation(case_, x);
+      for (int r = 0; r < NW; ++r) q[Dim + r] = w[rotation_axis<Dim>(r)];
+    }
+    return q;
   };
   for (const auto& o : offsets) {
     Particle<Dim> p;
     for (int a = 0; a < Dim; ++a) p.x[a] = grid_.origin[a] + (cell[a] + o[a]) * grid_.h;
     const Vec3d x = to_vec3<Dim>(p.x);
     if (!case_.obstacles.empty() && solid_distance(case_, x) <= 0) continue;
-    for (int ch = 0; ch < Particle<Dim>::channels; ++ch) {
-      p.q[ch] = field(x, ch);
-      // Affine vectors from the initial field's gradient (central differences).
-      for (int b = 0; b < Dim; ++b) {
-        Vec3d xp = x, xm = x;
-        xp[b] += eps;
-        xm[b] -= eps;
-        p.c[ch][b] = (field(xp, ch) - field(xm, ch)) / (2 * eps);
-      }
+    const Channels q = fields_at(x);
+    for (int ch = 0; ch < Particle<Dim>::channels; ++ch) p.q[ch] = q[ch];
+    // Affine vectors from the initial field's gradient (central differences).
+    for (int b = 0; b < Dim; ++b) {
+      Vec3d xp = x, xm = x;
+      xp[b] += eps;
+      xm[b] -= eps;
+      const Channels qp = fields_at(xp), qm = fields_at(xm);
+      for (int ch = 0; ch < Particle<Dim>::channels; ++ch) p.c[ch][b] = (qp[ch] - qm[ch]) / (2 * eps);
     }
     particles_.push_back(p);
     if (speed2_max_ >= 0) {
