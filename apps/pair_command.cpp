@@ -10,6 +10,7 @@
 #include "apps/commands.hpp"
 #include "batch/local_executor.hpp"
 #include "batch/plan.hpp"
+#include "batch/slurm_executor.hpp"
 
 namespace mpapic::apps {
 
@@ -18,13 +19,15 @@ void add_pair_command(CLI::App& app) {
     batch::PairRequest request;
     std::string executor = "local";
     batch::LocalOptions local;
+    batch::SlurmOptions slurm;
+    std::string status, finish;
   };
   auto opt = std::make_shared<Options>();
   auto& rq = opt->request;
   CLI::App* cmd = app.add_subcommand(
       "pair", "OpenFOAM reference + one APIC run per nu_t (and theta) + compare + report");
-  cmd->add_option("CASE", rq.case_file, "case file (TOML)")->required();
-  cmd->add_option("--out", rq.out, "run directory: RUN/openfoam, RUN/apic_nut<V>, RUN/compare, RUN/report")->required();
+  cmd->add_option("CASE", rq.case_file, "case file (TOML)");
+  cmd->add_option("--out", rq.out, "run directory: RUN/openfoam, RUN/apic_nut<V>, RUN/compare, RUN/report");
   cmd->add_option("--nu-t", rq.nu_t, "micropolar nu_t values, one APIC run each (default 0,0.01,0.02)")
       ->delimiter(',');
   cmd->add_option("--theta", rq.theta, "microinertia values (default: the case's); several sweep too")
@@ -36,13 +39,25 @@ void add_pair_command(CLI::App& app) {
   cmd->add_flag("--rerun-foam", rq.rerun_foam, "run OpenFOAM even when the reference could be reused");
   cmd->add_flag("--no-report", rq.no_report, "stop after compare");
   cmd->add_flag("--quiet", rq.quiet, "only step lines, no per-run progress (full output stays in RUN/logs)");
-  cmd->add_option("--executor", opt->executor, "where the steps run: local (default)")
-      ->check(CLI::IsMember({"local"}));
+  cmd->add_option("--executor", opt->executor, "where the steps run: local (default) | slurm (sbatch)")
+      ->check(CLI::IsMember({"local", "slurm"}));
   cmd->add_option("--jobs", opt->local.jobs,
                   "local: APIC runs side by side, the OpenMP threads split between them (default 1)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--partition", opt->slurm.partition, "slurm: sbatch --partition");
+  cmd->add_option("--account", opt->slurm.account, "slurm: sbatch --account");
+  cmd->add_option("--time", opt->slurm.time, "slurm: sbatch --time for each job, e.g. 02:00:00");
+  cmd->add_option("--cpus-per-task", opt->slurm.cpus_per_task, "slurm: threads per APIC run (default 1)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--detach", opt->slurm.detach, "slurm: submit and return; then mpapic pair --status RUN");
+  cmd->add_option("--status", opt->status, "where the Slurm batch in RUN is: mpapic pair --status RUN");
+  cmd->add_option("--finish", opt->finish, "")->group("");  // the Slurm finish job: compare + report in RUN
   returns_code(cmd, [opt] {
+    if (!opt->status.empty()) return batch::slurm_status(opt->status);
+    if (!opt->finish.empty()) return batch::finish_slurm(opt->finish);
     auto& rq = opt->request;
+    if (rq.case_file.empty() || rq.out.empty())
+      throw CaseError("pair: expected CASE and --out RUN (or --status RUN)");
     rq.command = {"mpapic", "pair", rq.case_file, "--out", rq.out};
     for (const auto& s : rq.overrides) rq.command.insert(rq.command.end(), {"--set", s});
     std::string nus;
@@ -50,6 +65,7 @@ void add_pair_command(CLI::App& app) {
     rq.command.insert(rq.command.end(), {"--nu-t", nus});
     if (opt->local.jobs > 1) rq.command.insert(rq.command.end(), {"--jobs", std::to_string(opt->local.jobs)});
     const batch::PairPlan plan = batch::plan_pair(rq);
+    if (opt->executor == "slurm") return batch::run_slurm(plan, opt->slurm);
     return batch::run_local(plan, opt->local);
   });
 }

@@ -9,5 +9,6 @@ target_include_directories(mpapic_process PUBLIC ${PROJECT_SOURCE_DIR})
 add_library(mpapic_batch
   plan.cpp
   local_executor.cpp
+  slurm_executor.cpp
 )
 target_link_libraries(mpapic_batch PUBLIC mpapic_process mpapic_report mpapic_openfoam_cases mpapic_data_formats)

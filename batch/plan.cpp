@@ -121,6 +121,51 @@ PairPlan plan_pair(const PairRequest& rq) {
   return p;
 }
 
+nlohmann::json plan_to_json(const PairPlan& p) {
+  nlohmann::json j;
+  j["run"] = p.run.string();
+  j["case_file"] = p.case_file;
+  j["batch_sets"] = p.batch_sets;
+  j["mesh"] = p.mesh;
+  j["foam_key"] = p.foam_key;
+  j["np"] = p.np;
+  j["reuse_foam"] = p.reuse_foam;
+  j["quiet"] = p.quiet;
+  j["report"] = p.report;
+  j["command"] = p.command;
+  j["runs"] = nlohmann::json::array();
+  for (const auto& r : p.runs)
+    j["runs"].push_back({{"label", r.label}, {"nu_t", r.nu_t}, {"theta", r.theta}, {"overrides", r.overrides}});
+  j["steps"] = nlohmann::json::array();
+  for (const auto& s : p.steps)
+    j["steps"].push_back({{"name", s.name}, {"kind", kind_name(s.kind)}, {"args", s.args}, {"after", s.after}, {"ranks", s.ranks}});
+  return j;
+}
+
+PairPlan plan_from_json(const nlohmann::json& j) {
+  PairPlan p;
+  p.run = j.at("run").get<std::string>();
+  p.case_file = j.at("case_file").get<std::string>();
+  p.batch_sets = j.at("batch_sets").get<std::vector<std::string>>();
+  p.base = load_case(p.case_file, p.batch_sets);
+  p.mesh = j.at("mesh").get<std::string>();
+  p.foam_key = j.at("foam_key").get<std::string>();
+  p.np = j.at("np").get<int>();
+  p.reuse_foam = j.at("reuse_foam").get<bool>();
+  p.quiet = j.at("quiet").get<bool>();
+  p.report = j.at("report").get<bool>();
+  p.command = j.at("command").get<std::vector<std::string>>();
+  for (const auto& r : j.at("runs"))
+    p.runs.push_back({r.at("label"), r.at("nu_t"), r.at("theta"), r.at("overrides").get<std::vector<std::string>>()});
+  for (const auto& s : j.at("steps")) {
+    const std::string k = s.at("kind");
+    const StepKind kind = k == "foam" ? StepKind::foam : k == "apic" ? StepKind::apic : k == "compare" ? StepKind::compare : StepKind::report;
+    p.steps.push_back({s.at("name"), kind, s.at("args").get<std::vector<std::string>>(),
+                       s.at("after").get<std::vector<std::string>>(), s.at("ranks").get<int>()});
+  }
+  return p;
+}
+
 std::vector<std::string> compare_args(const PairPlan& plan, const std::vector<std::string>& finished_runs) {
   std::vector<std::string> args{"compare", "--ref", (plan.run / "openfoam").string()};
   for (const auto& l : finished_runs) args.insert(args.end(), {"--test", (plan.run / l).string()});

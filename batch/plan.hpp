@@ -53,6 +53,11 @@ struct PairPlan {
 // Throws CaseError on bad input.
 PairPlan plan_pair(const PairRequest& request);
 
+// The plan as JSON (RUN/slurm/plan.json) and back: a Slurm job or `pair --status` reads
+// what the submitting process planned instead of planning again.
+nlohmann::json plan_to_json(const PairPlan& plan);
+PairPlan plan_from_json(const nlohmann::json& j);
+
 // compare's arguments for the APIC runs that finished (compare gets only those).
 std::vector<std::string> compare_args(const PairPlan& plan, const std::vector<std::string>& finished_runs);
 

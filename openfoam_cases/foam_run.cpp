@@ -159,7 +159,10 @@ void require_openfoam(const std::vector<FoamStep>& steps, bool parallel) {
                          "scripts/install_deps.sh; the Debian binaries live in /usr/bin)");
   if (!fs::is_directory(fs::path(foam_project_dir()) / "etc"))
     throw FoamRunError("OpenFOAM's etc files are missing: " + foam_project_dir() + "/etc does not exist (set WM_PROJECT_DIR)");
-  if (parallel && !on_path("mpirun")) throw FoamRunError("mpirun is not on PATH (install openmpi-bin) but --np > 1 was asked for");
+  const std::string launcher = parallel ? parallel_launcher(2).front() : "";
+  if (parallel && !on_path(launcher))
+    throw FoamRunError(launcher + " is not on PATH (" + (launcher == "srun" ? "Slurm's slurm-client" : "install openmpi-bin") +
+                       ") but --np > 1 was asked for");
 }
 
 std::string tail_lines(const fs::path& file, int n) {
@@ -174,12 +177,28 @@ std::string tail_lines(const fs::path& file, int n) {
   return s;
 }
 
+std::vector<std::string> parallel_launcher(int np) {
+  const char* env = std::getenv("MPAPIC_FOAM_LAUNCHER");
+  const std::string launcher = env && *env ? env : "mpirun";
+  // Inside a Slurm allocation srun starts the ranks on the allocated cores (and nodes).
+  // (--mpi=pmix: how Debian's Open MPI and Slurm find each other; MPAPIC_SRUN_MPI overrides it.)
+  if (launcher == "srun") {
+    const char* mpi = std::getenv("MPAPIC_SRUN_MPI");
+    return {"srun", "--mpi=" + std::string(mpi && *mpi ? mpi : "pmix"), "--ntasks", std::to_string(np), "--kill-on-bad-exit=1"};
+  }
+  if (launcher != "mpirun")
+    throw FoamRunError("MPAPIC_FOAM_LAUNCHER=" + launcher + ": expected mpirun or srun");
+  std::vector<std::string> argv{"mpirun"};
+  if (::geteuid() == 0) argv.push_back("--allow-run-as-root");  // Open MPI refuses root without it
+  argv.insert(argv.end(), {"--oversubscribe", "-np", std::to_string(np)});
+  return argv;
+}
+
 StepTiming run_step(const FoamCase& fc, const FoamStep& step, double end_time, double max_courant,
                     const std::function<void(const SolverProgress&, double)>& on_progress) {
   const fs::path log = fc.dir / ("log." + step.log);
   std::vector<std::string> argv;
-  if (step.parallel)
-    argv = {"mpirun", "--allow-run-as-root", "--oversubscribe", "-np", std::to_string(fc.options.np)};
+  if (step.parallel) argv = parallel_launcher(fc.options.np);
   argv.push_back(step.utility);
   argv.insert(argv.end(), step.args.begin(), step.args.end());
   if (step.parallel) argv.push_back("-parallel");

@@ -36,6 +36,10 @@ void parse_solver_log(const std::string& lines, SolverProgress& p);
 // "" when the (absolute) path is safe, else the reason, e.g. "it contains a space".
 std::string foam_path_problem(const std::filesystem::path& dir);
 
+// The launcher of a parallel step with np ranks: $MPAPIC_FOAM_LAUNCHER = mpirun (default;
+// --allow-run-as-root only when running as root) or srun (inside a Slurm job).
+std::vector<std::string> parallel_launcher(int np);
+
 // Finds every utility on PATH; throws FoamRunError naming the missing one.
 void require_openfoam(const std::vector<FoamStep>& steps, bool parallel);
 

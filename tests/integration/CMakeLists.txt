@@ -21,6 +21,10 @@ set_tests_properties(run_restart_kill PROPERTIES LABELS integration TIMEOUT 600)
 # mpapic pair --jobs N (runs side by side, threads split) and a binary deleted mid-pair.
 add_test(NAME pair_jobs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_jobs.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 set_tests_properties(pair_jobs PROPERTIES LABELS integration TIMEOUT 600 ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
+# mpapic pair --executor slurm on a single-node Slurm the test starts (skipped without slurm-wlm/munge).
+add_test(NAME pair_slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_pair.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
+set_tests_properties(pair_slurm PROPERTIES LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
+                     ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
 add_test(NAME pair_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_batch.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 # Small real cases against stored references (tests/reference/NAME.json, written by
 # MPAPIC_UPDATE_REFERENCES=1 ctest -R pair_ci). Each uses both cores: one at a time.
