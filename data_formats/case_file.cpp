@@ -571,6 +571,9 @@ void read_tools(TableReader& root, Case& c) {
     f.convection = r.choice<std::string>("convection", f.convection,
                                          {{"linear", "linear"}, {"linearUpwind", "linearUpwind"}});
     f.time_scheme = r.choice<std::string>("time_scheme", f.time_scheme, {{"backward", "backward"}, {"Euler", "Euler"}});
+    f.decomposition = r.choice<std::string>("decomposition", f.decomposition,
+                                            {{"auto", "auto"}, {"scotch", "scotch"}, {"hierarchical", "hierarchical"}, {"simple", "simple"}});
+    f.write_format = r.choice<std::string>("write_format", f.write_format, {{"ascii", "ascii"}, {"binary", "binary"}});
     r.finish();
   }
   c.limits.memory_bytes = machine_memory_bytes();

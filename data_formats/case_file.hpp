@@ -164,6 +164,10 @@ struct OpenFoamSpec {
   double far_cell = 0.0;          // bodyfitted: largest cell away from the obstacle; 0: 5x the cell size next to it
   std::string convection = "linear";  // div(phi,U): "linear" (Gauss linear) | "linearUpwind"
   std::string time_scheme = "backward";  // ddtSchemes default: "backward" (2nd order) | "Euler"
+  // decomposeParDict method for np > 1: "auto" (scotch when OpenFOAM's scotch library is
+  // real, else hierarchical) | "scotch" | "hierarchical" (split computed from the cells) | "simple" (slabs)
+  std::string decomposition = "auto";
+  std::string write_format = "ascii";  // controlDict writeFormat: "ascii" | "binary" (big meshes)
 };
 
 struct CompareSpec {

@@ -57,7 +57,7 @@ FoamDictionary control_dict(const Case& c, const FoamCase& fc) {
   d.set("startFrom", "startTime").set("startTime", 0).set("stopAt", "endTime").set("endTime", c.time.end);
   d.set("deltaT", dt);
   d.set("writeControl", "adjustableRunTime").set("writeInterval", c.time.output_interval);
-  d.set("purgeWrite", 0).set("writeFormat", "ascii").set("writePrecision", 10).set("writeCompression", "off");
+  d.set("purgeWrite", 0).set("writeFormat", c.openfoam.write_format).set("writePrecision", 10).set("writeCompression", "off");
   d.set("timeFormat", "general").set("timePrecision", 10).set("runTimeModifiable", "false");
   if (!piso_fixed) {
     d.set("adjustTimeStep", "yes").set("maxCo", c.openfoam.max_courant);
@@ -150,6 +150,51 @@ std::string shell_quote(const std::string& s) {
   for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
   return q + "'";
 }
+
+}  // namespace
+
+std::array<int, 3> subdomain_split(int np, const std::array<int, 3>& cells) {
+  // Every n_x n_y n_z = np; the cost is the faces the cuts make: (n_a - 1) planes of
+  // cells_b cells_c faces each. Ties go to the first found (more cuts along x).
+  std::array<int, 3> best{np, 1, 1};
+  double best_cost = -1;
+  for (int nx = 1; nx <= np; ++nx) {
+    if (np % nx) continue;
+    for (int ny = 1; ny <= np / nx; ++ny) {
+      if ((np / nx) % ny) continue;
+      const int nz = np / nx / ny;
+      const std::array<int, 3> n{nx, ny, nz};
+      bool fits = true;
+      for (int a = 0; a < 3; ++a) fits = fits && n[a] <= cells[a];
+      if (!fits) continue;
+      const double cost = double(nx - 1) * cells[1] * cells[2] + double(ny - 1) * cells[0] * cells[2] +
+                          double(nz - 1) * cells[0] * cells[1];
+      if (best_cost < 0 || cost < best_cost) {
+        best_cost = cost;
+        best = n;
+      }
+    }
+  }
+  return best;
+}
+
+bool scotch_works() {
+  // Debian 12's libscotchDecomp.so is the dummy (it never calls SCOTCH): decomposePar would stop.
+  for (const char* dir : {"/usr/lib", "/usr/lib/openfoam/lib", "/usr/lib/x86_64-linux-gnu"}) {
+    std::ifstream in(fs::path(dir) / "libscotchDecomp.so", std::ios::binary);
+    if (!in) continue;
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return bytes.find("SCOTCH_graphInit") != std::string::npos;
+  }
+  return false;
+}
+
+std::string decomposition_method(const std::string& configured) {
+  if (configured != "auto") return configured;
+  return scotch_works() ? "scotch" : "hierarchical";
+}
+
+namespace {
 
 std::string allrun_text(const Case& c, const FoamCase& fc) {
   std::string s =
@@ -271,14 +316,21 @@ FoamCase write_foam_case(const Case& c, const FoamOptions& options, const fs::pa
   write_foam_file(dir / "system/fvSchemes", "dictionary", "fvSchemes", fv_schemes(c, fc), "system");
   write_foam_file(dir / "system/fvSolution", "dictionary", "fvSolution", fv_solution(c, fc), "system");
   FoamDictionary decompose;
-  // Debian's OpenFOAM has only the scotch stub: split along the longest axis (simple).
-  int longest = 0;
-  for (int a = 1; a < c.domain.dim; ++a)
-    if (c.domain.size[a] > c.domain.size[longest]) longest = a;
-  std::array<int, 3> split{1, 1, 1};
-  split[longest] = options.np;
-  decompose.set("numberOfSubdomains", options.np).set("method", "simple");
-  decompose.sub("simpleCoeffs").set("n", foam::list({split[0], split[1], split[2]})).set("delta", 0.001);
+  const std::string method = decomposition_method(c.openfoam.decomposition);
+  decompose.set("numberOfSubdomains", options.np).set("method", method);
+  if (method == "simple") {
+    int longest = 0;
+    for (int a = 1; a < c.domain.dim; ++a)
+      if (c.domain.size[a] > c.domain.size[longest]) longest = a;
+    std::array<int, 3> split{1, 1, 1};
+    split[longest] = options.np;
+    decompose.sub("simpleCoeffs").set("n", foam::list({split[0], split[1], split[2]})).set("delta", 0.001);
+  } else if (method == "hierarchical") {
+    std::array<int, 3> cells{1, 1, 1};
+    for (int a = 0; a < c.domain.dim; ++a) cells[a] = c.domain.cells[a];
+    const auto split = subdomain_split(options.np, cells);
+    decompose.sub("hierarchicalCoeffs").set("n", foam::list({split[0], split[1], split[2]})).set("delta", 0.001).set("order", "xyz");
+  }
   write_foam_file(dir / "system/decomposeParDict", "dictionary", "decomposeParDict", decompose, "system");
 
   FoamDictionary transport;

@@ -5,6 +5,7 @@
 // and face centres, and an Allrun script that repeats every step by hand (ending with
 // `mpapic foam case.toml --csv-only .` for forces.csv and probes.csv).
 
+#include <array>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -14,6 +15,14 @@
 #include "openfoam_cases/foam_mesh.hpp"
 
 namespace mpapic::openfoam {
+
+// The hierarchical decomposition's n_x n_y n_z = np with the fewest cut cell faces for a
+// grid of `cells` (1 on unused axes); no axis gets more subdomains than cells.
+std::array<int, 3> subdomain_split(int np, const std::array<int, 3>& cells);
+// Whether OpenFOAM's scotch decomposition library is real (not the dummy Debian ships).
+bool scotch_works();
+// openfoam.decomposition resolved: "auto" -> scotch where it works, else hierarchical.
+std::string decomposition_method(const std::string& configured);
 
 struct FoamOptions {
   FoamMesh mesh = FoamMesh::matched;
