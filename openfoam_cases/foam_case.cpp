@@ -155,7 +155,7 @@ std::string shell_quote(const std::string& s) {
 
 std::array<int, 3> subdomain_split(int np, const std::array<int, 3>& cells) {
   // Every n_x n_y n_z = np; the cost is the faces the cuts make: (n_a - 1) planes of
-  // cells_b cells_c faces each. Ties go to the first found (more cuts along x).
+  // cells_b cells_c faces each. Ties go to the first found (the fewest parts along x).
   std::array<int, 3> best{np, 1, 1};
   double best_cost = -1;
   for (int nx = 1; nx <= np; ++nx) {

@@ -21,9 +21,11 @@ TEST(Decomposition, TheHierarchicalSplitCutsTheFewestFaces) {
   EXPECT_EQ(subdomain_split(4, {440, 41, 1}), (std::array<int, 3>{4, 1, 1}));
   EXPECT_EQ(subdomain_split(8, {32, 32, 32}), (std::array<int, 3>{2, 2, 2}));
   EXPECT_EQ(subdomain_split(6, {60, 40, 1}), (std::array<int, 3>{3, 2, 1}));
-  // A prime count on a square: slabs are the only split; never more parts than cells.
-  EXPECT_EQ(subdomain_split(7, {64, 64, 1}), (std::array<int, 3>{7, 1, 1}));
-  EXPECT_EQ(subdomain_split(4, {2, 64, 1}), (std::array<int, 3>{2, 2, 1}));
+  // A prime count on a square: slabs are the only split (a tie: the fewest parts along x);
+  // never more parts than cells along an axis (2 x 64: 1 x 4 cuts 6 faces, 2 x 2 cuts 66).
+  EXPECT_EQ(subdomain_split(7, {64, 64, 1}), (std::array<int, 3>{1, 7, 1}));
+  EXPECT_EQ(subdomain_split(4, {2, 64, 1}), (std::array<int, 3>{1, 4, 1}));
+  EXPECT_EQ(subdomain_split(4, {1, 64, 1})[0], 1);
   for (int np : {1, 2, 3, 4, 6, 8, 12, 16}) {
     const auto s = subdomain_split(np, {48, 48, 48});
     EXPECT_EQ(s[0] * s[1] * s[2], np);
@@ -68,9 +70,10 @@ write_format = "binary"
     return s.str();
   };
   const std::string d = text(dir / "system/decomposeParDict");
-  EXPECT_NE(d.find("method hierarchical;"), std::string::npos) << d;
-  EXPECT_NE(d.find("n (2 2 1);"), std::string::npos) << d;
-  EXPECT_NE(text(dir / "system/controlDict").find("writeFormat binary;"), std::string::npos);
+  EXPECT_NE(d.find(" hierarchical;"), std::string::npos) << d;
+  EXPECT_NE(d.find("(2 2 1);"), std::string::npos) << d;
+  EXPECT_EQ(d.find("simpleCoeffs"), std::string::npos) << d;
+  EXPECT_NE(text(dir / "system/controlDict").find(" binary;"), std::string::npos);
   EXPECT_THROW(parse_case(toml, "t", {"openfoam.decomposition=\"metis\""}), CaseError);
 }
 
