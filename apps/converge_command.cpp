@@ -22,6 +22,17 @@
 #include "data_formats/provenance.hpp"
 
 namespace mpapic::apps {
+
+namespace {
+// `mpapic ARGS` as a child of this very build (/proc/self/exe: a relink meanwhile changes nothing).
+ChildResult run_self(const std::vector<std::string>& args, const std::filesystem::path& log,
+                     const std::function<void(const std::string&)>& on_line) {
+  ChildSpec spec = self_child_spec(args);
+  spec.log = log;
+  spec.on_line = on_line;
+  return ChildProcess(std::move(spec)).wait();
+}
+}  // namespace
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -56,7 +67,7 @@ int run_converge(const Options& opt) {
     for (int a = 0; a < base.domain.dim; ++a) cells[a] <<= i;
     const std::string tag = "level" + std::to_string(i) + "_" + cells_text(cells, base.domain.dim, "x");
     const fs::path dir = out / tag;
-    std::vector<std::string> args{self_executable().string(), "pair", opt.case_file, "--out", dir.string(), "--nu-t", nus};
+    std::vector<std::string> args{"pair", opt.case_file, "--out", dir.string(), "--nu-t", nus};
     for (const auto& s : opt.overrides) args.insert(args.end(), {"--set", s});
     args.insert(args.end(), {"--set", "domain.cells=[" + cells_text(cells, base.domain.dim, ",") + "]"});
     if (!opt.mesh.empty()) args.insert(args.end(), {"--mesh", opt.mesh});
@@ -64,7 +75,7 @@ int run_converge(const Options& opt) {
     std::cout << "[converge " << i + 1 << "/" << opt.levels << " " << tag << "] start\n" << std::flush;
     const fs::path log = out / "logs" / (tag + ".log");
     fs::remove(log);
-    const ChildResult r = run_child(args, log, [&](const std::string& line) {
+    const ChildResult r = run_self(args, log, [&](const std::string& line) {
       if (!opt.quiet || line.rfind("[pair", 0) == 0) std::cout << "[converge " << tag << "] " << line << "\n" << std::flush;
     });
     json level = {{"cells", std::vector<int>(cells.begin(), cells.begin() + base.domain.dim)},
@@ -110,8 +121,8 @@ int run_converge(const Options& opt) {
   write_json_file(doc, out / "convergence.json");
   std::cout << "[converge] wrote " << (out / "convergence.json").string() << "\n";
 
-  std::vector<std::string> rep{self_executable().string(), "report", out.string()};
-  const ChildResult r = run_child(rep, out / "logs" / "report.log", [](const std::string& line) { std::cout << line << "\n"; });
+  const ChildResult r = run_self({"report", out.string()}, out / "logs" / "report.log",
+                               [](const std::string& line) { std::cout << line << "\n"; });
   if (!r.ok()) failed = true;
   return failed ? 1 : 0;
 }
