@@ -19,7 +19,8 @@ dir=$(mktemp -d)
 fail() { echo "FAIL: $*"; for f in "$dir"/log/*.log; do echo "--- $f"; tail -20 "$f"; done; exit 1; }
 stop() {
   for p in "$dir"/run/slurmd.pid "$dir"/run/slurmctld.pid; do [ -f "$p" ] && kill "$(cat "$p")" 2>/dev/null; done
-  [ -n "${munged_pid:-}" ] && kill "$munged_pid" 2>/dev/null
+  # su's child is munged itself (exec): stop it, then su.
+  [ -n "${munged_pid:-}" ] && { pkill -P "$munged_pid" 2>/dev/null; kill "$munged_pid" 2>/dev/null; }
   sleep 1
   rm -rf "$dir"
 }
@@ -55,13 +56,15 @@ C
 export SLURM_CONF=$dir/slurm.conf
 if ! munge -n >/dev/null 2>&1; then
   mkdir -p /run/munge && chown munge:munge /run/munge 2>/dev/null
-  su -s /bin/sh munge -c "munged --foreground" &
+  # Its own log, not the test's stdout: a daemon holding CTest's output pipe keeps the test
+  # "running" after it ended (found in CI: until munged was killed).
+  su -s /bin/sh munge -c "exec munged --foreground" </dev/null >"$dir/munged.log" 2>&1 3>&- &
   munged_pid=$!
   for _ in $(seq 1 50); do munge -n >/dev/null 2>&1 && break; sleep 0.1; done
   munge -n >/dev/null 2>&1 || fail "munged does not start"
 fi
-slurmctld || fail "slurmctld does not start"
-slurmd || fail "slurmd does not start"
+slurmctld </dev/null >"$dir/slurmctld.out" 2>&1 || fail "slurmctld does not start"
+slurmd </dev/null >"$dir/slurmd.out" 2>&1 || fail "slurmd does not start"
 for _ in $(seq 1 100); do sinfo -h -o %t 2>/dev/null | grep -q idle && break; sleep 0.2; done
 sinfo -h -o %t | grep -q idle || fail "no idle node: $(sinfo 2>&1)"
 
