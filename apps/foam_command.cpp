@@ -124,7 +124,7 @@ int run_foam(const Options& opt) {
     fs::remove_all(dir);  // the folder is ours: a rerun starts clean
     FoamCase fc = write_foam_case(c, fo, dir);
     say("mpapic foam: " + c.name + ", " + (fo.mesh == FoamMesh::matched ? "matched" : "bodyfitted") + " mesh of " +
-        std::to_string(fc.mesh.cells) + " cells, " + fc.solver + (fo.np > 1 ? " on " + std::to_string(fo.np) + " ranks" : "") +
+        (fc.mesh.uses_snappy ? std::string("snappyHexMesh's") : std::to_string(fc.mesh.cells)) + " cells, " + fc.solver + (fo.np > 1 ? " on " + std::to_string(fo.np) + " ranks" : "") +
         " -> " + dir.string() + "\n");
     std::vector<FoamStep> needed = fc.mesh_steps;
     needed.push_back({"postProcess", {}, ""});

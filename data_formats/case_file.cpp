@@ -450,6 +450,8 @@ void read_sections(TableReader& root, Case& c) {
     in.thickness = r.positive("thickness", in.thickness);
     in.perturbation = r.non_negative("perturbation", in.perturbation);
     in.modes = r.bounded("modes", 1, 1, INT_MAX);
+    in.modes_z = r.bounded("modes_z", 0, 0, INT_MAX);
+    if (dim == 2 && in.modes_z != 0) r.fail("modes_z", "0 in 2D (it modulates the shear layer's perturbation along z)");
     if (in.type == InitialType::abc && dim != 3) r.fail("type", "\"abc\" only in 3D (domain.dim = 3)");
     r.finish();
   }

@@ -123,6 +123,7 @@ struct InitialSpec {
   double thickness = 0.02;     // shear layer tanh thickness
   double perturbation = 0.01;  // shear layer: normal velocity amplitude / U
   int modes = 1;               // shear layer: perturbation wavenumber (periods per x length)
+  int modes_z = 0;             // shear layer (3D): periods of its modulation per z length; 0: none
 };
 
 enum class InflowProfile { uniform, parabolic };

@@ -50,7 +50,11 @@ Vec3d initial_velocity(const Case& c, const Vec3d& x) {
       const double eta = (x[1] - yc) / in.thickness;
       const double kx = 2 * std::numbers::pi * in.modes / d.size[0];
       const double bump = std::exp(-std::pow((x[1] - yc) / (4 * in.thickness), 2));
-      return {in.velocity * std::tanh(eta), in.perturbation * in.velocity * std::sin(kx * (x[0] - d.origin[0])) * bump, 0};
+      // 3D: the same wave modulated by (1 + cos(kz z)) / 2, which seeds the oblique modes
+      // (kx, +-kz) beside the 2D Kelvin-Helmholtz mode (kx, 0); modes_z = 0 leaves it 2D.
+      const double kz = 2 * std::numbers::pi * in.modes_z / d.size[2];
+      const double span = in.modes_z == 0 ? 1.0 : 0.5 * (1 + std::cos(kz * (x[2] - d.origin[2])));
+      return {in.velocity * std::tanh(eta), in.perturbation * in.velocity * std::sin(kx * (x[0] - d.origin[0])) * bump * span, 0};
     }
     case InitialType::double_shear_layer: {
       // Bell, Colella & Glaz 1989: u = U tanh((y - Ly/4)/delta) below Ly/2, U tanh((3Ly/4 - y)/delta)

@@ -294,6 +294,7 @@ FoamCase plan_foam_case(const Case& c, const FoamOptions& options, const fs::pat
     fc.mesh_steps.push_back({"topoSet", {"-dict", "system/topoSetDict." + cut.obstacle}, "topoSet." + cut.obstacle});
     fc.mesh_steps.push_back({"subsetMesh", {"fluid", "-patch", cut.obstacle, "-overwrite"}, "subsetMesh." + cut.obstacle});
   }
+  if (fc.mesh.uses_snappy) fc.mesh_steps.push_back({"snappyHexMesh", {"-overwrite"}, "snappyHexMesh"});
   fc.mesh_steps.push_back({"checkMesh", {}, "checkMesh"});
   if (options.np > 1) fc.solve_steps.push_back({"decomposePar", {"-force"}, "decomposePar"});
   fc.solve_steps.push_back({fc.solver, {}, fc.solver, options.np > 1});
@@ -308,6 +309,8 @@ FoamCase write_foam_case(const Case& c, const FoamOptions& options, const fs::pa
   fs::create_directories(dir / "constant");
 
   write_foam_file(dir / "system/blockMeshDict", "dictionary", "blockMeshDict", fc.mesh.block_mesh, "system");
+  if (fc.mesh.uses_snappy)
+    write_foam_file(dir / "system/snappyHexMeshDict", "dictionary", "snappyHexMeshDict", fc.mesh.snappy, "system");
   for (auto& cut : fc.mesh.cuts) {
     std::string dict = "topoSetDict." + cut.obstacle;
     write_foam_file(dir / "system" / dict, "dictionary", dict, cut.topo_set, "system");
@@ -363,7 +366,8 @@ void write_initial_fields(const Case& c, const FoamCase& fc, const FoamFieldValu
     if (d.dim == 2) x[2] = 0;  // the case's 2D functions live in the plane
     return x;
   };
-  if (centres.internal.size() != fc.mesh.cells)
+  // (snappyHexMesh decides its own cell count: fc.mesh.cells is 0 then)
+  if (fc.mesh.cells != 0 && centres.internal.size() != fc.mesh.cells)
     throw std::runtime_error("the mesh has " + std::to_string(centres.internal.size()) + " cells, the generator planned " +
                              std::to_string(fc.mesh.cells));
   std::vector<Vec3d> u0;

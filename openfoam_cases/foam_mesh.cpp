@@ -62,9 +62,10 @@ std::pair<double, double> z_range(const Case& c) {
   return {0.0, thickness_of(c)};
 }
 
-MeshPlan matched_plan(const Case& c) {
+// One blockMesh block on the case grid with a patch per side (frontAndBack in 2D) and,
+// when `obstacle_patches`, an empty wall patch per obstacle for subsetMesh to fill.
+void case_grid_block(const Case& c, MeshPlan& plan, bool obstacle_patches) {
   const auto& d = c.domain;
-  MeshPlan plan;
   plan.thickness = thickness_of(c);
   auto [z0, z1] = z_range(c);
   const double x0 = d.origin[0], x1 = d.origin[0] + d.size[0];
@@ -89,11 +90,20 @@ MeshPlan matched_plan(const Case& c) {
     plan.patches.push_back(front_and_back);
   }
   // Obstacle patches start empty; subsetMesh fills them with the faces it exposes.
-  for (auto& o : c.obstacles) {
-    boundary.push_back(foam::named(o.name, wall_patch({})));
-    plan.patches.push_back(o.name);
-  }
+  if (obstacle_patches)
+    for (auto& o : c.obstacles) {
+      boundary.push_back(foam::named(o.name, wall_patch({})));
+      plan.patches.push_back(o.name);
+    }
   bm.set("boundary", foam::list(boundary, true));
+  plan.cells = static_cast<std::size_t>(n[0]) * n[1] * n[2];
+}
+
+MeshPlan matched_plan(const Case& c) {
+  const auto& d = c.domain;
+  MeshPlan plan;
+  case_grid_block(c, plan, true);
+  std::array<int, 3> n{d.cells[0], d.cells[1], d.dim == 3 ? d.cells[2] : 1};
 
   // The fluid set is fluid_cell (the solver's rule); each solid cell goes to the first
   // obstacle that contains its centre, so each cut exposes that obstacle's faces only.
@@ -190,21 +200,25 @@ MeshPlan bodyfitted_plan(const Case& c) {
   const std::array<double, 3> gcol{1 / left.expansion, 1, right.expansion};
   const std::array<double, 3> grow{1 / below.expansion, 1, above.expansion};
   const GradedEdge radial = graded_edge(a - R, wall, ds, 1.2);
+  // 3D: the O-grid extruded along the cylinder's z axis through the whole domain, in
+  // uniform layers of about ds (the cells next to the O-grid box are then near cubes).
+  const int nz = d.dim == 3 ? std::max(1, static_cast<int>(std::lround((z1 - z0) / ds))) : 1;
 
   std::vector<FoamValue> blocks;
-  std::vector<FoamValue> sides[4], front_back, wall_faces;
+  // sides[4], sides[5]: the z faces, the empty frontAndBack pair in 2D, z_min/z_max in 3D.
+  std::vector<FoamValue> sides[6], wall_faces;
   for (int r = 0; r < 3; ++r)
     for (int col = 0; col < 3; ++col) {
       if (r == 1 && col == 1) continue;
       Hex h{lattice(col, r, 0), lattice(col + 1, r, 0), lattice(col + 1, r + 1, 0), lattice(col, r + 1, 0),
             lattice(col, r, 1), lattice(col + 1, r, 1), lattice(col + 1, r + 1, 1), lattice(col, r + 1, 1)};
-      blocks.push_back(hex_block(h, {ncol[col], nrow[r], 1}, {gcol[col], grow[r], 1}));
+      blocks.push_back(hex_block(h, {ncol[col], nrow[r], nz}, {gcol[col], grow[r], 1}));
       if (col == 0) sides[0].push_back(face_of(h, 0));
       if (col == 2) sides[1].push_back(face_of(h, 1));
       if (r == 0) sides[2].push_back(face_of(h, 2));
       if (r == 2) sides[3].push_back(face_of(h, 3));
-      front_back.push_back(face_of(h, 4));
-      front_back.push_back(face_of(h, 5));
+      sides[4].push_back(face_of(h, 4));
+      sides[5].push_back(face_of(h, 5));
     }
   // Ring blocks: local x runs out from the circle (graded), local y along the arc (CCW),
   // so every block sees the same radial grading on the shared diagonal edges.
@@ -213,10 +227,10 @@ MeshPlan bodyfitted_plan(const Case& c) {
     int qb = (qa + 1) % 4;
     Hex h{on_circle(qa, 0), corner(qa, 0), corner(qb, 0), on_circle(qb, 0),
           on_circle(qa, 1), corner(qa, 1), corner(qb, 1), on_circle(qb, 1)};
-    blocks.push_back(hex_block(h, {radial.cells, nq, 1}, {radial.expansion, 1, 1}));
+    blocks.push_back(hex_block(h, {radial.cells, nq, nz}, {radial.expansion, 1, 1}));
     wall_faces.push_back(face_of(h, 0));
-    front_back.push_back(face_of(h, 4));
-    front_back.push_back(face_of(h, 5));
+    sides[4].push_back(face_of(h, 4));
+    sides[5].push_back(face_of(h, 5));
     double mid = std::numbers::pi / 4 * (2 * qa + 2);  // halfway between the two circle points
     for (int layer = 0; layer < 2; ++layer) {
       double z = layer == 0 ? z0 : z1;
@@ -230,12 +244,16 @@ MeshPlan bodyfitted_plan(const Case& c) {
   bm.set("blocks", foam::list(blocks, true));
   bm.set("edges", foam::list(edges, true));
   std::vector<FoamValue> boundary;
-  for (int s = 0; s < 4; ++s) {
+  for (int s = 0; s < 2 * d.dim; ++s) {
     boundary.push_back(foam::named(side_names[s], side_patch(c, s, sides[s])));
     plan.patches.push_back(side_names[s]);
   }
-  boundary.push_back(foam::named(front_and_back, empty_patch(front_back)));
-  plan.patches.push_back(front_and_back);
+  if (d.dim == 2) {
+    std::vector<FoamValue> front_back;  // each block's front then back face, as blockMesh got them before 3D
+    for (std::size_t b = 0; b < sides[4].size(); ++b) front_back.insert(front_back.end(), {sides[4][b], sides[5][b]});
+    boundary.push_back(foam::named(front_and_back, empty_patch(front_back)));
+    plan.patches.push_back(front_and_back);
+  }
   boundary.push_back(foam::named(o.name, wall_patch(wall_faces)));
   plan.patches.push_back(o.name);
   bm.set("boundary", foam::list(boundary, true));
@@ -245,11 +263,80 @@ MeshPlan bodyfitted_plan(const Case& c) {
   for (int r = 0; r < 3; ++r)
     for (int col = 0; col < 3; ++col)
       if (!(r == 1 && col == 1)) cells += static_cast<std::size_t>(ncol[col]) * nrow[r];
-  plan.cells = cells;
+  plan.cells = cells * static_cast<std::size_t>(nz);
   return plan;
 }
 
+// 3D sphere: the case grid as blockMesh background, snappyHexMesh cuts out the analytic
+// sphere (searchableSphere, no STL), refines the cells it crosses to sphere_level, snaps
+// onto it and adds `sphere_layers` prism layers (foam_mesh.md).
+MeshPlan snappy_sphere_plan(const Case& c) {
+  const auto& d = c.domain;
+  const ObstacleSpec& o = c.obstacles.front();
+  MeshPlan plan;
+  case_grid_block(c, plan, false);
+  plan.patches.push_back(o.name);
+  plan.cells = 0;  // snappy decides
+  plan.uses_snappy = true;
+  const int level = sphere_refinement_level(c, o);
+  const double h = d.h();
+
+  FoamDictionary& s = plan.snappy;
+  s.set("castellatedMesh", "true").set("snap", "true").set("addLayers", "true");
+  s.sub("geometry").sub(o.name).set("type", "searchableSphere").set("centre", foam::vector(o.center)).set("radius", o.radius);
+
+  FoamDictionary& cm = s.sub("castellatedMeshControls");
+  cm.set("maxLocalCells", 2000000).set("maxGlobalCells", 20000000).set("minRefinementCells", 0);
+  cm.set("maxLoadUnbalance", 0.1).set("nCellsBetweenLevels", 3);
+  cm.set("features", foam::list({}));
+  FoamDictionary& surface = cm.sub("refinementSurfaces").sub(o.name);
+  surface.set("level", foam::list({level, level}));
+  surface.sub("patchInfo").set("type", "wall");
+  cm.set("resolveFeatureAngle", 30);
+  cm.sub("refinementRegions");
+  // A point in the fluid that lies on no face of any refinement level: inside the first
+  // background cell, off its centre by irrational-looking fractions (load_case keeps the
+  // sphere clear of every side).
+  cm.set("locationInMesh", foam::vector({d.origin[0] + 0.5371 * h, d.origin[1] + 0.5617 * h,
+                                         d.origin[2] + 0.5239 * h}));
+  cm.set("allowFreeStandingZoneFaces", "true");
+
+  FoamDictionary& sn = s.sub("snapControls");
+  sn.set("nSmoothPatch", 3).set("tolerance", 2.0).set("nSolveIter", 30).set("nRelaxIter", 5);
+  sn.set("nFeatureSnapIter", 10).set("implicitFeatureSnap", "false").set("explicitFeatureSnap", "false");
+  sn.set("multiRegionFeatureSnap", "false");
+
+  FoamDictionary& al = s.sub("addLayersControls");
+  al.set("relativeSizes", "true");
+  al.sub("layers").sub(o.name).set("nSurfaceLayers", sphere_layers);
+  // Layers grow by 1.2 from the wall; the outermost is 0.4 of the refined cell next to it.
+  al.set("expansionRatio", 1.2).set("finalLayerThickness", 0.4).set("minThickness", 0.1).set("nGrow", 0);
+  al.set("featureAngle", 60).set("slipFeatureAngle", 30).set("nRelaxIter", 3).set("nSmoothSurfaceNormals", 1);
+  al.set("nSmoothNormals", 3).set("nSmoothThickness", 10).set("maxFaceThicknessRatio", 0.5);
+  al.set("maxThicknessToMedialRatio", 0.3).set("minMedialAxisAngle", 90).set("nBufferCellsNoExtrude", 0);
+  al.set("nLayerIter", 50);
+
+  // OpenFOAM's own defaults (etc/caseDicts/mesh/generation/meshQualityDict.cfg), written out.
+  FoamDictionary& q = s.sub("meshQualityControls");
+  q.set("maxNonOrtho", 65).set("maxBoundarySkewness", 20).set("maxInternalSkewness", 4).set("maxConcave", 80);
+  q.set("minVol", 1e-13).set("minTetQuality", 1e-15).set("minArea", -1).set("minTwist", 0.02);
+  q.set("minDeterminant", 0.001).set("minFaceWeight", 0.05).set("minVolRatio", 0.01).set("minTriangleTwist", -1);
+  q.set("nSmoothScale", 4).set("errorReduction", 0.75);
+  q.sub("relaxed").set("maxNonOrtho", 75);
+  s.set("mergeTolerance", 1e-6);
+  return plan;
+}
+
+bool along_z(const ObstacleSpec& o) { return std::abs(o.axis[2]) > 0.999; }
+
 }  // namespace
+
+int sphere_refinement_level(const Case& c, const ObstacleSpec& o) {
+  const double around = 2 * std::numbers::pi * o.radius / c.domain.h();
+  int level = 0;
+  while (level < max_sphere_level && around * (1 << level) < c.openfoam.obstacle_faces) ++level;
+  return level;
+}
 
 GradedEdge graded_edge(double length, double first, double largest, double max_ratio) {
   if (length <= first * 1.5) return {1, 1};
@@ -284,21 +371,43 @@ std::size_t block_cell_label(const DomainSpec& d, const std::array<int, 3>& cell
 void check_mesh_mode(const Case& c, FoamMesh mesh) {
   if (mesh == FoamMesh::matched) return;
   const std::string where = c.source.string() + ": openfoam.mesh: ";
-  if (c.domain.dim != 2)
-    throw CaseError(where + "expected \"matched\" for a 3D case (the bodyfitted O-grid is built for a 2D disc), got \"bodyfitted\"");
-  if (c.obstacles.size() != 1 || c.obstacles[0].shape != ObstacleShape::disc)
+  const bool one = c.obstacles.size() == 1;
+  const ObstacleShape shape = one ? c.obstacles[0].shape : ObstacleShape::box;
+  if (c.domain.dim == 2 && !(one && shape == ObstacleShape::disc))
     throw CaseError(where + "\"bodyfitted\" needs exactly one [[obstacle]] with shape = \"disc\", the case has " +
-                    std::to_string(c.obstacles.size()) + " obstacle(s)" +
-                    (c.obstacles.size() == 1 ? " of another shape" : ""));
+                    std::to_string(c.obstacles.size()) + " obstacle(s)" + (one ? " of another shape" : ""));
+  if (c.domain.dim == 3) {
+    if (!one || (shape != ObstacleShape::cylinder && shape != ObstacleShape::sphere))
+      throw CaseError(where + "\"bodyfitted\" in 3D needs exactly one [[obstacle]] with shape = \"cylinder\" (axis z: the "
+                      "O-grid extruded) or \"sphere\" (snappyHexMesh), the case has " + std::to_string(c.obstacles.size()) +
+                      " obstacle(s)" + (one ? " of another shape" : "") + "; or use \"matched\"");
+    if (shape == ObstacleShape::cylinder && !along_z(c.obstacles[0]))
+      throw CaseError(c.source.string() + ": obstacle[0].axis: expected [0, 0, 1] for the bodyfitted O-grid (it is extruded "
+                      "along z), or openfoam.mesh = \"matched\"");
+  }
   const auto& o = c.obstacles[0];
+  if (shape == ObstacleShape::sphere) {
+    // snappy needs background cells between the sphere and every side to refine and snap in.
+    for (int a = 0; a < 3; ++a) {
+      const double gap = std::min(o.center[a] - o.radius - c.domain.origin[a],
+                                  c.domain.origin[a] + c.domain.size[a] - o.center[a] - o.radius);
+      if (gap < 2 * c.domain.h())
+        throw CaseError(c.source.string() + ": obstacle[0].center: expected at least 2 cells (h = " + std::to_string(c.domain.h()) +
+                        ") between the sphere and every side for the snappyHexMesh mesh (or use openfoam.mesh = \"matched\")");
+    }
+    return;
+  }
   if (ogrid_half_width(c, o) < 1.2 * o.radius)
-    throw CaseError(c.source.string() + ": obstacle[0].center: expected at least 0.4 radius of fluid between the disc and every side "
+    throw CaseError(c.source.string() + ": obstacle[0].center: expected at least 0.4 radius of fluid between the " +
+                    (c.domain.dim == 2 ? "disc" : "cylinder") + " and every side "
                     "for the bodyfitted O-grid (or use openfoam.mesh = \"matched\")");
 }
 
 MeshPlan plan_mesh(const Case& c, FoamMesh mesh) {
   check_mesh_mode(c, mesh);
-  return mesh == FoamMesh::matched ? matched_plan(c) : bodyfitted_plan(c);
+  if (mesh == FoamMesh::matched) return matched_plan(c);
+  if (c.obstacles[0].shape == ObstacleShape::sphere) return snappy_sphere_plan(c);
+  return bodyfitted_plan(c);
 }
 
 }  // namespace mpapic::openfoam

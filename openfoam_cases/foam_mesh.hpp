@@ -1,7 +1,9 @@
 #pragma once
 // Meshes for the OpenFOAM reference: `matched` (blockMesh on the case grid, obstacle cells
 // removed by topoSet + subsetMesh with the solver's fluid_cell rule) and `bodyfitted`
-// (an O-grid of blocks around one disc, graded towards the wall). See foam_mesh.md.
+// (an O-grid of blocks around one disc, graded towards the wall; in 3D the same O-grid
+// extruded along a z-axis cylinder, or snappyHexMesh on a searchableSphere with layers).
+// See foam_mesh.md.
 
 #include <string>
 #include <vector>
@@ -22,10 +24,20 @@ struct ObstacleCut {
 struct MeshPlan {
   FoamDictionary block_mesh;
   std::vector<ObstacleCut> cuts;   // matched mesh only, one per obstacle with cells
+  // bodyfitted sphere: snappyHexMesh carves it out of the blockMesh background (empty: no snappy step)
+  FoamDictionary snappy;
+  bool uses_snappy = false;
   double thickness = 0;            // 2D: z extent of the one-cell-thick mesh (the case's h)
-  std::size_t cells = 0;           // expected cell count after all cuts
+  std::size_t cells = 0;           // expected cell count after all cuts; 0 when snappy decides it
   std::vector<std::string> patches;  // every patch name: sides, obstacles, frontAndBack (2D)
 };
+
+// snappyHexMesh around a sphere: the deepest refinement level and the prism layers on it.
+inline constexpr int max_sphere_level = 4;
+inline constexpr int sphere_layers = 3;
+// The sphere's refinement level: the fewest halvings of h (at most max_sphere_level) that
+// put at least openfoam.obstacle_faces cells around its equator.
+int sphere_refinement_level(const Case& c, const ObstacleSpec& o);
 
 // Name of the empty front/back patch pair of a 2D mesh.
 inline const std::string front_and_back = "frontAndBack";

@@ -30,7 +30,7 @@ add_test(NAME pair_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_batch.sh 
 # MPAPIC_UPDATE_REFERENCES=1 ctest -R pair_ci). Each uses both cores: one at a time.
 # Measured on 2 shared cores: vortex_sheet_2d_ci 25-50 s; channel_2d_ci 15 min under load 6-10,
 # 4 min at load 4 with the OpenFOAM reference reused (over the 3 min budget; ctest -LE pair_ci skips them).
-foreach(name vortex_sheet_2d_ci channel_2d_ci)
+foreach(name vortex_sheet_2d_ci channel_2d_ci vortex_sheet_3d_ci channel_3d_ci)
   if(EXISTS ${PROJECT_SOURCE_DIR}/tests/reference/${name}.json)
     add_test(NAME pair_ci_${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_ci.sh $<TARGET_FILE:mpapic>
              ${PROJECT_SOURCE_DIR} ${name} ${PROJECT_BINARY_DIR}/tests/pair_ci)
@@ -66,6 +66,15 @@ foam_case_test(vortex_sheet_2d_matched vortex_sheet_2d matched "time,disc_fx,dis
   "time,downstream_ux,downstream_uy,downstream_p" --set domain.cells=[64,32] ${SHORT})
 foam_case_test(vortex_sheet_2d_bodyfitted vortex_sheet_2d bodyfitted "time,disc_fx,disc_fy,disc_cd,disc_cl"
   "time,downstream_ux,downstream_uy,downstream_p" --set domain.cells=[64,32] --set openfoam.obstacle_faces=32 ${SHORT})
+# 3D body-fitted meshes (openfoam_cases/foam_mesh.md): the O-grid extruded along the
+# channel_3d cylinder, and snappyHexMesh's sphere with layers turning as a rotatingWallVelocity.
+foam_case_test(channel_3d_bodyfitted channel_3d bodyfitted "time,cylinder_fx,cylinder_fy,cylinder_fz,cylinder_cd,cylinder_cl"
+  "time,front_ux,front_uy,front_uz,front_p,back_ux,back_uy,back_uz,back_p,front_h_ux,front_h_uy,front_h_uz,front_h_p,back_h_ux,back_h_uy,back_h_uz,back_h_p"
+  --set domain.cells=[48,8,8] --set openfoam.obstacle_faces=16 --set time.output_interval=0.01 --set time.end=0.02)
+foam_case_test(vortex_sheet_3d_bodyfitted vortex_sheet_3d bodyfitted "time,sphere_fx,sphere_fy,sphere_fz,sphere_cd,sphere_cl"
+  "time,downstream_ux,downstream_uy,downstream_uz,downstream_p" --set domain.cells=[32,16,16] --set openfoam.obstacle_faces=32 ${SHORT})
+foam_case_test(vortex_sheet_3d_matched vortex_sheet_3d matched "time,sphere_fx,sphere_fy,sphere_fz,sphere_cd,sphere_cl"
+  "time,downstream_ux,downstream_uy,downstream_uz,downstream_p" --set domain.cells=[32,16,16] ${SHORT})
 # OpenFOAM's MPI path: decomposePar, mpirun -np 2 ... -parallel, reconstructPar.
 foam_case_test(vortex_sheet_2d_np2 vortex_sheet_2d matched "time,disc_fx,disc_fy,disc_cd,disc_cl"
   "time,downstream_ux,downstream_uy,downstream_p" --set domain.cells=[64,32] --np 2 ${SHORT})

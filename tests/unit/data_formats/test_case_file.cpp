@@ -118,6 +118,31 @@ TEST(CaseGeometry, TaylorGreenIsTheExactSolutionsInitialState) {
   EXPECT_DOUBLE_EQ(initial_microrotation(c, x)[2], 0.5 * std::sin(0.3) * std::sin(1.1));
 }
 
+// The 3D shear layer: v carries (1 + cos(kz z)) / 2, so it vanishes on the planes
+// kz z = pi (no 2D mode alone: the oblique modes are seeded) and is the 2D wave at z = 0;
+// u does not depend on z. modes_z is refused in 2D, naming the key.
+TEST(CaseGeometry, ShearLayerPerturbationIsModulatedAlongZIn3D) {
+  Case c = load_case(std::filesystem::path(MPAPIC_SOURCE_DIR) / "cases/vortex_sheet_3d.toml");
+  ASSERT_EQ(c.initial.modes_z, 2);
+  const double x = 0.3, y = 0.52;  // near the layer, where the perturbation lives
+  Vec3d at0 = initial_velocity(c, {x, y, 0.0});
+  Vec3d node = initial_velocity(c, {x, y, 0.25});   // kz z = pi with 2 periods in Lz = 1
+  Vec3d half = initial_velocity(c, {x, y, 0.125});  // kz z = pi / 2: half the amplitude
+  EXPECT_GT(std::abs(at0[1]), 1e-3);
+  EXPECT_NEAR(node[1], 0.0, 1e-15);
+  EXPECT_NEAR(half[1], 0.5 * at0[1], 1e-15);
+  EXPECT_DOUBLE_EQ(at0[0], node[0]);
+  Case flat = load_case(std::filesystem::path(MPAPIC_SOURCE_DIR) / "cases/vortex_sheet_3d.toml", {"initial.modes_z=0"});
+  EXPECT_DOUBLE_EQ(initial_velocity(flat, {x, y, 0.25})[1], at0[1]);
+  std::string m;
+  try {
+    parse_case(minimal, "m.toml", {"initial.type=shear_layer", "initial.modes_z=1"});
+  } catch (const CaseError& e) {
+    m = e.what();
+  }
+  EXPECT_NE(m.find("initial.modes_z"), std::string::npos) << m;
+}
+
 TEST(CaseGeometry, FluidCellRuleAndRigidWallVelocity) {
   std::string text = minimal + "[[obstacle]]\nshape = \"disc\"\ncenter = [1.0, 0.5]\nradius = 0.1\nangular_velocity = -10.0\n";
   Case c = parse_case(text, "m.toml");

@@ -3,7 +3,9 @@
 // matched mesh's cells and the written initial and inflow fields read back from disk.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -86,6 +88,28 @@ TEST(FoamCaseChecks, CaseFileRefusalsNameTheKey) {
   EXPECT_NE(m.find("inflow"), std::string::npos) << m;
 }
 
+TEST(FoamCaseChecks, Bodyfitted3DNeedsOneZCylinderOrOneSphere) {
+  // A cylinder along x cannot be the extruded O-grid: the axis is named.
+  std::string m = message_of([] { check_foam_case(shipped("channel_3d", {"obstacle.0.axis=[1.0, 0.0, 0.0]",
+                                                                        "obstacle.0.center=[0.5, 0.2, 0.205]"}),
+                                                  {FoamMesh::bodyfitted, 1}); });
+  EXPECT_NE(m.find("obstacle[0].axis"), std::string::npos) << m;
+  // A box has no body-fitted mesh in 3D.
+  const Case tg = shipped("taylor_green_3d", {"domain.cells=[10, 10, 10]"});
+  m = message_of([&] {
+    check_foam_case(parse_case(tg.resolved_toml + "\n[[obstacle]]\nname = \"block\"\nshape = \"box\"\ncenter = [3.0, 3.0, 3.0]\n"
+                                                  "size = [1.0, 1.0, 1.0]\n", "tg3d_box.toml"),
+                    {FoamMesh::bodyfitted, 1});
+  });
+  EXPECT_NE(m.find("openfoam.mesh"), std::string::npos) << m;
+  EXPECT_NE(m.find("\"sphere\""), std::string::npos) << m;
+  // A sphere one cell from a side leaves snappy no room.
+  m = message_of([] { check_foam_case(shipped("vortex_sheet_3d", {"obstacle.0.center=[1.0, 0.17, 0.5]"}), {FoamMesh::bodyfitted, 1}); });
+  EXPECT_NE(m.find("obstacle[0].center"), std::string::npos) << m;
+  EXPECT_NO_THROW(check_foam_case(shipped("channel_3d"), {FoamMesh::bodyfitted, 1}));
+  EXPECT_NO_THROW(check_foam_case(shipped("vortex_sheet_3d"), {FoamMesh::bodyfitted, 1}));
+}
+
 // ---- mesh planning (no OpenFOAM needed) ---------------------------------------------------
 
 // A graded edge must fill its length exactly with cells starting at `first`, growing
@@ -109,6 +133,33 @@ TEST(FoamMesh, BodyfittedChannelHas128FacesOnTheCylinderAndAbout12kCells) {
   EXPECT_GT(m.cells, 11000u);
   EXPECT_LT(m.cells, 14000u);
   EXPECT_DOUBLE_EQ(m.thickness, c.domain.h());
+}
+
+// The 3D O-grid is the 2D one extruded in layers of the O-grid box's cell size through the
+// channel, with walls (not an empty pair) on the z sides.
+TEST(FoamMesh, BodyfittedChannel3DIsThe2DOgridExtrudedInZ) {
+  Case c3 = shipped("channel_3d");
+  MeshPlan m3 = plan_mesh(c3, FoamMesh::bodyfitted);
+  Case c2 = shipped("channel_2d", {"domain.size=[2.46, 0.41]", "domain.cells=[192, 32]", "obstacle.0.center=[0.5, 0.2]",
+                                   "openfoam.obstacle_faces=64"});
+  MeshPlan m2 = plan_mesh(c2, FoamMesh::bodyfitted);
+  const double ds = 2 * 0.1 / (64 / 4);  // O-grid box of half-width 2R, 16 cells per side
+  const std::size_t nz = static_cast<std::size_t>(std::lround(0.41 / ds));
+  EXPECT_EQ(m3.cells, m2.cells * nz);
+  EXPECT_EQ(m3.thickness, 0.0);
+  EXPECT_EQ(std::count(m3.patches.begin(), m3.patches.end(), front_and_back), 0);
+  for (const char* side : {"z_min", "z_max"}) EXPECT_EQ(std::count(m3.patches.begin(), m3.patches.end(), side), 1) << side;
+}
+
+TEST(FoamMesh, SnappySphereRefinesToPutObstacleFacesAroundTheEquator) {
+  // R = 0.15, h = 1/32: 30.2 cells around at level 0; 100 asked -> level 2 (121).
+  Case c = shipped("vortex_sheet_3d", {"openfoam.mesh=\"bodyfitted\"", "openfoam.obstacle_faces=100"});
+  MeshPlan m = plan_mesh(c, FoamMesh::bodyfitted);
+  ASSERT_TRUE(m.uses_snappy);
+  EXPECT_EQ(m.cells, 0u);
+  EXPECT_EQ(sphere_refinement_level(c, c.obstacles[0]), 2);
+  EXPECT_EQ(sphere_refinement_level(shipped("vortex_sheet_3d", {"openfoam.obstacle_faces=28"}), c.obstacles[0]), 0);
+  EXPECT_EQ(sphere_refinement_level(shipped("vortex_sheet_3d", {"openfoam.obstacle_faces=4096"}), c.obstacles[0]), max_sphere_level);
 }
 
 TEST(FoamMesh, MatchedPlanKeepsExactlyTheFluidCells) {
@@ -252,6 +303,69 @@ TEST(FoamOpenFoam, InflowPatchIsTheParabolicProfileAtFaceCentres) {
       EXPECT_EQ(values[i][1], 0.0);
     }
   }
+}
+
+// The extruded O-grid passes checkMesh, has the planned cells, the cylinder's faces on the
+// circle (a face centre lies R cos(pi/N) from the axis, N faces around) in every z layer,
+// and the 3D product inflow profile 16 Um s (1 - s) t (1 - t) at its inflow face centres.
+TEST(FoamOpenFoam, ExtrudedOgridPassesCheckMeshWithTheCylinderOnItsFaces) {
+  Case c = shipped("channel_3d", {"domain.cells=[48, 8, 8]", "openfoam.obstacle_faces=16"});
+  FoamCase fc = write_foam_case(c, {FoamMesh::bodyfitted, 1}, scratch("ogrid3d"));
+  FoamFieldValues C = build_mesh(c, fc);  // throws if checkMesh reports a failed check
+  EXPECT_EQ(C.internal.size(), fc.mesh.cells);
+  const double R = 0.05, N = 16;
+  const auto& wall = C.patches.at("cylinder");
+  const std::size_t nz = static_cast<std::size_t>(std::lround(0.41 / (0.2 / 4)));
+  EXPECT_EQ(wall.size(), 16 * nz);
+  for (auto& x : wall) {
+    const double r = std::hypot(x[0] - 0.5, x[1] - 0.2);
+    EXPECT_GT(r, R * std::cos(std::numbers::pi / N) * (1 - 1e-6));
+    EXPECT_LE(r, R * (1 + 1e-9));
+    EXPECT_GT(x[2], 0.0);
+    EXPECT_LT(x[2], 0.41);
+  }
+  for (auto [side, z] : {std::pair{"z_min", 0.0}, {"z_max", 0.41}})
+    for (auto& x : C.patches.at(side)) ASSERT_NEAR(x[2], z, 1e-9) << side;
+  write_initial_fields(c, fc, C);
+  FoamFieldValues U = read_foam_field(fc.dir / "0/U");
+  const auto& faces = C.patches.at("x_min");
+  const auto& values = U.patches.at("x_min");
+  ASSERT_EQ(faces.size(), values.size());
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    const double s = faces[i][1] / 0.41, t = faces[i][2] / 0.41;
+    EXPECT_NEAR(values[i][0], 0.45 * 16 * s * (1 - s) * t * (1 - t), 1e-8);
+  }
+}
+
+// snappyHexMesh on the searchableSphere: checkMesh passes, no cell centre inside the sphere,
+// the sphere's faces lie on it, and the prism layers were added (snappy's own summary).
+TEST(FoamOpenFoam, SnappySpherePassesCheckMeshWithLayers) {
+  Case c = shipped("vortex_sheet_3d", {"domain.cells=[32, 16, 16]", "openfoam.obstacle_faces=32"});
+  FoamCase fc = write_foam_case(c, {FoamMesh::bodyfitted, 1}, scratch("snappy_sphere"));
+  FoamFieldValues C = build_mesh(c, fc);
+  const Vec3d centre{1.0, 0.5, 0.5};
+  const double R = 0.15;
+  auto distance = [&](const Vec3d& x) { return std::hypot(x[0] - centre[0], x[1] - centre[1], x[2] - centre[2]); };
+  for (auto& x : C.internal) ASSERT_GT(distance(x), R) << x[0] << " " << x[1] << " " << x[2];
+  const auto& wall = C.patches.at("sphere");
+  ASSERT_GT(wall.size(), 100u);
+  ASSERT_EQ(sphere_refinement_level(c, c.obstacles[0]), 2);  // 2 pi R / h = 15: 30 at level 1, 60 >= 32 at level 2
+  const double h2 = c.domain.h() / 4;
+  for (auto& x : wall) EXPECT_NEAR(distance(x), R, 0.1 * h2);
+  // "sphere <faces> <layers> <thickness> <%>" in the layer summary: most faces got all 3.
+  std::ifstream log(fc.dir / "log.snappyHexMesh");
+  double layers = -1;
+  for (std::string line; std::getline(log, line);) {
+    std::istringstream w(line);
+    std::string name;
+    double faces = 0, n = 0;
+    if (w >> name >> faces >> n && name == "sphere") layers = n;
+  }
+  EXPECT_GT(layers, 2.0) << "average layers on the sphere";
+  write_initial_fields(c, fc, C);  // the rotating wall on the snapped patch
+  std::ifstream u(fc.dir / "0/U");
+  std::string text((std::istreambuf_iterator<char>(u)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("rotatingWallVelocity"), std::string::npos);
 }
 
 // A broken dictionary stops the run with OpenFOAM's own message and the log's tail.
