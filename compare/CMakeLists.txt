@@ -18,3 +18,10 @@ target_link_libraries(mpapic_compare
   PUBLIC mpapic_data_formats ${VTK_LIBRARIES}
   PRIVATE PkgConfig::FFTW3 Eigen3::Eigen)
 vtk_module_autoinit(TARGETS mpapic_compare MODULES ${VTK_LIBRARIES})
+
+# The 512^3 DNS curve of the Taylor-Green vortex at Re 1600 (benchmarks.cpp, "dissipation"),
+# compiled in from its one copy, tests/reference/tgv_re1600_dns.csv: compare needs no data path.
+set(MPAPIC_TGV_DNS ${PROJECT_SOURCE_DIR}/tests/reference/tgv_re1600_dns.csv)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${MPAPIC_TGV_DNS})
+file(READ ${MPAPIC_TGV_DNS} MPAPIC_TGV_DNS_TEXT)
+configure_file(tgv_re1600_dns.inc.in ${CMAKE_BINARY_DIR}/generated/tgv_re1600_dns.inc @ONLY)

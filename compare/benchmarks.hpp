@@ -40,4 +40,39 @@ nlohmann::json benchmark_of(const std::filesystem::path& run_dir, const Case& c,
 nlohmann::json probes_of(const std::filesystem::path& run_dir, const Case& c, double from, const std::string& label,
                          std::vector<SpectrumRow>& rows);
 
+// ---- The decay of the 3D Taylor-Green vortex (initial.type = "taylor_green_vortex") ----
+// compare/benchmarks.md: E(t) = 1/2 <|u|^2>, the dissipation eps = -dE/dt and 2 nu <Z>
+// (Z = 1/2 <|omega|^2>, equal to eps for a resolved incompressible periodic flow), their
+// peaks and their errors against the 512^3 spectral DNS at Re = 1600.
+
+// A decay curve per unit volume: time, kinetic energy, -dE/dt, enstrophy 1/2 <|omega|^2>.
+struct DecayCurve {
+  std::vector<double> time, kinetic_energy, dissipation, enstrophy;
+};
+// Parses the CSV of tests/reference/tgv_re1600_dns.csv ('#' comments, the header
+// time,kinetic_energy,dissipation,enstrophy, then rows). Throws std::runtime_error naming
+// `name` and the line on anything else.
+DecayCurve parse_decay_csv(const std::string& text, const std::string& name);
+// The DNS of van Rees et al. 2011 (HiOCFD case C3.5), compiled in from that file.
+const DecayCurve& taylor_green_re1600_dns();
+
+// df/dt at every sample, second order on non-uniform times (three-point Lagrange; one-sided
+// at the ends). Fewer than 2 samples: empty; 2: the difference quotient at both.
+std::vector<double> time_derivative(const std::vector<double>& t, const std::vector<double>& f);
+// The largest sample, moved to the vertex of the parabola through it and its neighbours
+// when that is a maximum inside them (an interior peak between samples).
+struct Peak {
+  double time = 0, value = 0;
+};
+Peak peak_of(const std::vector<double>& t, const std::vector<double>& f);
+// Linear interpolation of (t, f) at x (clamped to the ends).
+double interpolate(const std::vector<double>& t, const std::vector<double>& f, double x);
+
+// JSON shape "dissipation" in data_formats/metrics.md; null unless the case starts from the
+// 3D Taylor-Green vortex. t, E and Z are one run's whole-domain frame series (NaN frames are
+// skipped). "reference" (the DNS peak, and the errors of this run against it) is filled when
+// the case is the DNS's: Re = velocity / nu = 1600 on the [0, 2 pi]^3 cube; else a note says why not.
+nlohmann::json dissipation_of(const std::vector<double>& t, const std::vector<double>& E, const std::vector<double>& Z,
+                              const Case& c);
+
 }  // namespace mpapic::compare

@@ -303,6 +303,18 @@ struct Flat {
   }
 };
 
+// The Taylor-Green decay's headline numbers (benchmarks.hpp dissipation_of) as flat metrics.
+void put_dissipation(const std::string& label, const json& d, Flat& flat) {
+  if (!d.is_object()) return;
+  flat.put(label, "dissipation_peak", d["peak"]["value"]);
+  flat.put(label, "dissipation_peak_time", d["peak"]["time"]);
+  flat.put(label, "enstrophy_dissipation_peak", d["enstrophy_peak"]["value"]);
+  flat.put(label, "enstrophy_dissipation_peak_time", d["enstrophy_peak"]["time"]);
+  if (!d["reference"].is_object()) return;
+  for (auto k : {"peak_ratio", "peak_time_shift", "dissipation_error_l2", "enstrophy_dissipation_error_l2", "kinetic_energy_error_l2"})
+    if (d["reference"].contains(k)) flat.put(label, std::string("dns_") + k, d["reference"][k]);
+}
+
 json run_document(const Inputs& in, const Timeline& tl, const Measured& ms, std::size_t r, Flat& flat,
                   std::vector<SpectrumRow>& spectrum_rows) {
   const RunSeries& run = *in.runs[r];
@@ -353,6 +365,9 @@ json run_document(const Inputs& in, const Timeline& tl, const Measured& ms, std:
   if (bench.is_object())
     for (auto k : {"cd_mean", "cd_max", "cl_max", "cl_amplitude", "strouhal"}) flat.put(run.label, k, bench[k]);
   rd["probes"] = probes_of(run.dir, in.cs, from, run.label, spectrum_rows);
+  rd["dissipation"] = dissipation_of(tl.times, rm.series[0].at("kinetic_energy"), rm.series[0].at("enstrophy"),
+                                     in.recorded[r] ? in.recorded[r]->c : in.cs);
+  put_dissipation(run.label, rd["dissipation"], flat);
   return rd;
 }
 

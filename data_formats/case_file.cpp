@@ -437,7 +437,7 @@ void read_sections(TableReader& root, Case& c) {
                                     {{"rest", InitialType::rest}, {"uniform", InitialType::uniform},
                                      {"taylor_green", InitialType::taylor_green}, {"shear_layer", InitialType::shear_layer},
                                      {"double_shear_layer", InitialType::double_shear_layer},
-                                     {"abc", InitialType::abc}});
+                                     {"abc", InitialType::abc}, {"taylor_green_vortex", InitialType::taylor_green_vortex}});
     in.velocity = r.number("velocity", 1.0);
     in.microrotation = r.number("microrotation", 0.0);
     in.direction = r.vec("direction", Vec3d{1, 0, 0}, dim);
@@ -451,6 +451,11 @@ void read_sections(TableReader& root, Case& c) {
     in.perturbation = r.non_negative("perturbation", in.perturbation);
     in.modes = r.bounded("modes", 1, 1, INT_MAX);
     if (in.type == InitialType::abc && dim != 3) r.fail("type", "\"abc\" only in 3D (domain.dim = 3)");
+    if (in.type == InitialType::taylor_green_vortex && dim != 3)
+      r.fail("type", "\"taylor_green_vortex\" only in 3D (domain.dim = 3; the 2D vortex is \"taylor_green\")");
+    // The 3D vortex has no exact microrotation partner: it starts with w = 0, so a B(0) would be ignored.
+    if (in.type == InitialType::taylor_green_vortex && in.microrotation != 0)
+      r.fail("microrotation", "0 with type \"taylor_green_vortex\" (it starts without microrotation)");
     r.finish();
   }
   if (const toml::table* t = root.table("inflow")) {

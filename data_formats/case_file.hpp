@@ -111,11 +111,13 @@ struct TimeSpec {
   double checkpoint_interval = 0.0;  // simulated time between checkpoints; 0: none (a signal still writes one)
 };
 
-enum class InitialType { rest, uniform, taylor_green, shear_layer, double_shear_layer, abc };
+// taylor_green: the 2D vortex (laid in a plane in 3D); taylor_green_vortex: the 3D Taylor & Green (1937)
+// vortex of the Re 1600 benchmark (Brachet et al. 1983), u = V0 (sin x cos y cos z, -cos x sin y cos z, 0).
+enum class InitialType { rest, uniform, taylor_green, shear_layer, double_shear_layer, abc, taylor_green_vortex };
 
 struct InitialSpec {
   InitialType type = InitialType::rest;
-  double velocity = 1.0;       // amplitude: TG A(0), shear-layer U, uniform speed
+  double velocity = 1.0;       // amplitude: TG A(0), TGV V0, shear-layer U, uniform speed
   double microrotation = 0.0;  // TG B(0)
   Vec3d direction{1, 0, 0};    // uniform flow direction (normalised)
   std::string plane = "xy";    // TG plane in 3D: xy | yz | zx

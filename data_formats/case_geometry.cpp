@@ -44,6 +44,12 @@ Vec3d initial_velocity(const Case& c, const Vec3d& x) {
       return {A * std::sin(x[2]) + C * std::cos(x[1]), B * std::sin(x[0]) + A * std::cos(x[2]),
               C * std::sin(x[1]) + B * std::cos(x[0])};
     }
+    case InitialType::taylor_green_vortex:
+      // The 3D Taylor & Green (1937) vortex, u = V0 (sin x cos y cos z, -cos x sin y cos z, 0):
+      // divergence-free, periodic on [0, 2 pi]^3, and not a steady or self-similar solution in 3D
+      // (vortex stretching makes it turbulent; at Re = V0 L / nu = 1600 its dissipation peaks near t = 9).
+      return {in.velocity * std::sin(x[0]) * std::cos(x[1]) * std::cos(x[2]),
+              -in.velocity * std::cos(x[0]) * std::sin(x[1]) * std::cos(x[2]), 0};
     case InitialType::shear_layer: {
       // u = U tanh((y - yc)/delta); v = eps U sin(2 pi m x / Lx) exp(-((y - yc)/(4 delta))^2).
       const double yc = d.origin[1] + 0.5 * d.size[1];

@@ -704,6 +704,65 @@ def benchmark_section(d):
     return section("Benchmark", body, "benchmark")
 
 
+def dissipation_section(d, figs, cols):
+    """The decay of the 3D Taylor-Green vortex (metrics.md DISSIPATION, compare/benchmarks.md):
+    -dE/dt and 2 nu Z of every run over time against the DNS, and their peaks and errors.
+    None when no run has it (any other initial field)."""
+    runs = [(r.get("label", "?"), r.get("dissipation")) for r in d.runs if isinstance(r.get("dissipation"), dict)]
+    if not runs:
+        return None
+    dns = next((x["reference"] for _, x in runs if isinstance(x.get("reference"), dict)), None)
+    fig, (ax_e, ax_k) = plt.subplots(1, 2, figsize=(12, 4.2))
+    if dns and isinstance(dns.get("curve"), dict):
+        # The DNS over the runs' time range (and a tenth more), so a short run is not a speck.
+        end = 1.1 * max((max(x["time"]) for _, x in runs if x.get("time")), default=float("inf"))
+        c = dns["curve"]
+        keep = [i for i, t in enumerate(c["time"]) if t <= end]
+        ax_e.plot([c["time"][i] for i in keep], [c["dissipation"][i] for i in keep], color="0.55", lw=4, alpha=0.6,
+                  label="DNS 512³ (−dE/dt)")
+        ax_k.plot([c["time"][i] for i in keep], [c["kinetic_energy"][i] for i in keep], color="0.55", lw=4, alpha=0.6,
+                  label="DNS 512³")
+    for lab, x in runs:
+        col = cols.get(lab, "tab:blue")
+        ax_e.plot(x["time"], x["dissipation"], color=col, lw=1.6, label=f"{lab}: −dE/dt")
+        ax_e.plot(x["time"], x["enstrophy_dissipation"], color=col, lw=1.2, ls="--", label=f"{lab}: 2ν⟨Z⟩")
+        ax_k.plot(x["time"], x["kinetic_energy"], color=col, lw=1.6, label=lab)
+    ax_e.set_title("dissipation: −dE/dt (solid) and 2ν⟨Z⟩ (dashed)")
+    ax_e.set_ylabel("ε (per unit mass)")
+    ax_k.set_title("kinetic energy E = ½⟨|u|²⟩")
+    ax_k.set_ylabel("E (per unit mass)")
+    for ax in (ax_e, ax_k):
+        ax.set_xlabel("t")
+        ax.grid(True, alpha=0.25)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    img = figs.save(fig, "dissipation.png", "dissipation rate and kinetic energy of every run against the DNS")
+
+    def peak(p):
+        return f"{fmt(p.get('value'))} at t = {fmt(p.get('time'), 3)}" if isinstance(p, dict) else "–"
+
+    rows = []
+    if dns:
+        rows.append(["DNS (van Rees et al. 2011)", peak(dns.get("peak")), peak(dns.get("peak")), "1", "0", "–", "–", "–"])
+    for lab, x in runs:
+        r = x.get("reference") if isinstance(x.get("reference"), dict) else {}
+        rows.append([html.escape(lab), peak(x.get("peak")), peak(x.get("enstrophy_peak")), fmt(r.get("peak_ratio")),
+                     fmt(r.get("peak_time_shift"), 3), fmt(r.get("dissipation_error_l2")),
+                     fmt(r.get("enstrophy_dissipation_error_l2")), fmt(r.get("kinetic_energy_error_l2"))])
+    body = img + table(["run", "peak −dE/dt", "peak 2ν⟨Z⟩", "peak / DNS", "peak t − DNS", "L2 error −dE/dt",
+                        "L2 error 2ν⟨Z⟩", "L2 error E"], rows, "num")
+    notes = sorted({x.get("reference_note") for _, x in runs if x.get("reference_note")})
+    if notes:
+        body += "<p>No DNS comparison: " + html.escape("; ".join(notes)) + ".</p>"
+    src = html.escape(dns.get("source", "")) if dns else ""
+    intro = ("−dE/dt from each run's kinetic-energy history (second-order differences between frames) is all the "
+             "energy the run removes, the scheme's included; 2ν⟨Z⟩ from its enstrophy is the resolved viscous part. "
+             "They agree in a resolved run (in the DNS to 1e-4); where 2ν⟨Z⟩ falls below −dE/dt the grid cannot hold the "
+             "small scales and the numerical dissipation takes the rest. L2 errors are relative, over the frames inside "
+             "the DNS's t = 0..20" + (f"; DNS: {src}" if src else "") + " (compare/benchmarks.md).")
+    return section("Taylor-Green decay against the DNS", body, "dissipation", intro)
+
+
 def images_section(d, figs):
     parts = field_figures(d, figs)
     if not parts:
@@ -913,6 +972,7 @@ def write_report(run_dir, against, script_args):
         images_section(d, figs),
         budget_section(d, budget_figure(d, figs, cols)),
         benchmark_section(d),
+        dissipation_section(d, figs, cols) or "",
         summary_section(d),
         record_section(d),
         parameters_section(d),
@@ -921,7 +981,9 @@ def write_report(run_dir, against, script_args):
         sections.append(against_section(d, other))
     sections.append(provenance_section(d, script_args))
     anchors = [("added", "added turbulence"), ("spectra", "spectra"), ("series", "time series"), ("pdf", "PDFs"),
-               ("images", "fields"), ("budget", "energy budget"), ("benchmark", "benchmark"), ("summary", "statistics"),
+               ("images", "fields"), ("budget", "energy budget"), ("benchmark", "benchmark")] + \
+              ([("dissipation", "TG decay")] if any(isinstance(r.get("dissipation"), dict) for r in d.runs) else []) + [
+               ("summary", "statistics"),
                ("record", "runs"), ("parameters", "parameters")] + ([("against", "against B")] if other else []) + \
               [("provenance", "provenance")]
     nav = " ".join(f'<a href="#{a}">{t}</a>' for a, t in anchors)

@@ -30,7 +30,7 @@ add_test(NAME pair_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_batch.sh 
 # MPAPIC_UPDATE_REFERENCES=1 ctest -R pair_ci). Each uses both cores: one at a time.
 # Measured on 2 shared cores: vortex_sheet_2d_ci 25-50 s; channel_2d_ci 15 min under load 6-10,
 # 4 min at load 4 with the OpenFOAM reference reused (over the 3 min budget; ctest -LE pair_ci skips them).
-foreach(name vortex_sheet_2d_ci channel_2d_ci)
+foreach(name vortex_sheet_2d_ci channel_2d_ci taylor_green_3d_re1600_ci)
   if(EXISTS ${PROJECT_SOURCE_DIR}/tests/reference/${name}.json)
     add_test(NAME pair_ci_${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_ci.sh $<TARGET_FILE:mpapic>
              ${PROJECT_SOURCE_DIR} ${name} ${PROJECT_BINARY_DIR}/tests/pair_ci)

@@ -9,6 +9,7 @@
 
 #include "compare/benchmarks.hpp"
 #include "compare/compare_runs.hpp"
+#include "tests/support/case_text.hpp"
 
 namespace fs = std::filesystem;
 constexpr double pi = std::numbers::pi;
@@ -99,4 +100,92 @@ reference = { velocity = 1.0, length = 0.1 }
     EXPECT_NE(std::string(e.what()).find("forces.csv:2"), std::string::npos) << e.what();
   }
   fs::remove_all(dir);
+}
+
+// ---- the decay of the 3D Taylor-Green vortex (benchmarks.hpp dissipation_of) ----
+
+// The derivative is exact for quadratics on uneven times (second order), the peak of a
+// sampled parabola is its vertex: both fail if a weight or a sign is wrong.
+TEST(TaylorGreenDecay, DerivativeAndPeakAreExactForParabolas) {
+  std::vector<double> t{0, 0.3, 0.5, 1.1, 1.4, 2.0}, f, df;
+  for (double x : t) f.push_back(0.5 - 0.7 * (x - 1.23) * (x - 1.23)), df.push_back(-1.4 * (x - 1.23));
+  auto d = mpapic::compare::time_derivative(t, f);
+  ASSERT_EQ(d.size(), t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) EXPECT_NEAR(d[i], df[i], 1e-12) << i;
+  auto p = mpapic::compare::peak_of(t, f);
+  EXPECT_NEAR(p.time, 1.23, 1e-12);
+  EXPECT_NEAR(p.value, 0.5, 1e-12);
+}
+
+// The shipped DNS table is what its header says: E(0) = 1/8 and Z(0) = 3/8 (the initial
+// field's integrals), dissipation = -dE/dt of its own energies (0.5 % where the curve bends
+// most at 0.05 spacing) and = 2 nu Z (the identity of a periodic incompressible flow, 1e-4),
+// and the peak of -dE/dt, 0.01286 at t = 8.97 (the full 0.01 table's 0.012857528 at 8.97).
+TEST(TaylorGreenDecay, TheDnsTableIsSelfConsistent) {
+  const auto& dns = mpapic::compare::taylor_green_re1600_dns();
+  ASSERT_EQ(dns.time.size(), 401u);
+  EXPECT_DOUBLE_EQ(dns.kinetic_energy[0], 0.125);
+  EXPECT_DOUBLE_EQ(dns.enstrophy[0], 0.375);
+  auto d = mpapic::compare::time_derivative(dns.time, dns.kinetic_energy);
+  for (std::size_t i = 1; i + 1 < dns.time.size(); ++i) {
+    EXPECT_NEAR(-d[i] / dns.dissipation[i], 1.0, 5e-3) << dns.time[i];
+    EXPECT_NEAR(dns.dissipation[i] / (2.0 / 1600 * dns.enstrophy[i]), 1.0, 1e-4) << dns.time[i];
+  }
+  auto p = mpapic::compare::peak_of(dns.time, dns.dissipation);
+  EXPECT_NEAR(p.time, 8.97, 0.01);
+  EXPECT_NEAR(p.value, 0.0128575, 2e-6);
+}
+
+TEST(TaylorGreenDecay, ParseRefusesMalformedTables) {
+  using mpapic::compare::parse_decay_csv;
+  const std::string ok = "# c\ntime,kinetic_energy,dissipation,enstrophy\n0,1,2,3\n1,1,2,3\n2,1,2,3\n";
+  EXPECT_EQ(parse_decay_csv(ok, "x.csv").time.size(), 3u);
+  auto message = [&](const std::string& text) {
+    try {
+      parse_decay_csv(text, "x.csv");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message("t,E\n0,1\n").find("x.csv:1: expected the header"), std::string::npos);
+  EXPECT_NE(message(ok + "3,1,x,3\n").find("x.csv:6: expected 4 numbers"), std::string::npos) << message(ok + "3,1,x,3\n");
+  EXPECT_NE(message(ok + "1.5,1,2,3\n").find("times increasing"), std::string::npos);
+}
+
+// A run that follows the DNS exactly scores (almost) zero error and the DNS's peak; one
+// whose energy decays 10 % faster everywhere (E = E0 - 1.1 (E0 - E_dns)) has a dissipation
+// 10 % high: peak ratio 1.1 and a relative L2 error of 0.1, but a 2 nu Z that still matches.
+// Frames every 0.25 (the case's spacing) smooth the DNS's sharp peak: its -dE/dt from
+// those frames peaks 0.7 % low (measured 0.9930), hence the 1 % on the peak ratios.
+// Without Re = 1600 the reference is left out and the note says why.
+TEST(TaylorGreenDecay, ErrorsAgainstTheDns) {
+  const auto& dns = mpapic::compare::taylor_green_re1600_dns();
+  mpapic::Case c = mpapic::parse_case(mpapic::test_support::taylor_green_vortex(16), "tgv.toml");
+  std::vector<double> t, E, Efast, Z;
+  for (double x = 0; x <= 19.9; x += 0.25) {
+    t.push_back(x);
+    E.push_back(mpapic::compare::interpolate(dns.time, dns.kinetic_energy, x));
+    Efast.push_back(0.125 - 1.1 * (0.125 - E.back()));
+    Z.push_back(mpapic::compare::interpolate(dns.time, dns.enstrophy, x));
+  }
+  nlohmann::json same = mpapic::compare::dissipation_of(t, E, Z, c);
+  ASSERT_TRUE(same["reference"].is_object()) << same.dump();
+  EXPECT_NEAR(same["reference"]["peak_ratio"].get<double>(), 1.0, 0.01);
+  EXPECT_NEAR(same["reference"]["peak_time_shift"].get<double>(), 0.0, 0.05);
+  EXPECT_LT(same["reference"]["dissipation_error_l2"].get<double>(), 0.005);
+  EXPECT_LT(same["reference"]["kinetic_energy_error_l2"].get<double>(), 1e-4);
+  EXPECT_LT(same["reference"]["enstrophy_dissipation_error_l2"].get<double>(), 0.005);
+
+  nlohmann::json fast = mpapic::compare::dissipation_of(t, Efast, Z, c);
+  EXPECT_NEAR(fast["reference"]["peak_ratio"].get<double>(), 1.1, 0.011);
+  EXPECT_NEAR(fast["reference"]["dissipation_error_l2"].get<double>(), 0.1, 0.006);
+  EXPECT_LT(fast["reference"]["enstrophy_dissipation_error_l2"].get<double>(), 0.005);
+
+  mpapic::Case other = mpapic::parse_case(c.resolved_toml, "tgv.toml", {"fluid.nu=0.001"});
+  nlohmann::json off = mpapic::compare::dissipation_of(t, E, Z, other);
+  EXPECT_TRUE(off["reference"].is_null());
+  EXPECT_NE(off["reference_note"].get<std::string>().find("Re = velocity / nu = 1000"), std::string::npos);
+  mpapic::Case not_tgv = mpapic::parse_case(c.resolved_toml, "tgv.toml", {"initial.type=abc"});
+  EXPECT_TRUE(mpapic::compare::dissipation_of(t, E, Z, not_tgv).is_null());
 }

@@ -4,9 +4,12 @@
 
 #include <cmath>
 #include <filesystem>
+#include <numbers>
+#include <algorithm>
 
 #include "data_formats/case_file.hpp"
 #include "data_formats/case_geometry.hpp"
+#include "tests/support/case_text.hpp"
 
 using namespace mpapic;
 
@@ -116,6 +119,65 @@ TEST(CaseGeometry, TaylorGreenIsTheExactSolutionsInitialState) {
   EXPECT_DOUBLE_EQ(v[0], std::sin(0.3) * std::cos(1.1));
   EXPECT_DOUBLE_EQ(v[1], -std::cos(0.3) * std::sin(1.1));
   EXPECT_DOUBLE_EQ(initial_microrotation(c, x)[2], 0.5 * std::sin(0.3) * std::sin(1.1));
+}
+
+// The 3D Taylor-Green vortex of the Re 1600 benchmark: the field at a point, and the two
+// integrals its DNS reference starts from (tests/reference/tgv_re1600_dns.csv, t = 0):
+// E = 1/2 <|u|^2> = 1/8 and enstrophy 1/2 <|omega|^2> = 3/8 on the periodic cube, with
+// div u = 0. Midpoint sums of a trigonometric polynomial of degree 2 on 16 points per
+// period are exact, so both integrals hold to rounding; a field with w != 0, a missing
+// factor or the 2D vortex's (sin x cos y, -cos x sin y) fails one of them.
+const std::string tgv_case = test_support::taylor_green_vortex(16, 2.0, 1.0);
+
+TEST(CaseGeometry, TaylorGreenVortexIsTheBenchmarksInitialField) {
+  Case c = parse_case(tgv_case, "tgv.toml");
+  ASSERT_EQ(c.initial.type, InitialType::taylor_green_vortex);
+  Vec3d x{0.3, 1.1, 2.5};
+  Vec3d v = initial_velocity(c, x);
+  EXPECT_DOUBLE_EQ(v[0], 2.0 * std::sin(0.3) * std::cos(1.1) * std::cos(2.5));
+  EXPECT_DOUBLE_EQ(v[1], -2.0 * std::cos(0.3) * std::sin(1.1) * std::cos(2.5));
+  EXPECT_EQ(v[2], 0.0);
+  EXPECT_EQ(initial_microrotation(c, x), (Vec3d{0, 0, 0}));
+
+  // Vorticity and divergence by central differences of the analytic field (step d), the
+  // integrals by the midpoint rule on n^3 points.
+  const int n = 16;
+  const double L = 2 * std::numbers::pi, d = 1e-5;
+  auto u = [&](double a, double b, double e) { return initial_velocity(c, {a, b, e}); };
+  double energy = 0, enstrophy = 0, max_div = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        const double a = (i + 0.5) * L / n, b = (j + 0.5) * L / n, e = (k + 0.5) * L / n;
+        const Vec3d p = u(a, b, e);
+        energy += 0.5 * (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+        auto dd = [&](int comp, int axis) {
+          Vec3d lo{a, b, e}, hi{a, b, e};
+          lo[axis] -= d, hi[axis] += d;
+          return (u(hi[0], hi[1], hi[2])[comp] - u(lo[0], lo[1], lo[2])[comp]) / (2 * d);
+        };
+        const double wx = dd(2, 1) - dd(1, 2), wy = dd(0, 2) - dd(2, 0), wz = dd(1, 0) - dd(0, 1);
+        enstrophy += 0.5 * (wx * wx + wy * wy + wz * wz);
+        max_div = std::max(max_div, std::abs(dd(0, 0) + dd(1, 1) + dd(2, 2)));
+      }
+  energy /= n * n * n, enstrophy /= n * n * n;
+  EXPECT_NEAR(energy, 4.0 * 0.125, 1e-12);  // V0^2 / 8
+  EXPECT_NEAR(enstrophy, 4.0 * 0.375, 1e-8);  // 3 V0^2 / 8 (difference error ~d^2)
+  EXPECT_LT(max_div, 1e-8);
+}
+
+TEST(CaseFile, TaylorGreenVortexRefusesWhatItCannotMean) {
+  // Only in 3D: the message names the key, what is expected and the 2D type instead.
+  std::string e = error_of(minimal, {"initial.type=taylor_green_vortex"});
+  EXPECT_NE(e.find("initial.type: expected \"taylor_green_vortex\" only in 3D"), std::string::npos) << e;
+  EXPECT_NE(e.find("\"taylor_green\""), std::string::npos) << e;
+  // It starts with w = 0: a B(0) would be silently ignored, so it is refused.
+  e = error_of(tgv_case, {"initial.microrotation=0.5"});
+  EXPECT_NE(e.find("initial.microrotation: expected 0 with type \"taylor_green_vortex\""), std::string::npos) << e;
+  EXPECT_NE(e.find("got"), std::string::npos) << e;
+  e = error_of(tgv_case, {"initial.type=taylor_green_vortx"});
+  EXPECT_NE(e.find("initial.type"), std::string::npos) << e;
+  EXPECT_NE(e.find("taylor_green_vortex"), std::string::npos) << e;
 }
 
 TEST(CaseGeometry, FluidCellRuleAndRigidWallVelocity) {

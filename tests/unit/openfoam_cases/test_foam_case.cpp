@@ -224,6 +224,12 @@ TEST(FoamOpenFoam, InitialFieldIsTaylorGreenAtTheCellCentres) {
   expect_initial_field_is_analytic(shipped("taylor_green_2d", {"domain.cells=[16, 16]"}), FoamMesh::matched, "tg_field");
 }
 
+// The 3D Taylor-Green vortex (taylor_green_3d_re1600): foam_case.cpp writes
+// initial_velocity whatever the type, so the new type needs no generator code of its own.
+TEST(FoamOpenFoam, InitialFieldIsTheTaylorGreenVortexIn3D) {
+  expect_initial_field_is_analytic(shipped("taylor_green_3d_re1600", {"domain.cells=[8, 8, 8]"}), FoamMesh::matched, "tgv_field");
+}
+
 TEST(FoamOpenFoam, InitialFieldIsTheShearLayerOnBothMeshes) {
   Case c = shipped("vortex_sheet_2d", {"domain.cells=[32, 16]", "initial.perturbation=0.1"});
   expect_initial_field_is_analytic(c, FoamMesh::matched, "sheet_matched");

@@ -9,21 +9,11 @@
 
 #include "data_formats/case_file.hpp"
 #include "solver/simulation.hpp"
+#include "tests/support/case_text.hpp"
 
 namespace mpapic::test_cases {
 
-// Periodic box [0, 2 pi]^Dim with n cells per axis.
-inline std::string periodic_box(int dim, int n) {
-  std::ostringstream s;
-  s.precision(17);
-  const double L = 6.283185307179586;
-  s << "[domain]\ndim = " << dim << "\nsize = [" << L << ", " << L;
-  if (dim == 3) s << ", " << L;
-  s << "]\ncells = [" << n << ", " << n << (dim == 3 ? ", " + std::to_string(n) : "") << "]\n"
-    << "boundary = { x_min = \"periodic\", x_max = \"periodic\", y_min = \"periodic\", y_max = \"periodic\""
-    << (dim == 3 ? ", z_min = \"periodic\", z_max = \"periodic\"" : "") << " }\n";
-  return s.str();
-}
+using test_support::periodic_box;  // [0, 2 pi]^Dim, n cells per axis
 
 // Micropolar Taylor-Green vortex on a periodic box.
 inline Case taylor_green(int dim, int n, const std::string& model, double nu, double nu_t, double a0, double b0,
