@@ -4,6 +4,9 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
 #include <random>
 
 #include <vtkCellData.h>
@@ -13,8 +16,11 @@
 #include <vtkPoints.h>
 #include <vtkUnstructuredGrid.h>
 
+#include "compare/compare_runs.hpp"
+#include "compare/frame_measures.hpp"
 #include "compare/resample.hpp"
 #include "compare/spectra.hpp"
+#include "data_formats/grid_frame.hpp"
 
 using namespace mpapic::compare;
 
@@ -94,6 +100,81 @@ void BM_ResampleFrame(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ResampleFrame)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond)->Iterations(3);
+// One 3D frame measured for all three regions (gradient, Q, counts, moments, shell, line
+// and microrotation spectra): the ABC flow plus noise, every axis periodic.
+std::vector<double> abc_noise(const SampleGrid& g, double noise, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> nd;
+  const double k = 2 * std::numbers::pi / (g.n[0] * g.h);
+  std::vector<double> v(3 * g.size());
+  for (std::size_t p = 0; p < g.size(); ++p) {
+    auto x = g.point(p);
+    v[3 * p] = std::sin(k * x[2]) + std::cos(k * x[1]) + noise * nd(rng);
+    v[3 * p + 1] = std::sin(k * x[0]) + std::cos(k * x[2]) + noise * nd(rng);
+    v[3 * p + 2] = std::sin(k * x[1]) + std::cos(k * x[0]) + noise * nd(rng);
+  }
+  return v;
+}
+
+void BM_FrameMeasure3D(benchmark::State& state) {
+  SampleGrid g = periodic_grid(3, int(state.range(0)));
+  SampledFrame f;
+  f.velocity = abc_noise(g, 0.3, 1);
+  f.microrotation = abc_noise(g, 0.3, 2);
+  f.valid.assign(g.size(), 1);
+  RegionMasks masks = region_masks(g, f.valid, 3);
+  FrameMeasurer m(g, 0.25 * std::numbers::pi / g.h, 2.0, 4, {});
+  for (auto _ : state) benchmark::DoNotOptimize(m.measure(f, masks));
+  state.SetLabel(std::to_string(g.n[0]) + "^3, whole + bulk + band");
+}
+BENCHMARK(BM_FrameMeasure3D)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+// mpapic compare end to end in 3D: two APIC-format runs of 3 frames each (reading the .vti
+// files, measuring, images, Q volumes, writing metrics.json and the CSV files).
+void BM_CompareRuns3D(benchmark::State& state) {
+  const int n = int(state.range(0));
+  namespace fs = std::filesystem;
+  const fs::path root = fs::temp_directory_path() / ("mpapic_bench_compare_3d_" + std::to_string(n));
+  fs::remove_all(root);
+  fs::create_directories(root);
+  const double L = 2 * std::numbers::pi, h = L / n;
+  std::ofstream(root / "case.toml") << "[domain]\ndim = 3\nsize = [" << L << ", " << L << ", " << L << "]\ncells = [" << n << ", " << n
+                                    << ", " << n << "]\nboundary = { x_min = \"periodic\", x_max = \"periodic\", y_min = \"periodic\", "
+                                       "y_max = \"periodic\", z_min = \"periodic\", z_max = \"periodic\" }\n[time]\nend = 1.0\n"
+                                       "output_interval = 0.5\n";
+  SampleGrid g = periodic_grid(3, n);
+  g.h = h;
+  g.origin = {0.5 * h, 0.5 * h, 0.5 * h};
+  for (auto [name, seed] : {std::pair{"ref", 1u}, std::pair{"test", 2u}}) {
+    fs::create_directories(root / name);
+    std::vector<mpapic::PvdEntry> entries;
+    for (int s = 0; s < 3; ++s) {
+      mpapic::GridFrame f;
+      f.dim = 3;
+      f.cells = {n, n, n};
+      f.origin = {0.5 * h, 0.5 * h, 0.5 * h};
+      f.spacing = {h, h, h};
+      f.add("velocity", 3).values = abc_noise(g, 0.3, seed + 10 * s);
+      f.add("microrotation", 3).values = abc_noise(g, 0.1, seed + 10 * s + 5);
+      f.add("solid", 1);
+      const std::string file = "fields_0000" + std::to_string(s) + ".vti";
+      mpapic::write_vti(f, root / name / file);
+      entries.push_back({0.5 * s, file});
+    }
+    mpapic::write_pvd(entries, root / name / "fields.pvd");
+  }
+  for (auto _ : state) {
+    CompareOptions o;
+    o.reference = root / "ref";
+    o.tests = {root / "test"};
+    o.out = root / "out";
+    o.case_file = root / "case.toml";
+    run_compare(o);
+  }
+  state.SetLabel(std::to_string(n) + "^3, 2 runs x 3 frames");
+  fs::remove_all(root);
+}
+BENCHMARK(BM_CompareRuns3D)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond)->Iterations(1);
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -7,6 +7,7 @@
 #include <memory>
 #include <numbers>
 #include <set>
+#include <tuple>
 
 #include "compare/benchmarks.hpp"
 #include "compare/energy_budget.hpp"
@@ -149,23 +150,31 @@ Inputs open_inputs(const CompareOptions& opt) {
 // One run's frames, measured, and what its time means and PDFs need.
 struct RunMeasures {
   std::array<std::map<std::string, std::vector<double>>, 3> series;  // [region][key] per comparison time (NaN: null)
-  std::map<std::pair<std::string, Region>, Spectrum> spectrum_sum;   // (kind, region) over averaged frames
+  std::map<std::tuple<std::string, std::string, Region>, Spectrum> spectrum_sum;  // (kind, signal, region) over averaged frames
   int averaged = 0;
-  std::array<std::vector<float>, 3> pdf_pooled, pdf_last;
+  // Vorticity samples per [region][set] (compare/vortex_statistics.md, pdf.csv): set c < 3
+  // omega_c in 3D (omega_z alone as set 0 in 2D), set 3 |omega| (3D).
+  std::array<std::array<std::vector<float>, 4>, 3> pdf_pooled, pdf_last;
   std::vector<SpectrumRow> spectrum_rows;
   std::vector<std::vector<double>> image_omega;  // omega_z slice per image time
+  // 3D: |v| and |omega| slices per image time; Q over the whole grid at the last image
+  // time (masked points 0) with its vortex threshold over the whole region.
+  std::vector<std::vector<double>> image_speed, image_vorticity_magnitude;
+  std::vector<float> last_q;
+  std::optional<double> last_q_threshold;
 };
 
 struct Measured {
   std::vector<RunMeasures> run;
   std::vector<std::vector<std::uint8_t>> image_valid, image_bulk;  // slices per image time
+  std::vector<float> last_valid;  // 3D: the common mask over the whole grid at the last image time
   std::size_t fluid_points = 0, bulk_points = 0, band_points = 0;
-  double pdf_max = 0;
+  double pdf_max = 0, pdf_magnitude_max = 0;  // largest |omega_c| and |omega| over all runs and times
   std::size_t pdf_stride = 1;
 };
 
-void add_spectrum(std::map<std::pair<std::string, Region>, Spectrum>& sum, const FrameSpectrum& s) {
-  auto key = std::make_pair(s.kind, s.region);
+void add_spectrum(std::map<std::tuple<std::string, std::string, Region>, Spectrum>& sum, const FrameSpectrum& s) {
+  auto key = std::make_tuple(s.kind, s.signal, s.region);
   auto it = sum.find(key);
   if (it == sum.end()) {
     sum[key] = s.spectrum;
@@ -193,7 +202,7 @@ Measured measure_runs(Inputs& in, const Timeline& tl, const CompareOptions& opt)
   Measured ms;
   ms.run.resize(in.runs.size());
   const std::size_t n_avg = std::count(tl.averaged.begin(), tl.averaged.end(), true);
-  const std::size_t per_frame = (grid.dim == 2 ? 1 : 3) * grid.size();
+  const std::size_t per_frame = (grid.dim == 2 ? 1 : 4) * grid.size();
   ms.pdf_stride = std::max<std::size_t>(1, (per_frame * n_avg + 16000000 - 1) / 16000000);  // <= 16 M pooled samples
 
   for (std::size_t fi = 0; fi < tl.times.size(); ++fi) {
@@ -212,6 +221,7 @@ Measured measure_runs(Inputs& in, const Timeline& tl, const CompareOptions& opt)
     if (image) {
       ms.image_valid.push_back(slice_of(grid, valid, 1, 0));
       ms.image_bulk.push_back(slice_of(grid, masks[Region::bulk].empty() ? valid : masks[Region::bulk], 1, 0));
+      if (grid.dim == 3 && fi == tl.image_frames.back()) ms.last_valid.assign(valid.begin(), valid.end());
     }
 
     char head[96];
@@ -226,24 +236,51 @@ Measured measure_runs(Inputs& in, const Timeline& tl, const CompareOptions& opt)
           rm.series[std::size_t(g)][frame_keys[k]].push_back(m[g].value[k].value_or(std::nan("")));
       for (auto& s : m.spectra) {
         for (std::size_t i = 0; i < s.spectrum.k.size(); ++i)
-          rm.spectrum_rows.push_back({in.runs[r]->label, region_name(s.region), s.kind, "velocity", t, s.spectrum.k[i], s.spectrum.E[i]});
+          rm.spectrum_rows.push_back({in.runs[r]->label, region_name(s.region), s.kind, s.signal, t, s.spectrum.k[i], s.spectrum.E[i]});
         if (tl.averaged[fi]) add_spectrum(rm.spectrum_sum, s);
       }
       const bool last = fi + 1 == tl.times.size();
       for (Region g : all_regions) {
-        std::size_t counter = 0;
-        auto& pooled = rm.pdf_pooled[std::size_t(g)];
-        auto& final_frame = rm.pdf_last[std::size_t(g)];
-        if (last) final_frame.clear();
-        for_each_vorticity_sample(grid, m.omega, masks[g], [&](double w) {
-          ms.pdf_max = std::max(ms.pdf_max, std::abs(w));
-          if (tl.averaged[fi] && counter % ms.pdf_stride == 0) pooled.push_back(float(w));
-          if (last) final_frame.push_back(float(w));
-          ++counter;
-        });
+        const auto& mask = masks[g];
+        const int sets = grid.dim == 2 ? 1 : 4;
+        for (int set = 0; set < sets; ++set) {
+          std::size_t counter = 0;
+          auto& pooled = rm.pdf_pooled[std::size_t(g)][set];
+          auto& final_frame = rm.pdf_last[std::size_t(g)][set];
+          if (last) final_frame.clear();
+          double& top = set == 3 ? ms.pdf_magnitude_max : ms.pdf_max;
+          for (std::size_t p = 0; p < mask.size(); ++p) {
+            if (!mask[p]) continue;
+            const double* w = &m.omega[3 * p];
+            const double x = grid.dim == 2 ? w[2] : set < 3 ? w[set] : std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+            top = std::max(top, std::abs(x));
+            if (tl.averaged[fi] && counter % ms.pdf_stride == 0) pooled.push_back(float(x));
+            if (last) final_frame.push_back(float(x));
+            ++counter;
+          }
+        }
       }
       if (tl.averaged[fi]) ++rm.averaged;
-      if (image) rm.image_omega.push_back(slice_of(grid, m.omega, 3, 2));
+      if (image) {
+        rm.image_omega.push_back(slice_of(grid, m.omega, 3, 2));
+        if (grid.dim == 3) {
+          std::vector<double> speed(grid.size()), wmag(grid.size());
+          for (std::size_t p = 0; p < grid.size(); ++p) {
+            const double* v = &fr[r].velocity[3 * p];
+            const double* w = &m.omega[3 * p];
+            speed[p] = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+            wmag[p] = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+          }
+          rm.image_speed.push_back(slice_of(grid, speed, 1, 0));
+          rm.image_vorticity_magnitude.push_back(slice_of(grid, wmag, 1, 0));
+          if (fi == tl.image_frames.back()) {
+            rm.last_q.assign(m.q.begin(), m.q.end());
+            for (std::size_t p = 0; p < grid.size(); ++p)
+              if (!valid[p]) rm.last_q[p] = 0.0f;
+            rm.last_q_threshold = vortex_threshold(grid, m.q, m.omega, valid);
+          }
+        }
+      }
       char buf[160];
       std::snprintf(buf, sizeof buf, "  %s: KE %.4g, enstrophy %.4g, vortices %.0f", in.runs[r]->label.c_str(),
                     m[Region::whole]["kinetic_energy"].value_or(0), m[Region::whole]["enstrophy"].value_or(0),
@@ -407,24 +444,50 @@ std::string time_tag(double t) {
   return buf;
 }
 
+// A slice as numbers: x, y, in_bulk, then one column per run (empty: masked), x fastest.
+void write_slice_csv(const fs::path& file, const SampleGrid& g, const std::vector<std::uint8_t>& bulk,
+                     const std::vector<std::string>& labels, const std::vector<std::vector<double>>& panels) {
+  std::ostringstream f;
+  f << "x,y,bulk";
+  for (auto& l : labels) f << "," << l;
+  f << "\n";
+  for (int j = 0; j < g.n[1]; ++j)
+    for (int i = 0; i < g.n[0]; ++i) {
+      const std::size_t q = std::size_t(j) * g.n[0] + i;
+      f << csv_number(g.origin[0] + i * g.h) << "," << csv_number(g.origin[1] + j * g.h) << "," << int(bulk[q]);
+      for (auto& p : panels) f << "," << csv_number(p[q]);
+      f << "\n";
+    }
+  write_text_file(file, f.str());
+}
+
 // The slices as numbers (for the report's axes and colour bars) and as PNGs. Colour range
 // of the vorticity: the 99.5th percentile of |omega_z| over the bulk of every run; one
-// range for all difference panels at one time, from the bulk of all differences.
+// range for all difference panels at one time, from the bulk of all differences. 3D adds
+// the |v| and |omega| slices (numbers only; the report draws them) and, at the last image
+// time, each run's Q over the whole grid for the report's isosurfaces.
 json write_images(const Inputs& in, const Timeline& tl, const Measured& ms, const fs::path& out) {
   json images = json::array();
   std::vector<std::string> labels;
   for (auto& run : in.runs) labels.push_back(run->label);
   const SampleGrid& g = in.grid;
   constexpr double percentile = 0.995;
+  const json extent = {g.origin[0] - 0.5 * g.h, g.origin[0] + (g.n[0] - 0.5) * g.h, g.origin[1] - 0.5 * g.h,
+                       g.origin[1] + (g.n[1] - 0.5) * g.h};
+  const json slice_z = g.dim == 3 ? json(g.origin[2] + (g.n[2] / 2) * g.h) : json(nullptr);
   for (std::size_t ii = 0; ii < ms.image_valid.size(); ++ii) {
     const double t = tl.times[tl.image_frames[ii]];
     const auto& valid = ms.image_valid[ii];
-    std::vector<std::vector<double>> panels;
-    for (auto& rm : ms.run) {
-      panels.push_back(rm.image_omega[ii]);
-      for (std::size_t q = 0; q < valid.size(); ++q)
-        if (!valid[q]) panels.back()[q] = std::nan("");
-    }
+    auto masked_panels = [&](auto member) {
+      std::vector<std::vector<double>> panels;
+      for (auto& rm : ms.run) {
+        panels.push_back((rm.*member)[ii]);
+        for (std::size_t q = 0; q < valid.size(); ++q)
+          if (!valid[q]) panels.back()[q] = std::nan("");
+      }
+      return panels;
+    };
+    const std::vector<std::vector<double>> panels = masked_panels(&RunMeasures::image_omega);
     std::vector<const std::vector<double>*> all;
     for (auto& p : panels) all.push_back(&p);
     const double wmax = robust_range(all, ms.image_bulk[ii], percentile);
@@ -437,26 +500,13 @@ json write_images(const Inputs& in, const Timeline& tl, const Measured& ms, cons
     for (auto& d : diffs) dall.push_back(&d);
     const double dmax = robust_range(dall, ms.image_bulk[ii], percentile);
 
-    // images/vorticity_tT.csv: x, y, in_bulk, then omega_z of every run (empty: masked).
     const std::string csv = "images/vorticity_" + time_tag(t) + ".csv";
-    {
-      std::ostringstream f;
-      f << "x,y,bulk";
-      for (auto& l : labels) f << "," << l;
-      f << "\n";
-      for (int j = 0; j < g.n[1]; ++j)
-        for (int i = 0; i < g.n[0]; ++i) {
-          const std::size_t q = std::size_t(j) * g.n[0] + i;
-          f << csv_number(g.origin[0] + i * g.h) << "," << csv_number(g.origin[1] + j * g.h) << "," << int(ms.image_bulk[ii][q]);
-          for (auto& p : panels) f << "," << csv_number(p[q]);
-          f << "\n";
-        }
-      write_text_file(out / csv, f.str());
-    }
-    images.push_back({{"file", csv}, {"kind", "vorticity_slice"}, {"time", t}, {"runs", labels},
-                      {"range", {-wmax, wmax}}, {"difference_range", {-dmax, dmax}}, {"percentile", percentile},
-                      {"extent", {g.origin[0] - 0.5 * g.h, g.origin[0] + (g.n[0] - 0.5) * g.h, g.origin[1] - 0.5 * g.h,
-                                  g.origin[1] + (g.n[1] - 0.5) * g.h}}});
+    write_slice_csv(out / csv, g, ms.image_bulk[ii], labels, panels);
+    json entry = {{"file", csv}, {"kind", "vorticity_slice"}, {"time", t}, {"runs", labels},
+                  {"range", {-wmax, wmax}}, {"difference_range", {-dmax, dmax}}, {"percentile", percentile},
+                  {"extent", extent}};
+    if (g.dim == 3) entry["slice_z"] = slice_z;
+    images.push_back(entry);
     const std::string name = "images/vorticity_" + time_tag(t) + ".png";
     std::vector<std::string> titles;
     for (auto& l : labels) titles.push_back(l + "  t = " + number_tag(t));
@@ -468,6 +518,32 @@ json write_images(const Inputs& in, const Timeline& tl, const Measured& ms, cons
       images.push_back({{"file", dn}, {"kind", "vorticity_difference"}, {"time", t}, {"runs", {labels[r], labels[0]}},
                         {"range", {-dmax, dmax}}});
     }
+    if (g.dim != 3) continue;
+    // |v| and |omega| on the same slice, each on [0, its 99.5th percentile over the bulk].
+    for (auto [quantity, member] : {std::pair{"speed", &RunMeasures::image_speed},
+                                    std::pair{"vorticity_magnitude", &RunMeasures::image_vorticity_magnitude}}) {
+      const auto fields = masked_panels(member);
+      std::vector<const std::vector<double>*> fall;
+      for (auto& p : fields) fall.push_back(&p);
+      const std::string file = std::string("images/") + quantity + "_" + time_tag(t) + ".csv";
+      write_slice_csv(out / file, g, ms.image_bulk[ii], labels, fields);
+      images.push_back({{"file", file}, {"kind", "field_slice"}, {"quantity", quantity}, {"time", t}, {"runs", labels},
+                        {"range", {0.0, robust_range(fall, ms.image_bulk[ii], percentile)}}, {"percentile", percentile},
+                        {"extent", extent}, {"slice_z", slice_z}});
+    }
+  }
+  // Q over the whole grid at the last image time, one file per run (report: isosurfaces).
+  if (g.dim == 3 && !ms.last_valid.empty()) {
+    const double t = tl.times[tl.image_frames.back()];
+    for (std::size_t r = 0; r < ms.run.size(); ++r) {
+      const RunMeasures& rm = ms.run[r];
+      if (rm.last_q.empty()) continue;
+      const std::string file = "images/q_" + labels[r] + "_" + time_tag(t) + ".vti";
+      write_volume_vti(out / file, g, {{"q", rm.last_q}, {"valid", ms.last_valid}});
+      images.push_back({{"file", file}, {"kind", "q_field"}, {"time", t}, {"run", labels[r]},
+                        {"threshold", json_number(rm.last_q_threshold)},
+                        {"threshold_rule", "Q > <|Omega|^2> / 2 over the whole region (compare/vortex_statistics.md)"}});
+    }
   }
   return images;
 }
@@ -478,14 +554,21 @@ void write_outputs(const json& doc, const Inputs& in, const Timeline& tl, const 
                    int pdf_bins, const fs::path& out) {
   std::vector<SeriesRow> series_rows;
   std::vector<PdfRow> pdf_rows;
-  const double m = ms.pdf_max > 0 ? ms.pdf_max : 1.0;
-  const double width = 2 * m / pdf_bins;
-  auto pdf_of = [&](const std::vector<float>& samples, const std::string& label, Region g, std::optional<double> time) {
+  // Components on [-m, m], the magnitude on [0, mm]; one histogram per signal from the
+  // sample sets it pools (3D "vorticity": the three components).
+  const double m = ms.pdf_max > 0 ? ms.pdf_max : 1.0, mm = ms.pdf_magnitude_max > 0 ? ms.pdf_magnitude_max : 1.0;
+  auto pdf_of = [&](std::vector<const std::vector<float>*> sets, bool magnitude, const std::string& signal,
+                    const std::string& label, Region g, std::optional<double> time) {
+    const double lo = magnitude ? 0.0 : -m, width = (magnitude ? mm : 2 * m) / pdf_bins;
     std::vector<double> h(pdf_bins, 0.0);
-    for (float w : samples) h[std::clamp(int((w + m) / width), 0, pdf_bins - 1)] += 1;
+    std::size_t count = 0;
+    for (auto* samples : sets) {
+      for (float w : *samples) h[std::clamp(int((w - lo) / width), 0, pdf_bins - 1)] += 1;
+      count += samples->size();
+    }
     for (int b = 0; b < pdf_bins; ++b)
-      pdf_rows.push_back({label, region_name(g), time ? "frame" : "pooled", time, -m + (b + 0.5) * width,
-                          samples.empty() ? 0.0 : h[b] / (samples.size() * width)});
+      pdf_rows.push_back({label, region_name(g), time ? "frame" : "pooled", signal, time, lo + (b + 0.5) * width,
+                          count == 0 ? 0.0 : h[b] / (count * width)});
   };
   for (std::size_t r = 0; r < in.runs.size(); ++r) {
     const std::string& label = in.runs[r]->label;
@@ -502,12 +585,20 @@ void write_outputs(const json& doc, const Inputs& in, const Timeline& tl, const 
     spectrum_rows.insert(spectrum_rows.end(), rm.spectrum_rows.begin(), rm.spectrum_rows.end());
     for (auto& [key, s] : rm.spectrum_sum)
       for (std::size_t i = 0; i < s.k.size(); ++i)
-        spectrum_rows.push_back({label, region_name(key.second), key.first + "_mean", "velocity", std::nullopt, s.k[i],
-                                 s.E[i] / std::max(rm.averaged, 1)});
-    for (Region g : all_regions) {
-      pdf_of(rm.pdf_pooled[std::size_t(g)], label, g, std::nullopt);
-      pdf_of(rm.pdf_last[std::size_t(g)], label, g, tl.times.back());
-    }
+        spectrum_rows.push_back({label, region_name(std::get<2>(key)), std::get<0>(key) + "_mean", std::get<1>(key), std::nullopt,
+                                 s.k[i], s.E[i] / std::max(rm.averaged, 1)});
+    for (Region g : all_regions)
+      for (bool pooled : {true, false}) {
+        const auto& sets = (pooled ? rm.pdf_pooled : rm.pdf_last)[std::size_t(g)];
+        const std::optional<double> time = pooled ? std::nullopt : std::optional(tl.times.back());
+        if (in.grid.dim == 2) {
+          pdf_of({&sets[0]}, false, "vorticity", label, g, time);
+          continue;
+        }
+        pdf_of({&sets[0], &sets[1], &sets[2]}, false, "vorticity", label, g, time);
+        for (int c = 0; c < 3; ++c) pdf_of({&sets[c]}, false, std::string("vorticity_") + "xyz"[c], label, g, time);
+        pdf_of({&sets[3]}, true, "vorticity_magnitude", label, g, time);
+      }
   }
   write_json_file(doc, out / "metrics.json");
   write_series_csv(out / "series.csv", frame_keys, series_rows);
@@ -546,7 +637,9 @@ void run_compare(const CompareOptions& opt) {
                      {"k_cut", cs.compare.high_k_fraction * k_nyquist}, {"shell_width", 2 * std::numbers::pi / Lmax},
                      {"average_from", cs.compare.average_from}, {"wall_band", cs.compare.wall_band},
                      {"window", cs.compare.window.empty() ? json(nullptr) : json(cs.compare.window)},
-                     {"pdf_range", {-m, m}}, {"pdf_bins", opt.pdf_bins}, {"vortex_min_area", opt.vortex_min_area},
+                     {"pdf_range", {-m, m}},
+                     {"pdf_magnitude_range", grid.dim == 3 ? json{0.0, ms.pdf_magnitude_max > 0 ? ms.pdf_magnitude_max : 1.0} : json(nullptr)},
+                     {"pdf_bins", opt.pdf_bins}, {"vortex_min_area", opt.vortex_min_area},
                      {"pdf_sample_stride", ms.pdf_stride}, {"times", tl.times}};
   Flat flat;
   std::vector<SpectrumRow> spectrum_rows;

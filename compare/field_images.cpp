@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include <vtkDoubleArray.h>
+#include <vtkFloatArray.h>
 #include <vtkFreeTypeTools.h>
 #include <vtkImageData.h>
 #include <vtkImageMapToColors.h>
@@ -16,6 +17,7 @@
 #include <vtkStdString.h>
 #include <vtkTextProperty.h>
 #include <vtkUnsignedCharArray.h>
+#include <vtkXMLImageDataWriter.h>
 
 namespace mpapic::compare {
 
@@ -121,6 +123,29 @@ void write_panels_png(const std::filesystem::path& file, int nx, int ny, const s
   writer->SetInputData(rgb);
   writer->Write();
   if (writer->GetErrorCode() != 0) throw std::runtime_error(file.string() + ": could not write the PNG");
+}
+
+void write_volume_vti(const std::filesystem::path& file, const SampleGrid& grid,
+                      const std::vector<std::pair<std::string, std::vector<float>>>& arrays) {
+  vtkNew<vtkImageData> image;
+  image->SetDimensions(grid.n[0], grid.n[1], grid.n[2]);
+  image->SetOrigin(grid.origin[0], grid.origin[1], grid.origin[2]);
+  image->SetSpacing(grid.h, grid.h, grid.h);
+  for (auto& [name, values] : arrays) {
+    if (values.size() != grid.size()) throw std::invalid_argument("write_volume_vti: " + name + " does not match the grid");
+    vtkNew<vtkFloatArray> a;
+    a->SetName(name.c_str());
+    a->SetNumberOfTuples(vtkIdType(values.size()));
+    std::copy(values.begin(), values.end(), a->GetPointer(0));
+    image->GetPointData()->AddArray(a);
+  }
+  vtkNew<vtkXMLImageDataWriter> writer;
+  writer->SetFileName(file.c_str());
+  writer->SetInputData(image);
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff();
+  writer->SetCompressorTypeToZLib();
+  if (writer->Write() != 1) throw std::runtime_error(file.string() + ": could not write the VTK file");
 }
 
 }  // namespace mpapic::compare

@@ -4,7 +4,10 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "compare/sampled_field.hpp"
 
 namespace mpapic::compare {
 
@@ -15,5 +18,10 @@ namespace mpapic::compare {
 void write_panels_png(const std::filesystem::path& file, int nx, int ny,
                       const std::vector<std::vector<double>>& panels, double lo, double hi,
                       const std::vector<std::string>& titles = {});
+
+// Scalar point arrays on the comparison grid (its cell centres) as VTK ImageData, Float32,
+// zlib-compressed (for the report's Q isosurfaces; ParaView opens it as it is).
+void write_volume_vti(const std::filesystem::path& file, const SampleGrid& grid,
+                      const std::vector<std::pair<std::string, std::vector<float>>>& arrays);
 
 }  // namespace mpapic::compare

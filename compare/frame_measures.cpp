@@ -35,15 +35,29 @@ FrameMeasures FrameMeasurer::measure(const SampledFrame& f, const RegionMasks& m
   const auto& whole = masks[Region::whole];
   const auto grad = velocity_gradient(grid_, f.velocity, whole);
   out.omega = vorticity(grad);
-  const auto indicator = vortex_indicator(grid_, grad);
+  out.q = q_criterion(grid_, grad);
+  const auto& q = out.q;
   auto idx = [](const char* key) { return std::size_t(std::find(frame_keys.begin(), frame_keys.end(), key) - frame_keys.begin()); };
 
   for (Region r : all_regions) {
     const auto& m = masks[r];
     RegionValues& v = out.region[std::size_t(r)];
+    if (r == Region::bulk && m == whole) {
+      // No band (a periodic box without solids, or wall_band = 0): the bulk is the whole,
+      // every number the same; copied, not measured twice.
+      v = out.region[std::size_t(Region::whole)];
+      const std::size_t count = out.spectra.size();
+      for (std::size_t i = 0; i < count; ++i)
+        if (out.spectra[i].region == Region::whole) {
+          FrameSpectrum copy = out.spectra[i];
+          copy.region = Region::bulk;
+          out.spectra.push_back(std::move(copy));
+        }
+      continue;
+    }
     const std::size_t n = std::count(m.begin(), m.end(), 1);
     if (n > 0) {
-      FieldStatistics st = field_statistics(grid_, f.velocity, out.omega, indicator, f.microrotation, theta_, m, vortex_min_area_);
+      FieldStatistics st = field_statistics(grid_, f.velocity, out.omega, q, f.microrotation, theta_, m, vortex_min_area_);
       Spectrum shell = full_->shell(f.velocity, m);
       v.value[idx("kinetic_energy")] = st.kinetic_energy;
       v.value[idx("enstrophy")] = st.enstrophy;
@@ -54,9 +68,23 @@ FrameMeasures FrameMeasurer::measure(const SampledFrame& f, const RegionMasks& m
       v.value[idx("microrotation_energy")] = st.microrotation_energy;
       v.value[idx("vortex_count")] = st.vortex_count;
       v.value[idx("high_k_energy")] = shell.above(k_cut_);
-      out.spectra.push_back({"shell", r, std::move(shell)});
+      v.value[idx("helicity")] = st.helicity;
+      v.value[idx("relative_helicity")] = st.relative_helicity;
+      for (int c = 0; c < 3; ++c) {
+        v.value[idx("vorticity_skewness_x") + c] = st.component_skewness[c];
+        v.value[idx("vorticity_flatness_x") + c] = st.component_flatness[c];
+      }
+      v.value[idx("vorticity_magnitude_skewness")] = st.magnitude_skewness;
+      v.value[idx("vorticity_magnitude_flatness")] = st.magnitude_flatness;
+      out.spectra.push_back({"shell", "velocity", r, std::move(shell)});
+      if (!f.microrotation.empty()) {
+        // Scaled by Theta: sum E dk = Theta/2 <|w|^2>, the microrotation_energy (spectra.md).
+        Spectrum micro = full_->shell(f.microrotation, m, microrotation_components(grid_.dim));
+        for (double& e : micro.E) e *= theta_;
+        out.spectra.push_back({"shell", "microrotation", r, std::move(micro)});
+      }
       for (int a = 0; a < grid_.dim; ++a)
-        if (grid_.periodic[a]) out.spectra.push_back({std::string(1, "xyz"[a]), r, full_->line(f.velocity, m, a)});
+        if (grid_.periodic[a]) out.spectra.push_back({std::string(1, "xyz"[a]), "velocity", r, full_->line(f.velocity, m, a)});
       if (ref && ref_m) {
         // Against the reference on the same points: L2 (mean over the region) and max.
         double ev = 0, evm = 0, ew = 0, ewm = 0, rv = 0, rw = 0;
@@ -85,7 +113,7 @@ FrameMeasures FrameMeasurer::measure(const SampledFrame& f, const RegionMasks& m
     std::vector<double> wv;
     std::vector<std::uint8_t> wm;
     crop(grid_, *window_, f.velocity, whole, wv, wm);
-    if (std::count(wm.begin(), wm.end(), 1) > 0) out.spectra.push_back({"window", Region::whole, windowed_->shell(wv, wm)});
+    if (std::count(wm.begin(), wm.end(), 1) > 0) out.spectra.push_back({"window", "velocity", Region::whole, windowed_->shell(wv, wm)});
   }
   return out;
 }

@@ -19,17 +19,22 @@ namespace mpapic::compare {
 inline const std::vector<std::string> frame_keys = {
     "kinetic_energy", "enstrophy", "vorticity_rms", "vorticity_mean", "vorticity_skewness", "vorticity_flatness",
     "microrotation_energy", "vortex_count", "high_k_energy", "error_velocity_l2", "error_velocity_max",
-    "error_vorticity_l2", "error_vorticity_max", "error_velocity_l2_rel", "error_vorticity_l2_rel"};
+    "error_vorticity_l2", "error_vorticity_max", "error_velocity_l2_rel", "error_vorticity_l2_rel",
+    // 3D only (null in 2D):
+    "helicity", "relative_helicity", "vorticity_skewness_x", "vorticity_skewness_y", "vorticity_skewness_z",
+    "vorticity_flatness_x", "vorticity_flatness_y", "vorticity_flatness_z", "vorticity_magnitude_skewness",
+    "vorticity_magnitude_flatness"};
 
 // One region's values, indexed like frame_keys; nullopt: does not apply (the errors of the
 // reference, OpenFOAM's microrotation) or could not be computed (an empty region).
 struct RegionValues {
-  std::array<std::optional<double>, 15> value;
+  std::vector<std::optional<double>> value = std::vector<std::optional<double>>(frame_keys.size());
   std::optional<double> operator[](const std::string& key) const;
 };
 
 struct FrameSpectrum {
-  std::string kind;  // shell | x | y | z | window
+  std::string kind;    // shell | x | y | z | window
+  std::string signal;  // velocity | microrotation
   Region region;
   Spectrum spectrum;
 };
@@ -38,6 +43,7 @@ struct FrameMeasures {
   double time = 0;
   std::array<RegionValues, 3> region;   // indexed by Region
   std::vector<double> omega;            // vorticity, 3 per point (for the PDFs, images, errors)
+  std::vector<double> q;                // Q-criterion, 1 per point (compare/vortex_statistics.md)
   std::vector<FrameSpectrum> spectra;
   const RegionValues& operator[](Region r) const { return region[std::size_t(r)]; }
 };

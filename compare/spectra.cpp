@@ -87,7 +87,10 @@ SpectralAnalyzer::SpectralAnalyzer(const SampleGrid& grid, std::array<bool, 3> t
 
 SpectralAnalyzer::~SpectralAnalyzer() = default;
 
-Spectrum SpectralAnalyzer::shell(const std::vector<double>& velocity, const std::vector<std::uint8_t>& valid) {
+std::vector<int> microrotation_components(int dim) { return dim == 2 ? std::vector<int>{2} : std::vector<int>{0, 1, 2}; }
+
+Spectrum SpectralAnalyzer::shell(const std::vector<double>& velocity, const std::vector<std::uint8_t>& valid,
+                                 const std::vector<int>& components) {
   const SampleGrid& g = grid_;
   const std::size_t N = g.size();
   if (velocity.size() != 3 * N || valid.size() != N) throw std::invalid_argument("shell spectrum: field size does not match the grid");
@@ -113,8 +116,11 @@ Spectrum SpectralAnalyzer::shell(const std::vector<double>& velocity, const std:
       }
   if (wsum == 0) throw std::invalid_argument("shell spectrum: no valid points");
 
+  std::vector<int> comps = components;
+  if (comps.empty())
+    for (int c = 0; c < g.dim; ++c) comps.push_back(c);
   const int nx = g.n[0], hx = nx / 2 + 1;
-  for (int c = 0; c < g.dim; ++c) {
+  for (int c : comps) {
     for (std::size_t p = 0; p < N; ++p) plans_->in[p] = w[p] * velocity[3 * p + c];
     fftw_execute_dft_r2c(plans_->full, plans_->in, plans_->out);
     for (int k = 0; k < g.n[2]; ++k) {

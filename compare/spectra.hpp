@@ -29,11 +29,12 @@ class SpectralAnalyzer {
   SpectralAnalyzer(const SpectralAnalyzer&) = delete;
   SpectralAnalyzer& operator=(const SpectralAnalyzer&) = delete;
 
-  // Shell-summed E(k) of the velocity (3 per point; the first `dim` components used),
-  // masked points contribute nothing; normalised so that
+  // Shell-summed E(k) of a vector field (3 per point; the `components` given, by default
+  // the first `dim`: the velocity), masked points contribute nothing; normalised so that
   //   sum_n E(k_n) dk = 1/2 sum_valid W |v|^2 / sum_valid W,   W = prod_a w_a^2
   // (= 1/2 <|v|^2> over the valid points when nothing is tapered), dk = 2 pi / max L.
-  Spectrum shell(const std::vector<double>& velocity, const std::vector<std::uint8_t>& valid);
+  Spectrum shell(const std::vector<double>& field, const std::vector<std::uint8_t>& valid,
+                 const std::vector<int>& components = {});
   // 1D spectrum E(k_axis) along a periodic axis averaged over all lines of the others:
   //   sum_m E(k_m) dk_axis = 1/2 <|v|^2> over valid points, dk_axis = 2 pi / L_axis.
   Spectrum line(const std::vector<double>& velocity, const std::vector<std::uint8_t>& valid, int axis);
@@ -48,6 +49,9 @@ class SpectralAnalyzer {
   std::unique_ptr<Plans> plans_;
   unsigned flags_;
 };
+
+// The components of the microrotation field: w_z in 2D (w is a scalar there), all three in 3D.
+std::vector<int> microrotation_components(int dim);
 
 // Hann weight of sample i of n (symmetric, never 0 at the ends: sin^2(pi (i + 1/2) / n)).
 double hann(int i, int n);

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/Dense>
 
 namespace mpapic::compare {
 
@@ -66,35 +65,36 @@ std::vector<double> vorticity(const std::vector<double>& grad) {
   return w;
 }
 
-std::vector<double> vortex_indicator(const SampleGrid& g, const std::vector<double>& grad) {
+std::vector<double> q_criterion(const SampleGrid& g, const std::vector<double>& grad) {
   std::size_t n = grad.size() / 9;
   std::vector<double> q(n);
   for (std::size_t p = 0; p < n; ++p) {
-    const double* G = &grad[9 * p];
+    const double* G = &grad[9 * p];  // G[3 i + j] = du_i/dx_j
     if (g.dim == 2) {
+      // |S|^2 = (s_n^2 + s_s^2) / 2, |Omega|^2 = omega^2 / 2: Q = -(s_n^2 + s_s^2 - omega^2) / 4.
       double sn = G[0] - G[4], ss = G[3] + G[1], om = G[3] - G[1];
-      q[p] = sn * sn + ss * ss - om * om;
+      q[p] = -0.25 * (sn * sn + ss * ss - om * om);
     } else {
-      Eigen::Matrix3d J;
+      double s2 = 0, o2 = 0;
       for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) J(a, b) = G[3 * a + b];
-      Eigen::Matrix3d S = 0.5 * (J + J.transpose()), O = 0.5 * (J - J.transpose());
-      Eigen::Matrix3d M = S * S + O * O;
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-      es.computeDirect(M, Eigen::EigenvaluesOnly);
-      q[p] = es.eigenvalues()[1];  // ascending: the middle one is lambda2
+        for (int b = 0; b < 3; ++b) {
+          const double s = 0.5 * (G[3 * a + b] + G[3 * b + a]), o = 0.5 * (G[3 * a + b] - G[3 * b + a]);
+          s2 += s * s, o2 += o * o;
+        }
+      q[p] = 0.5 * (o2 - s2);
     }
   }
   return q;
 }
 
-int count_regions_below(const SampleGrid& g, const std::vector<double>& ind, const std::vector<std::uint8_t>& valid,
+int count_regions_above(const SampleGrid& g, const std::vector<double>& field, const std::vector<std::uint8_t>& valid,
                         double threshold, int min_cells) {
   std::vector<std::uint8_t> seen(g.size(), 0);
   std::vector<std::size_t> stack;
   int regions = 0;
+  auto inside = [&](std::size_t p) { return valid[p] && field[p] > threshold; };
   for (std::size_t start = 0; start < g.size(); ++start) {
-    if (seen[start] || !valid[start] || !(ind[start] < threshold)) continue;
+    if (seen[start] || !inside(start)) continue;
     int cells = 0;
     stack.assign(1, start);
     seen[start] = 1;
@@ -110,7 +110,7 @@ int count_regions_below(const SampleGrid& g, const std::vector<double>& ind, con
           int q[3] = {ijk[0], ijk[1], ijk[2]};
           q[a] = s;
           std::size_t idx = g.index(q[0], q[1], q[2]);
-          if (!seen[idx] && valid[idx] && ind[idx] < threshold) seen[idx] = 1, stack.push_back(idx);
+          if (!seen[idx] && inside(idx)) seen[idx] = 1, stack.push_back(idx);
         }
     }
     if (cells >= min_cells) ++regions;
@@ -118,30 +118,48 @@ int count_regions_below(const SampleGrid& g, const std::vector<double>& ind, con
   return regions;
 }
 
-int count_vortices(const SampleGrid& g, const std::vector<double>& ind, const std::vector<std::uint8_t>& valid, int min_cells) {
-  if (g.dim == 3) return count_regions_below(g, ind, valid, 0.0, min_cells);
-  double s = 0, s2 = 0;
+std::optional<double> vortex_threshold(const SampleGrid& g, const std::vector<double>& q, const std::vector<double>& omega,
+                                       const std::vector<std::uint8_t>& valid) {
+  if (g.dim == 2) {
+    // sigma of Q (= sigma of Q_ow / 4): the sums are Q_ow's scaled by powers of 2, so the
+    // decisions are those of the Okubo-Weiss rule exactly.
+    double s = 0, s2 = 0;
+    std::size_t n = 0;
+    for (std::size_t p = 0; p < q.size(); ++p)
+      if (valid[p]) s += q[p], s2 += q[p] * q[p], ++n;
+    if (n == 0) return std::nullopt;
+    double mean = s / n, sigma = std::sqrt(std::max(s2 / n - mean * mean, 0.0));
+    if (sigma == 0) return std::nullopt;
+    return 0.2 * sigma;
+  }
+  // <|Omega|^2> = <|omega|^2> / 2.
+  double o2 = 0;
   std::size_t n = 0;
-  for (std::size_t p = 0; p < ind.size(); ++p)
-    if (valid[p]) s += ind[p], s2 += ind[p] * ind[p], ++n;
-  if (n == 0) return 0;
-  double mean = s / n, sigma = std::sqrt(std::max(s2 / n - mean * mean, 0.0));
-  if (sigma == 0) return 0;
-  return count_regions_below(g, ind, valid, -0.2 * sigma, min_cells);
+  for (std::size_t p = 0; p < valid.size(); ++p)
+    if (valid[p]) o2 += 0.5 * (omega[3 * p] * omega[3 * p] + omega[3 * p + 1] * omega[3 * p + 1] + omega[3 * p + 2] * omega[3 * p + 2]), ++n;
+  if (n == 0 || o2 == 0) return std::nullopt;
+  return q_threshold_factor_3d * o2 / n;
+}
+
+int count_vortices(const SampleGrid& g, const std::vector<double>& q, const std::vector<double>& omega,
+                   const std::vector<std::uint8_t>& valid, int min_cells) {
+  auto t = vortex_threshold(g, q, omega, valid);
+  return t ? count_regions_above(g, q, valid, *t, min_cells) : 0;
 }
 
 FieldStatistics field_statistics(const SampleGrid& g, const std::vector<double>& v, const std::vector<double>& omega,
-                                 const std::vector<double>& ind, const std::vector<double>& micro, double theta,
+                                 const std::vector<double>& q, const std::vector<double>& micro, double theta,
                                  const std::vector<std::uint8_t>& valid, int min_cells) {
   FieldStatistics st;
   std::size_t n = 0;
-  double ke = 0, ens = 0, me = 0;
+  double ke = 0, ens = 0, me = 0, hel = 0;
   for (std::size_t p = 0; p < valid.size(); ++p) {
     if (!valid[p]) continue;
     ++n;
     for (int c = 0; c < 3; ++c) {
       ke += v[3 * p + c] * v[3 * p + c];
       ens += omega[3 * p + c] * omega[3 * p + c];
+      hel += v[3 * p + c] * omega[3 * p + c];
       if (!micro.empty()) me += micro[3 * p + c] * micro[3 * p + c];
     }
   }
@@ -151,24 +169,37 @@ FieldStatistics field_statistics(const SampleGrid& g, const std::vector<double>&
   st.vorticity_rms = std::sqrt(ens / n);
   if (!micro.empty()) st.microrotation_energy = 0.5 * theta * me / n;
   // Moments of the PDF samples (omega_z in 2D, pooled components in 3D).
-  double s1 = 0, cnt = 0, amax = 0;
-  for_each_vorticity_sample(g, omega, valid, [&](double w) { s1 += w, cnt += 1, amax = std::max(amax, std::abs(w)); });
-  double mean = s1 / cnt, m2 = 0, m3 = 0, m4 = 0;
-  for_each_vorticity_sample(g, omega, valid, [&](double w) {
-    double d = w - mean;
-    m2 += d * d, m3 += d * d * d, m4 += d * d * d * d;
-  });
-  m2 /= cnt, m3 /= cnt, m4 /= cnt;
-  st.vorticity_mean = g.dim == 2 ? mean : [&] {
-    double s = 0;
-    for (std::size_t p = 0; p < valid.size(); ++p)
-      if (valid[p]) s += std::sqrt(omega[3 * p] * omega[3 * p] + omega[3 * p + 1] * omega[3 * p + 1] + omega[3 * p + 2] * omega[3 * p + 2]);
-    return s / n;
-  }();
-  st.vorticity_skewness = m2 > 0 ? m3 / std::pow(m2, 1.5) : 0.0;
-  st.vorticity_flatness = m2 > 0 ? m4 / (m2 * m2) : 0.0;
+  const Moments pooled = sample_moments([&](auto&& f) { for_each_vorticity_sample(g, omega, valid, f); });
+  double amax = 0;
+  for_each_vorticity_sample(g, omega, valid, [&](double w) { amax = std::max(amax, std::abs(w)); });
+  st.vorticity_skewness = pooled.skewness;
+  st.vorticity_flatness = pooled.flatness;
   st.vorticity_max_abs = amax;
-  st.vortex_count = count_vortices(g, ind, valid, min_cells);
+  if (g.dim == 2) {
+    st.vorticity_mean = pooled.mean;
+  } else {
+    auto magnitude = [&](std::size_t p) {
+      return std::sqrt(omega[3 * p] * omega[3 * p] + omega[3 * p + 1] * omega[3 * p + 1] + omega[3 * p + 2] * omega[3 * p + 2]);
+    };
+    const Moments mag = sample_moments([&](auto&& f) {
+      for (std::size_t p = 0; p < valid.size(); ++p)
+        if (valid[p]) f(magnitude(p));
+    });
+    st.vorticity_mean = mag.mean;
+    st.magnitude_skewness = mag.skewness;
+    st.magnitude_flatness = mag.flatness;
+    for (int c = 0; c < 3; ++c) {
+      const Moments mc = sample_moments([&](auto&& f) {
+        for (std::size_t p = 0; p < valid.size(); ++p)
+          if (valid[p]) f(omega[3 * p + c]);
+      });
+      st.component_skewness[c] = mc.skewness;
+      st.component_flatness[c] = mc.flatness;
+    }
+    st.helicity = hel / n;
+    if (ke > 0 && ens > 0) st.relative_helicity = hel / std::sqrt(ke * ens);
+  }
+  st.vortex_count = count_vortices(g, q, omega, valid, min_cells);
   return st;
 }
 

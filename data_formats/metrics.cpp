@@ -63,8 +63,8 @@ void write_spectra_csv(const fs::path& file, const std::vector<SpectrumRow>& row
 
 void write_pdf_csv(const fs::path& file, const std::vector<PdfRow>& rows) {
   CsvOut out{file, {}};
-  out << "run,region,kind,time,bin_center,density\n";
-  for (auto& r : rows) out << r.run << "," << r.region << "," << r.kind << "," << csv_number(r.time) << "," << csv_number(r.bin_center) << "," << csv_number(r.density) << "\n";
+  out << "run,region,kind,signal,time,bin_center,density\n";
+  for (auto& r : rows) out << r.run << "," << r.region << "," << r.kind << "," << r.signal << "," << csv_number(r.time) << "," << csv_number(r.bin_center) << "," << csv_number(r.density) << "\n";
 }
 
 nlohmann::json read_metrics_json(const fs::path& file) {

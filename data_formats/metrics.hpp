@@ -42,6 +42,7 @@ void write_spectra_csv(const std::filesystem::path& file, const std::vector<Spec
 
 struct PdfRow {
   std::string run, region, kind;  // kind: "pooled" (over the averaging window) | "frame"
+  std::string signal;             // vorticity | vorticity_x | vorticity_y | vorticity_z | vorticity_magnitude
   std::optional<double> time;     // the frame's time; nullopt (empty) for "pooled"
   double bin_center = 0, density = 0;
 };

@@ -8,7 +8,7 @@ packages=(
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   openfoam openfoam-examples openmpi-bin
-  python3 python3-matplotlib python3-numpy python3-vtk9
+  python3 python3-matplotlib python3-numpy python3-vtk9 xvfb xauth
   chromium
   clang libclang-rt-14-dev
   slurm-wlm munge

@@ -10,4 +10,4 @@ target_link_libraries(mpapic_report PUBLIC mpapic_data_formats)
 # an installed executable (../share/mpapic/report.py) or, in the build tree, at this path.
 target_compile_definitions(mpapic_report PUBLIC
   MPAPIC_REPORT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/report.py")
-install(FILES report.py DESTINATION share/mpapic)
+install(FILES report.py render_q.py DESTINATION share/mpapic)

@@ -115,7 +115,8 @@ class RunData:
         for row in read_csv(os.path.join(comp, "pdf.csv"), ["run", "region", "kind", "time", "bin_center", "density"]):
             c, d = number(row["bin_center"]), number(row["density"])
             if c is not None and d is not None:
-                key = (row["run"], row["region"], row["kind"])
+                # signal: vorticity (omega_z in 2D, components pooled in 3D), vorticity_x/y/z, vorticity_magnitude
+                key = (row["run"], row["region"], row["kind"], row.get("signal") or "vorticity")
                 self.pdf.setdefault(key, ([], []))
                 self.pdf[key][0].append(c)
                 self.pdf[key][1].append(d)
@@ -414,16 +415,21 @@ def added_figure(d, figs, cols):
     return figs.save(fig, "added_turbulence.png", "added-turbulence ratios with standard-error bars")
 
 
+def plot_pdfs(ax, d, cols, signal, lw_ref=2.2, lw=1.5):
+    """The pooled bulk PDF of one pdf.csv signal for every run, log density."""
+    for lab in d.labels:
+        s = d.pdf.get((lab, RATIO_REGION, "pooled", signal))
+        if s:
+            pts = [(a, b) for a, b in zip(*s) if b > 0]
+            ax.semilogy([p[0] for p in pts], [p[1] for p in pts], color=cols[lab], lw=lw_ref if lab == d.labels[0] else lw,
+                        label=lab)
+
+
 def pdf_figure(d, figs, cols):
     if not d.pdf:
         return None
     fig, ax = plt.subplots(figsize=(7.5, 4.4))
-    for lab in d.labels:
-        s = d.pdf.get((lab, RATIO_REGION, "pooled"))
-        if s:
-            pts = [(a, b) for a, b in zip(*s) if b > 0]
-            ax.semilogy([p[0] for p in pts], [p[1] for p in pts], color=cols[lab], lw=2.2 if lab == d.labels[0] else 1.5,
-                        label=lab)
+    plot_pdfs(ax, d, cols, "vorticity")
     ax.set_xlabel("vorticity ω" + ("_z" if d.dim == 2 else " (components pooled)"))
     ax.set_ylabel("probability density")
     ax.set_title(f"Vorticity PDF of the {RATIO_REGION}, pooled over the averaging window")
@@ -481,9 +487,10 @@ def read_slice(path, labels):
     return fields, bulk
 
 
-def panel_grid(panels, ext, limit, label, cmap, bulk=None):
+def panel_grid(panels, ext, limit, label, cmap, bulk=None, lower=None):
     """(title, 2D array) panels, three to a row, with axes and a colour bar each, on the
-    symmetric range [-limit, limit]; the dotted line bounds the bulk when given."""
+    symmetric range [-limit, limit] (or [lower, limit]: magnitudes); the dotted line bounds
+    the bulk when given."""
     import numpy as np
 
     aspect = (ext[3] - ext[2]) / (ext[1] - ext[0]) if ext else 0.5
@@ -493,8 +500,8 @@ def panel_grid(panels, ext, limit, label, cmap, bulk=None):
     fig, axs = plt.subplots(nrow, ncol, figsize=(width * ncol, width * aspect * nrow + 0.9 * nrow), squeeze=False)
     for n, (title, field) in enumerate(panels):
         ax = axs[n // ncol][n % ncol]
-        m = ax.imshow(np.ma.masked_invalid(field), origin="lower", cmap=cmap, vmin=-limit, vmax=limit, extent=ext,
-                      interpolation="nearest")
+        m = ax.imshow(np.ma.masked_invalid(field), origin="lower", cmap=cmap, vmin=-limit if lower is None else lower,
+                      vmax=limit, extent=ext, interpolation="nearest")
         if bulk is not None:
             ax.contour(bulk, levels=[0.5], colors="0.35", linewidths=0.6, extent=ext, linestyles=":")
         ax.set_title(title, fontsize=11)
@@ -537,6 +544,166 @@ def field_figures(d, figs):
             out.append(figs.save(panel_grid(diffs, ext, dw, "Δω_z", cmap), f"difference_t{t:.4f}.png",
                                  f"vorticity differences at t = {t}"))
     return out
+
+
+# ---------------------------------------------------------------- 3D: vortex statistics, slices, isosurfaces
+
+VORTEX_3D = [("vortex_count", "Q vortex count"), ("enstrophy", "enstrophy ½⟨|ω|²⟩"), ("helicity", "helicity ⟨v·ω⟩"),
+             ("relative_helicity", "relative helicity"), ("vorticity_rms", "ω rms"),
+             ("vorticity_flatness_x", "flatness ω_x"), ("vorticity_flatness_y", "flatness ω_y"),
+             ("vorticity_flatness_z", "flatness ω_z"), ("vorticity_magnitude_skewness", "skewness |ω|"),
+             ("vorticity_magnitude_flatness", "flatness |ω|")]
+
+
+def vortex_3d_section(d):
+    """3D: Q count, enstrophy, helicity and vorticity moments per run and region."""
+    rows = []
+    for r in d.runs:
+        for region in ("whole", "bulk"):
+            rows.append([html.escape(r.get("label", "?")), region] + [fmt_pm(*d.average(r, q, region), 3) for q, _ in VORTEX_3D])
+    intro = ("Time means ± one standard error. Vortex count: connected regions of Q = ½(|Ω|² − |S|²) above "
+             "½⟨|Ω|²⟩ = ¼⟨|ω|²⟩ of the region (at least " + fmt(d.settings.get("vortex_min_area")) + " points; "
+             "compare/vortex_statistics.md). Relative helicity ⟨v·ω⟩ / (⟨|v|²⟩⟨|ω|²⟩)<sup>½</sup> is ±1 for a Beltrami "
+             "flow (ABC) and 0 for a planar one. Flatness 3 is Gaussian; intermittent vorticity has more.")
+    return section("Vortex statistics (3D)", table(["run", "region"] + [n for _, n in VORTEX_3D], rows, "num"), "vortex3d", intro)
+
+
+def nut_adds_3d_section(d):
+    """3D: each run against the nu_t = 0 run: the ratios of compare's ADDED with their
+    errors, and the helicity, microrotation energy and intermittency side by side."""
+    base = d.baseline()
+    if not base:
+        return section("What nu_t adds (3D)", "<p>No nu_t = 0 APIC run in this batch: nothing to set the runs against.</p>",
+                       "nut3d")
+    rows = []
+    for r in d.runs[1:]:
+        at = r.get("added_turbulence") or {}
+        vs0 = at.get("vs_nut0") or {}
+        p = r.get("parameters") or {}
+        cells = [html.escape(r.get("label", "?")), fmt(p.get("nu_t"))]
+        cells += [fmt_ratio(vs0.get(q)) if at.get("vs_nut0") else "(itself)" for q, _ in QUANTITIES]
+        for q in ("relative_helicity", "vorticity_magnitude_flatness", "microrotation_energy"):
+            v, se = d.average(r, q, RATIO_REGION)
+            v0, _ = d.average(base, q, RATIO_REGION)
+            cells.append(f"{fmt_pm(v, se, 3)}" + ("" if r is base else f" <span class=\"same\">(nu_t = 0: {fmt(v0, 3)})</span>"))
+        rows.append(cells)
+    headers = ["run", "nu_t"] + [f"{n}<br>vs nu_t = 0" for _, n in QUANTITIES] + \
+              ["relative helicity", "flatness |ω|", "microrotation energy Θ/2⟨|w|²⟩"]
+    intro = (f"Bulk time means of each APIC run against the plain APIC run ({html.escape(base.get('label', ''))}): "
+             "ratios ± one standard error (red/blue beyond two), then the helicity and intermittency of the vorticity "
+             "beside the nu_t = 0 values. A micropolar term that only adds small-scale energy raises the high-k energy "
+             "and the enstrophy; more (or fewer) distinct Q vortices and a heavier |ω| tail say it changes structure.")
+    return section("What nu_t adds (3D)", table(headers, rows, "num"), "nut3d", intro)
+
+
+def magnitude_figures(d, figs):
+    """3D: |v| and |ω| on the mid-plane slice, every run on one range per quantity and time."""
+    import numpy as np
+
+    out = []
+    cmap = plt.get_cmap("magma").copy()
+    cmap.set_bad("0.6")
+    names = {"speed": ("|v|", "speed"), "vorticity_magnitude": ("|ω|", "vorticity magnitude")}
+    for im in d.metrics.get("images") or []:
+        if im.get("kind") != "field_slice" or im.get("quantity") not in names:
+            continue
+        path = os.path.join(d.compare_dir, im.get("file", ""))
+        if not os.path.exists(path):
+            out.append(f'<p class="fail">missing {html.escape(path)}</p>')
+            continue
+        labels = im.get("runs") or []
+        fields, bulk = read_slice(path, labels)
+        sym, what = names[im["quantity"]]
+        t = im.get("time")
+        z = im.get("slice_z")
+        panels = [(f"{lab}: {sym}, z = {fmt(z, 3)}, t = {fmt(t)}", np.array(fields[lab])) for lab in labels]
+        out.append(figs.save(panel_grid(panels, im.get("extent"), im["range"][1], sym, cmap, np.array(bulk), lower=0.0),
+                             f"{im['quantity']}_t{t:.4f}.png", f"{what} on the mid-plane at t = {t}"))
+    return out
+
+
+def render_isosurfaces(d, figs):
+    """The Q isosurfaces of every run at the last image time, by render_q.py in a child
+    process (xvfb-run when no display). Returns (html, note)."""
+    import shutil
+    import subprocess
+
+    q = [im for im in d.metrics.get("images") or [] if im.get("kind") == "q_field" and im.get("threshold") is not None]
+    if not q:
+        return "", "compare wrote no Q fields (a 3D run without vortical regions, or an older compare)."
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "render_q.py")
+    t = q[0].get("time")
+    out = os.path.join(figs.dir, f"q_isosurface_t{t:.4f}.png")
+    specs = [f"{os.path.join(d.compare_dir, im['file'])}:{im['run']}:{im['threshold']!r}" for im in q]
+    cmd = [sys.executable, script, out, f"Q isosurfaces at t = {fmt(t)}: each run at its own vortex threshold, half its mean squared rotation rate"] + specs
+    if not os.environ.get("DISPLAY"):
+        xvfb = shutil.which("xvfb-run")
+        if not xvfb:
+            return "", ("not rendered: no display and no xvfb-run (Debian's VTK renders off-screen only through X; "
+                        "install xvfb). The Q fields are in " + ", ".join(html.escape(im["file"]) for im in q) + ".")
+        cmd = [xvfb, "-a", "-s", "-screen 0 1600x1200x24"] + cmd
+    try:
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    except (OSError, subprocess.TimeoutExpired) as e:
+        return "", f"not rendered: {html.escape(str(e))}"
+    if r.returncode != 0 or not os.path.exists(out):
+        return "", f"not rendered: render_q.py exited {r.returncode}: {html.escape((r.stderr or '').strip()[-400:])}"
+    return img_tag(out, f"Q isosurfaces at t = {t}"), ""
+
+
+def images_3d_section(d, figs):
+    mags = magnitude_figures(d, figs)
+    iso, note = render_isosurfaces(d, figs)
+    if not mags and not iso and not note:
+        return ""
+    intro = ("The mid-plane z = middle of every run: speed |v| and vorticity magnitude |ω| (each on [0, the 99.5th "
+             "percentile over the bulk of every run]; masked points grey). Then the Q-criterion isosurface of each run at "
+             "its own vortex threshold Q = ½⟨|Ω|²⟩ (the surfaces compare counts as vortices), coloured by height z, rendered "
+             "off-screen with VTK; solids grey.")
+    body = "\n".join(mags) + "<h3>Q isosurfaces</h3>" + (iso or f"<p>{note}</p>")
+    return section("3D fields", body, "fields3d", intro)
+
+
+def microrotation_spectrum_figure(d, figs, cols):
+    """3D: the mean shell spectrum of the microrotation (APIC runs), Theta-scaled so that it
+    integrates to Theta/2 <|w|^2>, beside the velocity spectrum of the same runs."""
+    key = lambda lab, sig: (lab, RATIO_REGION, "shell_mean", sig)  # noqa: E731
+    have = [lab for lab in d.labels if key(lab, "microrotation") in d.spectra]
+    if not have:
+        return None
+    kmax = d.settings.get("k_nyquist") or float("inf")
+    fig, ax = plt.subplots(figsize=(7.5, 4.6))
+    for lab in have:
+        pts = positive(*d.spectra[key(lab, "microrotation")], kmax)
+        if pts:
+            ax.loglog([p[0] for p in pts], [p[1] for p in pts], color=cols[lab], lw=1.6, label=f"{lab}: microrotation")
+        vel = d.spectra.get(key(lab, "velocity"))
+        if vel:
+            pv = positive(*vel, kmax)
+            ax.loglog([p[0] for p in pv], [p[1] for p in pv], color=cols[lab], lw=0.9, ls=":", label=f"{lab}: velocity")
+    ax.set_xlabel("k (rad / length)")
+    ax.set_ylabel("E(k)")
+    ax.set_title(f"Microrotation spectra (Θ/2|w|², {RATIO_REGION}) and velocity (dotted), time mean")
+    ax.grid(True, which="both", alpha=0.25)
+    ax.legend(fontsize=7)
+    return figs.save(fig, "spectra_microrotation.png", "microrotation shell spectra")
+
+
+def pdf_3d_figure(d, figs, cols):
+    """3D: the PDFs of each vorticity component and of |ω| (bulk, pooled over the window)."""
+    signals = [("vorticity_x", "ω_x"), ("vorticity_y", "ω_y"), ("vorticity_z", "ω_z"), ("vorticity_magnitude", "|ω|")]
+    if not any((lab, RATIO_REGION, "pooled", s) in d.pdf for lab in d.labels for s, _ in signals):
+        return None
+    fig, axs = plt.subplots(1, 4, figsize=(18, 3.9))
+    for ax, (sig, name) in zip(axs, signals):
+        plot_pdfs(ax, d, cols, sig, 2.0, 1.3)
+        ax.set_xlabel(name)
+        ax.set_ylabel("probability density")
+        ax.set_title(f"PDF of {name} ({RATIO_REGION})")
+        ax.grid(True, which="both", alpha=0.25)
+    axs[0].legend(fontsize=7)
+    fig.tight_layout()
+    return figs.save(fig, "vorticity_pdf_3d.png", "vorticity component and magnitude PDFs")
 
 
 # ---------------------------------------------------------------- sections
@@ -891,6 +1058,8 @@ def page(title, header, nav, body):
 
 def write_report(run_dir, against, script_args):
     d = RunData(run_dir)
+    if d.dim == 3:
+        LABELS["vortex_count"] = "vortex count (Q-criterion)"
     other = RunData(against) if against else None
     out_dir = os.path.join(run_dir, "report")
     os.makedirs(out_dir, exist_ok=True)
@@ -900,15 +1069,18 @@ def write_report(run_dir, against, script_args):
     print(f"report: {len(d.runs)} runs ({', '.join(d.labels)}), writing figures", flush=True)
     slope = "k<sup>-3</sup> (2D enstrophy cascade)" if d.dim == 2 else "k<sup>-5/3</sup> (3D inertial range)"
     spec, spec_other = spectrum_figure(d, figs, cols), other_spectra_figure(d, figs, cols)
+    spec_micro = microrotation_spectrum_figure(d, figs, cols) if d.dim == 3 else None
     sections = [
         added_turbulence_section(d, added_figure(d, figs, cols)),
-        section("Energy spectra", (spec or "<p>spectra.csv has no mean shell spectrum.</p>") + (spec_other or ""), "spectra",
+        section("Energy spectra", (spec or "<p>spectra.csv has no mean shell spectrum.</p>") + (spec_other or "")
+                + (spec_micro or ""), "spectra",
                 f"Shell-summed E(k) of the bulk averaged over the window, with the guide slope {slope} on every spatial "
                 "spectrum; the middle panel divides each run by the reference, the right one by the nu_t = 0 run, so "
                 "energy a run adds at high k shows as a curve above 1 right of k_cut."),
         section("Energy and enstrophy over time", series_figure(d, figs, cols) or "<p>series.csv is empty.</p>", "series",
                 "The shaded band is the averaging window of every time mean on this page."),
-        section("Vorticity PDFs", pdf_figure(d, figs, cols) or "<p>pdf.csv is empty.</p>", "pdf",
+        section("Vorticity PDFs", (pdf_figure(d, figs, cols) or "<p>pdf.csv is empty.</p>")
+                + ((pdf_3d_figure(d, figs, cols) or "") if d.dim == 3 else ""), "pdf",
                 "Heavier tails than the reference mean more intense vortices."),
         images_section(d, figs),
         budget_section(d, budget_figure(d, figs, cols)),
@@ -917,6 +1089,11 @@ def write_report(run_dir, against, script_args):
         record_section(d),
         parameters_section(d),
     ]
+    if d.dim == 3:
+        # After the added-turbulence table: the 3D vortex statistics, what nu_t adds, the 3D fields.
+        sections[1:1] = [vortex_3d_section(d), nut_adds_3d_section(d)]
+        at = next(i for i, sct in enumerate(sections) if 'id="images"' in sct)
+        sections.insert(at + 1, images_3d_section(d, figs))
     if other:
         sections.append(against_section(d, other))
     sections.append(provenance_section(d, script_args))
@@ -924,6 +1101,9 @@ def write_report(run_dir, against, script_args):
                ("images", "fields"), ("budget", "energy budget"), ("benchmark", "benchmark"), ("summary", "statistics"),
                ("record", "runs"), ("parameters", "parameters")] + ([("against", "against B")] if other else []) + \
               [("provenance", "provenance")]
+    if d.dim == 3:
+        anchors[1:1] = [("vortex3d", "vortices (3D)"), ("nut3d", "what nu_t adds (3D)")]
+        anchors.insert(anchors.index(("images", "fields")) + 1, ("fields3d", "3D fields"))
     nav = " ".join(f'<a href="#{a}">{t}</a>' for a, t in anchors)
     mesh, _ = d.reference_mesh()
     header = (f"<p>{html.escape(os.path.abspath(run_dir))} &middot; reference <b>{html.escape(d.labels[0])}</b> "

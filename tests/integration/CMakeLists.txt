@@ -12,6 +12,9 @@ set_tests_properties(cavity_2d_ghia PROPERTIES LABELS "integration;slow" TIMEOUT
 add_test(NAME check_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.sh $<TARGET_FILE:mpapic>)
 add_test(NAME report_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_browser.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 set_tests_properties(report_browser PROPERTIES TIMEOUT 600 ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
+# mpapic pair in 3D: the ABC flow at 16^3 against OpenFOAM, its 3D metrics and report (pictures, Q isosurfaces).
+add_test(NAME pair_3d COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_3d.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
+set_tests_properties(pair_3d PROPERTIES LABELS integration TIMEOUT 600 ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
 # mpapic converge at two tiny levels: convergence.json and its report.
 add_test(NAME converge_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/converge_cli.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 set_tests_properties(converge_cli PROPERTIES TIMEOUT 600 ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")

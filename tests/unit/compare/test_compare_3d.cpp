@@ -100,6 +100,15 @@ cd_max = [2.5, 2.7]
   EXPECT_NEAR(m.at("test.ratio_high_k_energy"), 1.44, 1e-9);
   EXPECT_NEAR(m.at("test.ratio_vortex_count"), 1.0, 1e-12);
   EXPECT_GT(m.at("ref.vortex_count"), 0);
+  // The ABC flow is a Beltrami field: relative helicity near +1 (exactly 1 away from the
+  // sphere, where one-sided differences are not the central sin(h)/h), unchanged by
+  // scaling; the helicity scales like the energy.
+  EXPECT_GT(m.at("ref.relative_helicity"), 0.98);
+  EXPECT_LE(m.at("ref.relative_helicity"), 1.0 + 1e-12);
+  EXPECT_NEAR(m.at("test.relative_helicity"), m.at("ref.relative_helicity"), 1e-12);
+  EXPECT_NEAR(m.at("test.helicity") / m.at("ref.helicity"), 1.44, 1e-12);
+  EXPECT_NEAR(m.at("test.vorticity_flatness_x"), m.at("ref.vorticity_flatness_x"), 1e-12);
+  EXPECT_EQ(m.count("ref.microrotation_energy"), 0u);  // no microrotation array: null, not 0
   // [benchmark] cd_max = [2.5, 2.7]: the reference (2.6) passes, the test (3.1) fails.
   ASSERT_EQ(doc["benchmark_checks"].size(), 2u);
   EXPECT_EQ(doc["benchmark_checks"][0]["run"], "ref");
@@ -121,6 +130,15 @@ cd_max = [2.5, 2.7]
   }
   EXPECT_TRUE(window);
   EXPECT_TRUE(x);
+  // 3D images: the |v| and |omega| slices and one Q volume per run at the last time.
+  int q_fields = 0, slices = 0;
+  for (auto& im : doc["images"]) {
+    EXPECT_TRUE(fs::exists(root / "out" / im["file"].get<std::string>())) << im["file"];
+    q_fields += im["kind"] == "q_field";
+    slices += im["kind"] == "field_slice";
+  }
+  EXPECT_EQ(q_fields, 2);
+  EXPECT_EQ(slices, 2 * 2);  // speed and vorticity_magnitude at t = 0 and 0.5
   EXPECT_NEAR(sum * doc["settings"]["shell_width"].get<double>(), doc["reference"]["frames"][0]["whole"]["kinetic_energy"].get<double>(), 1e-12);
   if (!HasFailure()) fs::remove_all(root);
 }

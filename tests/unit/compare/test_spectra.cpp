@@ -62,6 +62,41 @@ TEST(Spectra, ParsevalShellAndLineSpectra2DAnd3D) {
   }
 }
 
+// Physics: the ABC flow (A = B = C = 1) on [0, 2 pi]^3 has kinetic energy 1/2 <|v|^2> = 3/2,
+// all of it at |k| = 1: the shell spectrum holds 3/2 in shell 1 and nothing elsewhere
+// (Parseval with a known total, not only the sum of the same samples). The same field as a
+// microrotation in 2D uses w_z alone: a field with only w_x, w_y has no 2D microrotation
+// spectrum.
+TEST(Spectra, AbcFlowEnergyInShellOneAndMicrorotationComponents) {
+  const int n = 16;
+  const double h = 2 * pi / n;
+  SampleGrid g = make_grid(3, {n, n, n}, h, {true, true, true});
+  std::vector<double> v(3 * g.size());
+  std::vector<std::uint8_t> valid(g.size(), 1);
+  for (std::size_t p = 0; p < g.size(); ++p) {
+    auto x = g.point(p);
+    v[3 * p] = std::sin(x[2]) + std::cos(x[1]);
+    v[3 * p + 1] = std::sin(x[0]) + std::cos(x[2]);
+    v[3 * p + 2] = std::sin(x[1]) + std::cos(x[0]);
+  }
+  SpectralAnalyzer an(g, {false, false, false});
+  Spectrum s = an.shell(v, valid);
+  EXPECT_NEAR(s.total(), 1.5, 1e-12);
+  ASSERT_GT(s.E.size(), 1u);
+  EXPECT_NEAR(s.E[1] * s.dk, 1.5, 1e-12);
+  EXPECT_NEAR(s.dk, 1.0, 1e-14);
+  // Only the z component: 1/2 <w_z^2> = 1/2.
+  EXPECT_NEAR(an.shell(v, valid, {2}).total(), 0.5, 1e-12);
+  EXPECT_EQ(microrotation_components(2), std::vector<int>{2});
+  EXPECT_EQ(microrotation_components(3), (std::vector<int>{0, 1, 2}));
+  SampleGrid g2 = make_grid(2, {n, n, 1}, h, {true, true, false});
+  std::vector<double> w(3 * g2.size(), 0.0);
+  std::vector<std::uint8_t> valid2(g2.size(), 1);
+  for (std::size_t p = 0; p < g2.size(); ++p) w[3 * p] = 1.0, w[3 * p + 1] = -2.0, w[3 * p + 2] = std::sin(g2.point(p)[0]);
+  SpectralAnalyzer an2(g2, {false, false, false});
+  EXPECT_NEAR(an2.shell(w, valid2, microrotation_components(2)).total(), 0.25, 1e-12);  // 1/2 <sin^2 x>
+}
+
 // Physics: with a Hann taper the spectrum integrates to the window-weighted energy
 // (the energy correction), exactly.
 TEST(Spectra, TaperedSpectrumIntegratesToWeightedEnergy) {
