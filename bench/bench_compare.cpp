@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <numbers>
 #include <random>
 
@@ -138,7 +139,7 @@ void BM_CompareRuns3D(benchmark::State& state) {
   fs::remove_all(root);
   fs::create_directories(root);
   const double L = 2 * std::numbers::pi, h = L / n;
-  std::ofstream(root / "case.toml") << "[domain]\ndim = 3\nsize = [" << L << ", " << L << ", " << L << "]\ncells = [" << n << ", " << n
+  std::ofstream(root / "case.toml") << std::setprecision(17) << "[domain]\ndim = 3\nsize = [" << L << ", " << L << ", " << L << "]\ncells = [" << n << ", " << n
                                     << ", " << n << "]\nboundary = { x_min = \"periodic\", x_max = \"periodic\", y_min = \"periodic\", "
                                        "y_max = \"periodic\", z_min = \"periodic\", z_max = \"periodic\" }\n[time]\nend = 1.0\n"
                                        "output_interval = 0.5\n";

@@ -81,7 +81,9 @@ void write_panels_png(const std::filesystem::path& file, int nx, int ny, const s
     int x0 = p * (nx * s + gap);
     for (int j = 0; j < ny * s; ++j)
       for (int i = 0; i < nx * s; ++i)
-        v->SetValue(vtkIdType(text + bar + sep + j) * W + x0 + i, panels[p][std::size_t(j / s) * nx + i / s]);
+        // Values beyond the range saturate at its ends (the above-range colour is the gaps'
+        // white); NaN (masked) stays NaN, drawn grey.
+        v->SetValue(vtkIdType(text + bar + sep + j) * W + x0 + i, std::clamp(panels[p][std::size_t(j / s) * nx + i / s], lo, hi));
   }
   vtkNew<vtkImageData> image;
   image->SetDimensions(W, H, 1);

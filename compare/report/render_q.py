@@ -49,6 +49,7 @@ def viewport_actors(path, label, threshold):
     actor.SetMapper(mapper)
     actor.GetProperty().SetSpecular(0.25)
     actors.append(actor)
+    solid_inside = False
     # Masked points (solids, outside the reference mesh): the 0.5 surface of `valid`.
     valid = img.GetPointData().GetArray("valid")
     if valid is not None and valid.GetRange()[0] < 0.5:
@@ -63,8 +64,11 @@ def viewport_actors(path, label, threshold):
         sm.ScalarVisibilityOff()
         sa = vtk.vtkActor()
         sa.SetMapper(sm)
-        sa.GetProperty().SetColor(0.55, 0.55, 0.55)
+        sa.GetProperty().SetColor(0.3, 0.3, 0.34)
         actors.append(sa)
+        solid_inside = True
+    if solid_inside:
+        actor.GetProperty().SetOpacity(0.55)  # so the solids inside the vortices show
     outline = vtk.vtkOutlineFilter()
     outline.SetInputData(img)
     om = vtk.vtkPolyDataMapper()
@@ -111,6 +115,8 @@ def main(argv):
     size = 420
     win = vtk.vtkRenderWindow()
     win.SetOffScreenRendering(1)
+    win.SetAlphaBitPlanes(1)
+    win.SetMultiSamples(0)
     win.SetSize(size * ncol, size * nrow + 30)
     camera = None
     for i, spec in enumerate(specs):
@@ -121,6 +127,8 @@ def main(argv):
         h = size * nrow + 30  # a 30-pixel heading on top, then rows of size x size viewports
         ren.SetViewport(c / ncol, (h - 30 - (r + 1) * size) / h, (c + 1) / ncol, (h - 30 - r * size) / h)
         ren.SetBackground(1, 1, 1)
+        ren.SetUseDepthPeeling(1)  # translucent Q surfaces over the solids, sorted per pixel
+        ren.SetMaximumNumberOfPeels(8)
         for a in actors:
             ren.AddActor(a)
         axes.SetCamera(ren.GetActiveCamera())

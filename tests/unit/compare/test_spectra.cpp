@@ -118,6 +118,33 @@ TEST(Spectra, TaperedSpectrumIntegratesToWeightedEnergy) {
   EXPECT_NEAR(an.shell(v, valid).total(), num / den, 1e-12 * num / den);
 }
 
+// Physics: the same energy correction in 3D with the taper on the non-periodic axis only
+// (a channel: walls in y, periodic x and z), the three components, a masked block (a
+// solid) left out of both sums: one code path for 2D and 3D.
+TEST(Spectra, TaperedSpectrumIntegratesToWeightedEnergy3D) {
+  SampleGrid g = make_grid(3, {16, 12, 10}, 0.1, {true, false, true});
+  std::mt19937 rng(5);
+  std::normal_distribution<double> nd;
+  std::vector<double> v(3 * g.size());
+  std::vector<std::uint8_t> valid(g.size(), 1);
+  for (auto& x : v) x = nd(rng);
+  for (int k = 3; k < 6; ++k)
+    for (int j = 4; j < 7; ++j)
+      for (int i = 5; i < 9; ++i) valid[g.index(i, j, k)] = 0;
+  double num = 0, den = 0;
+  for (int k = 0; k < 10; ++k)
+    for (int j = 0; j < 12; ++j)
+      for (int i = 0; i < 16; ++i) {
+        std::size_t p = g.index(i, j, k);
+        if (!valid[p]) continue;
+        double W = std::pow(hann(j, 12), 2);
+        num += 0.5 * W * (v[3 * p] * v[3 * p] + v[3 * p + 1] * v[3 * p + 1] + v[3 * p + 2] * v[3 * p + 2]);
+        den += W;
+      }
+  SpectralAnalyzer an(g, {false, true, false});
+  EXPECT_NEAR(an.shell(v, valid).total(), num / den, 1e-12 * num / den);
+}
+
 // Physics: a single Fourier mode with |k| = 5 (2 pi / L) puts all its energy into shell 5.
 TEST(Spectra, SingleModeFillsOneShell) {
   SampleGrid g = make_grid(2, {64, 64, 1}, 1.0 / 64, {true, true, false});
