@@ -9,7 +9,8 @@
 #   of an APIC run to its microrotation_energy (Parseval with compare's normalisation);
 # - pdf.csv holds the component and |omega| PDFs, each integrating to 1;
 # - images/: the |v| and |omega| mid-plane slices and one Q volume per run; the report has
-#   the 3D sections and the Q isosurface picture, and every image decodes in Chromium.
+#   the 3D sections and the Q isosurface picture, and every image decodes in Chromium;
+# - mpapic check against tests/reference/abc_3d_ci.json (tolerances from the physics there).
 # Usage: pair_3d.sh MPAPIC SOURCE_DIR
 set -uo pipefail
 mpapic=$1
@@ -83,6 +84,7 @@ for s in "Vortex statistics (3D)" "What nu_t adds (3D)" "3D fields" "alt=\"Q iso
          "k<sup>-5/3</sup> (3D inertial range)"; do
   grep -q "$s" "$page" || fail "page lacks \"$s\""
 done
+"$mpapic" check "$dir/run/compare/metrics.json" --reference "$src/tests/reference/abc_3d_ci.json" || fail "mpapic check"
 grep -q "not rendered" "$page" && fail "Q isosurfaces not rendered: $(grep -o 'not rendered[^<]*' "$page")"
 want=$(ls "$dir/run/report/figures/"*.png | wc -l)
 bash "$src/tests/integration/browser_images.sh" "$page" "$want" || fail "images in chromium"
