@@ -12,6 +12,9 @@ set_tests_properties(cavity_2d_ghia PROPERTIES LABELS "integration;slow" TIMEOUT
 add_test(NAME check_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.sh $<TARGET_FILE:mpapic>)
 add_test(NAME report_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_browser.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 set_tests_properties(report_browser PROPERTIES TIMEOUT 600 ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
+# mpapic pair in 3D: the ABC flow at 16^3 against OpenFOAM, its 3D metrics and report (pictures, Q isosurfaces).
+add_test(NAME pair_3d COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_3d.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
+set_tests_properties(pair_3d PROPERTIES LABELS integration TIMEOUT 600 ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
 # mpapic converge at two tiny levels: convergence.json and its report.
 add_test(NAME converge_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/converge_cli.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 set_tests_properties(converge_cli PROPERTIES TIMEOUT 600 ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
@@ -30,7 +33,8 @@ add_test(NAME pair_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_batch.sh 
 # MPAPIC_UPDATE_REFERENCES=1 ctest -R pair_ci). Each uses both cores: one at a time.
 # Measured on 2 shared cores: vortex_sheet_2d_ci 25-50 s; channel_2d_ci 15 min under load 6-10,
 # 4 min at load 4 with the OpenFOAM reference reused (over the 3 min budget; ctest -LE pair_ci skips them).
-foreach(name vortex_sheet_2d_ci channel_2d_ci vortex_sheet_3d_ci channel_3d_ci)
+# vortex_sheet_3d_ci ~100-150 s, channel_3d_ci ~115-240 s at load 11-12 (35-41 s CPU each).
+foreach(name vortex_sheet_2d_ci channel_2d_ci taylor_green_3d_re1600_ci vortex_sheet_3d_ci channel_3d_ci)
   if(EXISTS ${PROJECT_SOURCE_DIR}/tests/reference/${name}.json)
     add_test(NAME pair_ci_${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_ci.sh $<TARGET_FILE:mpapic>
              ${PROJECT_SOURCE_DIR} ${name} ${PROJECT_BINARY_DIR}/tests/pair_ci)
