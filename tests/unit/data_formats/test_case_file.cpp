@@ -144,6 +144,8 @@ TEST(CaseGeometry, ShearLayerPerturbationIsModulatedAlongZIn3D) {
     m = e.what();
   }
   EXPECT_NE(m.find("initial.modes_z"), std::string::npos) << m;
+}
+
 // The 3D Taylor-Green vortex of the Re 1600 benchmark: the field at a point, and the two
 // integrals its DNS reference starts from (tests/reference/tgv_re1600_dns.csv, t = 0):
 // E = 1/2 <|u|^2> = 1/8 and enstrophy 1/2 <|omega|^2> = 3/8 on the periodic cube, with
