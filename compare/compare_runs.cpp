@@ -189,7 +189,7 @@ Measured measure_runs(Inputs& in, const Timeline& tl, const CompareOptions& opt)
   const auto& cs = in.cs;
   const SampleGrid& grid = in.grid;
   const double k_cut = cs.compare.high_k_fraction * std::numbers::pi / grid.h;
-  FrameMeasurer measurer(grid, k_cut, cs.micropolar.theta, opt.vortex_min_area, cs.compare.window);
+  FrameMeasurer measurer(grid, k_cut, cs.micropolar.theta, opt.vortex_min_area, cs.compare.window, cs.compare.mask_taper);
   Measured ms;
   ms.run.resize(in.runs.size());
   const std::size_t n_avg = std::count(tl.averaged.begin(), tl.averaged.end(), true);
@@ -545,6 +545,7 @@ void run_compare(const CompareOptions& opt) {
   doc["settings"] = {{"high_k_fraction", cs.compare.high_k_fraction}, {"k_nyquist", k_nyquist},
                      {"k_cut", cs.compare.high_k_fraction * k_nyquist}, {"shell_width", 2 * std::numbers::pi / Lmax},
                      {"average_from", cs.compare.average_from}, {"wall_band", cs.compare.wall_band},
+                     {"mask_taper", cs.compare.mask_taper},
                      {"window", cs.compare.window.empty() ? json(nullptr) : json(cs.compare.window)},
                      {"pdf_range", {-m, m}}, {"pdf_bins", opt.pdf_bins}, {"vortex_min_area", opt.vortex_min_area},
                      {"pdf_sample_stride", ms.pdf_stride}, {"times", tl.times}};

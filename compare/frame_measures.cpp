@@ -13,16 +13,16 @@ std::optional<double> RegionValues::operator[](const std::string& key) const {
 }
 
 FrameMeasurer::FrameMeasurer(const SampleGrid& grid, double k_cut, double theta, int vortex_min_area,
-                             const std::vector<double>& window)
+                             const std::vector<double>& window, double mask_taper)
     : grid_(grid), k_cut_(k_cut), theta_(theta), vortex_min_area_(vortex_min_area) {
   std::array<bool, 3> taper{};
   for (int a = 0; a < grid.dim; ++a) taper[a] = !grid.periodic[a];
-  full_ = std::make_unique<SpectralAnalyzer>(grid, taper);
+  full_ = std::make_unique<SpectralAnalyzer>(grid, taper, 0, mask_taper);
   if (!window.empty()) {
     window_ = grid_window(grid, window);
     std::array<bool, 3> all{};
     for (int a = 0; a < grid.dim; ++a) all[a] = true;
-    windowed_ = std::make_unique<SpectralAnalyzer>(window_->grid, all);
+    windowed_ = std::make_unique<SpectralAnalyzer>(window_->grid, all, 0, mask_taper);
   }
 }
 

@@ -45,7 +45,8 @@ struct FrameMeasures {
 // What stays the same from frame to frame: the grid, the FFTW plans, the settings.
 class FrameMeasurer {
  public:
-  FrameMeasurer(const SampleGrid& grid, double k_cut, double theta, int vortex_min_area, const std::vector<double>& window);
+  FrameMeasurer(const SampleGrid& grid, double k_cut, double theta, int vortex_min_area, const std::vector<double>& window,
+                double mask_taper = 0.0);
   ~FrameMeasurer();
   // `reference` (its frame and its measures) is given for test runs: the error keys.
   FrameMeasures measure(const SampledFrame& frame, const RegionMasks& masks, const SampledFrame* reference = nullptr,

@@ -60,8 +60,61 @@ struct SpectralAnalyzer::Plans {
   }
 };
 
-SpectralAnalyzer::SpectralAnalyzer(const SampleGrid& grid, std::array<bool, 3> taper, unsigned fftw_flags)
-    : grid_(grid), taper_(taper), plans_(std::make_unique<Plans>()), flags_(fftw_flags ? fftw_flags : FFTW_ESTIMATE) {
+std::vector<double> mask_edge_taper(const SampleGrid& g, const std::vector<std::uint8_t>& valid, double width) {
+  const std::size_t N = g.size();
+  if (valid.size() != N) throw std::invalid_argument("mask taper: mask size does not match the grid");
+  std::vector<double> w(N);
+  for (std::size_t p = 0; p < N; ++p) w[p] = valid[p] ? 1.0 : 0.0;
+  if (!(width > 0) || std::all_of(valid.begin(), valid.end(), [](auto v) { return v != 0; })) return w;
+  // Squared distance to the nearest masked point, separably (one min-plus pass per axis,
+  // offsets up to R): exact wherever d <= R, which is all the ramp needs.
+  const int R = int(std::ceil(width));
+  const double far = 1e300;
+  std::vector<double> d2(N), next(N);
+  for (std::size_t p = 0; p < N; ++p) d2[p] = valid[p] ? far : 0.0;
+  for (int a = 0; a < g.dim; ++a) {
+    const int n = g.n[a];
+    for (int k = 0; k < g.n[2]; ++k)
+      for (int j = 0; j < g.n[1]; ++j)
+        for (int i = 0; i < g.n[0]; ++i) {
+          const std::array<int, 3> at{i, j, k};
+          double best = d2[g.index(i, j, k)];
+          for (int o = -R; o <= R; ++o) {
+            if (o == 0) continue;
+            std::array<int, 3> q = at;
+            q[a] += o;
+            if (q[a] < 0 || q[a] >= n) {
+              if (!g.periodic[a]) continue;
+              q[a] = (q[a] % n + n) % n;
+            }
+            best = std::min(best, d2[g.index(q[0], q[1], q[2])] + double(o) * o);
+          }
+          next[g.index(i, j, k)] = best;
+        }
+    std::swap(d2, next);
+  }
+  for (std::size_t p = 0; p < N; ++p) {
+    if (!valid[p]) continue;
+    const double d = std::sqrt(d2[p]);
+    if (d < width) {
+      const double s = std::sin(std::numbers::pi * d / (2 * width));
+      w[p] = s * s;
+    }
+  }
+  return w;
+}
+
+const std::vector<double>& SpectralAnalyzer::mask_ramp(const std::vector<std::uint8_t>& valid) {
+  for (const auto& [mask, ramp] : ramp_cache_)
+    if (mask == valid) return ramp;
+  if (ramp_cache_.size() >= 4) ramp_cache_.erase(ramp_cache_.begin());
+  ramp_cache_.emplace_back(valid, mask_edge_taper(grid_, valid, mask_taper_));
+  return ramp_cache_.back().second;
+}
+
+SpectralAnalyzer::SpectralAnalyzer(const SampleGrid& grid, std::array<bool, 3> taper, unsigned fftw_flags, double mask_taper)
+    : grid_(grid), taper_(taper), mask_taper_(mask_taper), plans_(std::make_unique<Plans>()),
+      flags_(fftw_flags ? fftw_flags : FFTW_ESTIMATE) {
   for (int a = 0; a < 3; ++a) {
     window_[a].assign(grid.n[a], 1.0);
     if (taper[a] && a < grid.dim)
@@ -101,14 +154,14 @@ Spectrum SpectralAnalyzer::shell(const std::vector<double>& velocity, const std:
   std::vector<double> sum(shells, 0.0);
 
   // Sum of window weights over valid points (the energy correction).
+  const std::vector<double>& ramp = mask_ramp(valid);
   double wsum = 0;
   std::vector<double> w(N);
   for (int k = 0; k < g.n[2]; ++k)
     for (int j = 0; j < g.n[1]; ++j)
       for (int i = 0; i < g.n[0]; ++i) {
         std::size_t p = g.index(i, j, k);
-        double ww = window_[0][i] * window_[1][j] * window_[2][k];
-        w[p] = valid[p] ? ww : 0.0;
+        w[p] = ramp[p] * window_[0][i] * window_[1][j] * window_[2][k];
         wsum += w[p] * w[p];
       }
   if (wsum == 0) throw std::invalid_argument("shell spectrum: no valid points");

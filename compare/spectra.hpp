@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "compare/sampled_field.hpp"
@@ -24,14 +25,18 @@ struct Spectrum {
 class SpectralAnalyzer {
  public:
   // `taper[a]`: Hann-window axis a (non-periodic axes of the grid, or every axis of a crop).
-  SpectralAnalyzer(const SampleGrid& grid, std::array<bool, 3> taper, unsigned fftw_flags = 0 /*FFTW_ESTIMATE*/);
+  // `mask_taper`: width in cells of the smooth ramp that weights points near masked ones
+  // (mask_edge_taper below); 0: masked points are cut out sharply.
+  SpectralAnalyzer(const SampleGrid& grid, std::array<bool, 3> taper, unsigned fftw_flags = 0 /*FFTW_ESTIMATE*/,
+                   double mask_taper = 0.0);
   ~SpectralAnalyzer();
   SpectralAnalyzer(const SpectralAnalyzer&) = delete;
   SpectralAnalyzer& operator=(const SpectralAnalyzer&) = delete;
 
   // Shell-summed E(k) of the velocity (3 per point; the first `dim` components used),
   // masked points contribute nothing; normalised so that
-  //   sum_n E(k_n) dk = 1/2 sum_valid W |v|^2 / sum_valid W,   W = prod_a w_a^2
+  //   sum_n E(k_n) dk = 1/2 sum_valid W |v|^2 / sum_valid W,   W = (m prod_a w_a)^2
+  // with m the mask-edge ramp (1 everywhere when mask_taper = 0)
   // (= 1/2 <|v|^2> over the valid points when nothing is tapered), dk = 2 pi / max L.
   Spectrum shell(const std::vector<double>& velocity, const std::vector<std::uint8_t>& valid);
   // 1D spectrum E(k_axis) along a periodic axis averaged over all lines of the others:
@@ -45,12 +50,22 @@ class SpectralAnalyzer {
   SampleGrid grid_;
   std::array<bool, 3> taper_;
   std::array<std::vector<double>, 3> window_;  // per-axis Hann weights (1 where untapered)
+  double mask_taper_;
+  // Mask-edge ramps of the last masks seen (every frame of a compare reuses a few masks).
+  std::vector<std::pair<std::vector<std::uint8_t>, std::vector<double>>> ramp_cache_;
+  const std::vector<double>& mask_ramp(const std::vector<std::uint8_t>& valid);
   std::unique_ptr<Plans> plans_;
   unsigned flags_;
 };
 
 // Hann weight of sample i of n (symmetric, never 0 at the ends: sin^2(pi (i + 1/2) / n)).
 double hann(int i, int n);
+
+// Per-point weight that rises smoothly from 0 at masked points to 1 at `width` cells from
+// the nearest one: sin^2(pi d / (2 width)) for d < width, with d the Euclidean distance in
+// cells between point centres (across periodic axes; the box edges are not masks). It keeps
+// the indicator's step at an obstacle's or a wall band's edge out of the high-k shells.
+std::vector<double> mask_edge_taper(const SampleGrid& grid, const std::vector<std::uint8_t>& valid, double width);
 
 // A sub-grid [x0, x1] x [y0, y1] (x [z0, z1]) of `grid` (points whose centres lie inside)
 // and the copy of velocity / valid on it.

@@ -593,6 +593,7 @@ void read_tools(TableReader& root, Case& c) {
     if (!cm.window.empty() && cm.window.size() != static_cast<std::size_t>(2 * c.domain.dim))
       r.fail("window", "an array of " + std::to_string(2 * c.domain.dim) + " numbers [lo, hi] per axis");
     cm.wall_band = static_cast<int>(r.integer("wall_band", cm.wall_band, "an integer >= 0 (cells)", [](auto v) { return v >= 0; }));
+    cm.mask_taper = r.number("mask_taper", cm.mask_taper, "a number of cells in [0, 32]", [](double x) { return x >= 0 && x <= 32; });
     r.finish();
   }
   if (const toml::table* t = root.table("benchmark")) {

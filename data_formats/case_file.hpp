@@ -175,6 +175,7 @@ struct CompareSpec {
   double average_from = 0.0;       // time averages start here
   std::vector<double> window;      // [x0, x1, y0, y1(, z0, z1)] for windowed spectra; empty: none
   int wall_band = 3;               // cells from walls and solids reported apart from the bulk (0: none)
+  double mask_taper = 8.0;         // cells over which spectra ramp the weight up from masked points (0: sharp cut)
 };
 
 struct LimitsSpec {

@@ -176,3 +176,61 @@ TEST(Spectra, TemporalSpectrumFindsFrequency) {
   EXPECT_LE(std::abs(peak_frequency(psd) - f0), psd.dk);
   EXPECT_NEAR(psd.total(), A * A / 2, 0.02 * A * A / 2);
 }
+
+// The mask-edge ramp is sin^2(pi d / (2 w)) of the Euclidean distance d (cells) to the
+// nearest masked point, measured across periodic axes and not across a closed box edge.
+TEST(Spectra, MaskEdgeTaperFollowsTheDistanceToTheMask) {
+  SampleGrid g = make_grid(2, {16, 12, 1}, 0.1, {true, false, false});
+  std::vector<std::uint8_t> valid(g.size(), 1);
+  valid[g.index(0, 5, 0)] = 0;  // one masked point on the periodic seam
+  const double w = 4;
+  const auto m = mask_edge_taper(g, valid, w);
+  auto expect = [&](double d) { return d < w ? std::pow(std::sin(pi * d / (2 * w)), 2) : 1.0; };
+  EXPECT_EQ(m[g.index(0, 5, 0)], 0.0);
+  EXPECT_NEAR(m[g.index(1, 5, 0)], expect(1), 1e-14);
+  EXPECT_NEAR(m[g.index(15, 5, 0)], expect(1), 1e-14);            // across the periodic seam
+  EXPECT_NEAR(m[g.index(14, 7, 0)], expect(std::sqrt(8.0)), 1e-14);  // diagonal, across the seam
+  EXPECT_NEAR(m[g.index(0, 9, 0)], expect(4), 1e-14);
+  EXPECT_NEAR(m[g.index(8, 5, 0)], 1.0, 1e-14);
+  // y is not periodic: the point at y = 11 is 6 cells away (not 6 via a wrap to y = -1).
+  EXPECT_NEAR(m[g.index(0, 11, 0)], 1.0, 1e-14);
+  // Width 0 gives the indicator.
+  const auto sharp = mask_edge_taper(g, valid, 0);
+  for (std::size_t p = 0; p < g.size(); ++p) EXPECT_EQ(sharp[p], valid[p] ? 1.0 : 0.0);
+}
+
+// Physics: a smooth large-scale field around a masked disc has almost no energy at high k.
+// Cutting the disc out sharply puts the indicator's step into every shell (energy above a
+// quarter of Nyquist: 1.8e-3 of the total); the default 8-cell ramp (its own wavenumber
+// pi / 8h, half of k_cut) must take that leakage down by more than 20x (measured 32x; a
+// 4-cell ramp, whose wavenumber is k_cut itself, gives only 4x), while the spectrum still
+// integrates to the (ramp-weighted) mean energy.
+TEST(Spectra, MaskTaperRemovesTheDiscEdgeLeakage) {
+  SampleGrid g = make_grid(2, {128, 128, 1}, 1.0 / 128, {true, true, false});
+  std::vector<double> v(3 * g.size(), 0.0);
+  std::vector<std::uint8_t> valid(g.size(), 1);
+  for (std::size_t p = 0; p < g.size(); ++p) {
+    const auto x = g.point(p);
+    v[3 * p] = std::sin(2 * pi * x[1]) + 0.3;  // non-zero at the disc's edge
+    v[3 * p + 1] = 0.5 * std::cos(2 * pi * x[0]);
+    if (std::hypot(x[0] - 0.5, x[1] - 0.5) < 0.12) valid[p] = 0;
+  }
+  const double k_cut = 0.25 * pi / g.h;
+  SpectralAnalyzer sharp(g, {false, false, false}, 0, 0.0);
+  SpectralAnalyzer ramped(g, {false, false, false}, 0, 8.0);
+  const Spectrum a = sharp.shell(v, valid), b = ramped.shell(v, valid);
+  const double leak_sharp = a.above(k_cut) / a.total(), leak_ramped = b.above(k_cut) / b.total();
+  EXPECT_GT(leak_sharp, 1e-4);
+  EXPECT_LT(leak_ramped, leak_sharp / 20) << "sharp " << leak_sharp << " ramped " << leak_ramped;
+  // Normalisation: sum E dk = sum m^2 |v|^2/2 / sum m^2.
+  const auto m = mask_edge_taper(g, valid, 8.0);
+  double num = 0, den = 0;
+  for (std::size_t p = 0; p < g.size(); ++p) {
+    num += m[p] * m[p] * 0.5 * (v[3 * p] * v[3 * p] + v[3 * p + 1] * v[3 * p + 1]);
+    den += m[p] * m[p];
+  }
+  EXPECT_NEAR(b.total(), num / den, 1e-12 * num / den);
+  // A second call with the same mask (the cached ramp) gives the same spectrum.
+  const Spectrum c = ramped.shell(v, valid);
+  EXPECT_EQ(c.E, b.E);
+}
