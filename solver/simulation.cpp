@@ -378,8 +378,13 @@ void Simulation<Dim>::particle_pass(double dt, const FaceVelocity<Dim>* carrier,
   for (long pi = 0; pi < count; ++pi) {
     Particle<Dim>& p = particles_[pi];
     if (g2p) {
-      const KernelWeights<Dim, K> k(grid_, inv_h, p.x);
-      grid_to_particle<Dim, K>(grid_, k, !k.cut && !solid_reach_.at(k.cell), ch, p);
+      const WindowWeights<Dim, K> window(grid_, inv_h, p.x);
+      if (window.inside && !solid_reach_.at(window.cell)) {
+        for (int c = 0; c < ch.size(); ++c) window.gather(ch.layout[c], ch.data[c], p.q[c], p.c[c]);
+      } else {
+        const KernelWeights<Dim, K> k(grid_, inv_h, p.x);
+        grid_to_particle<Dim, K>(grid_, k, !k.cut && !solid_reach_.at(k.cell), ch, p);
+      }
     }
     if (carrier) {
       auto& x = p.x;
