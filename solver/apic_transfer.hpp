@@ -274,145 +274,135 @@ struct KernelWeights {
   }
 };
 
-// Four doubles in one value (a GCC vector: one AVX register, or two SSE2 ones). The
-// helpers are inline, so the ABI note GCC gives for such values without AVX is moot
-// (silenced down to the end of WindowWeights).
-using Lanes4 = double __attribute__((vector_size(32)));
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"
-inline Lanes4 load_lanes(const double* p) {
-  Lanes4 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-inline void store_lanes(double* p, const Lanes4& v) { std::memcpy(p, &v, sizeof v); }
-inline double lane_sum(const Lanes4& v) { return (v[0] + v[1]) + (v[2] + v[3]); }
-
-// The kernel of a particle far enough from every side that each stencil (both kernels,
-// both shifts, every axis) lies in the four samples c - 1 .. c + 2 around its cell c with
-// no wrap (`inside`). The 1-D tables then sit in four lanes at their place in that window,
-// zero elsewhere, so a stencil row along x is one 4-lane operation on the array
-// (apic_transfer.md "Window rows"). The values are KernelWeights' to the bit.
+// The kernel of a particle far enough from every side that no stencil (both kernels,
+// both shifts, every axis) wraps or loses a node, and that the four samples from each
+// stencil's first node on lie inside the array (`inside`: 1 <= c and c + 4 <= n on every
+// axis, c the particle's cell). A stencil row along x is then one 4-lane operation on
+// the array, the lane past the stencil weighted 0 (apic_transfer.md "Window rows").
+// The 2 Dim stencils (axis a, shift s: k = 2a + s) are built side by side in lanes of
+// four; the values are KernelWeights' to the bit.
 template <int Dim, class K, bool Affine = true>
 struct WindowWeights {
   static constexpr int W = K::width;
-  static_assert(W <= 3, "a stencil and its shift must fit in 4 samples");
-  // Affine: the tables G2P reads (w, g); otherwise P2G's (w, d).
-  alignas(32) double w[Dim][2][4];  // N(u - base - o) at lane base - (c - 1) + o, else 0
-  alignas(32) double g[Dim][2][4];  // affine factor (Affine only)
-  alignas(32) double d[Dim][2][4];  // x_i - x_p (length; P2G only), 0 on unused lanes
-  int first[Dim][2];                // lane of the stencil's first node
-  int low[Dim];                     // c - 1: the window's first sample
+  static_assert(W <= 3, "a stencil and the lane past it must fit in 4 samples");
+  static constexpr int groups = (2 * Dim + 3) / 4;
+  // Node o of stencil k: weight w[o][k]; with Affine the affine factor t[o][k] (what G2P
+  // reads), otherwise the offset x_i - x_p (length, what P2G reads).
+  alignas(32) double w[W][4 * groups];
+  alignas(32) double t[W][4 * groups];
+  alignas(32) double wx[2][4], tx[2][4];  // the x stencils as rows: nodes 0 .. W-1, then 0
+  int first[4 * groups];                  // first node of stencil k
   int cell[Dim];
   bool inside = true;
 
   WindowWeights(const GridShape<Dim>& grid, double inv_h, const std::array<double, Dim>& x) {
-    for (int a = 0; a < Dim; ++a) {
+    alignas(32) double u[4 * groups], cells[4 * groups], firsts[4 * groups];
+    for (int k = 0; k < 4 * groups; ++k) {
+      const int a = k / 2 < Dim ? k / 2 : 0;  // spare lanes: axis 0
       const double u0 = (x[a] - grid.origin[a]) * inv_h;
-      const int c = floor_to_int(u0);
-      // c - 1 >= 0 and c + 2 inside the shortest array along a (n samples: cell centres,
-      // or faces on a periodic axis).
-      inside &= c >= 1 && c + 3 <= grid.n[a];
-      cell[a] = c;
-      low[a] = c - 1;
-      for (int s = 0; s < 2; ++s) {
-        const double u = s ? u0 - 0.5 : u0;
-        double wk[W], dw[W];
-        const int base = K::stencil(u, wk, dw);
-        const double frac = u - base;
-        const int lane = base - low[a];
-        inside &= lane >= 0 && lane + W <= 4;
-        first[a][s] = lane;
-        double* table = Affine ? g[a][s] : d[a][s];
-        for (int j = 0; j < 4; ++j) w[a][s][j] = table[j] = 0.0;
-        if (lane < 0 || lane + W > 4) continue;
-        for (int o = 0; o < W; ++o) {
-          w[a][s][lane + o] = wk[o];
-          if constexpr (Affine)
-            table[lane + o] = K::affine_from_gradient ? dw[o] * inv_h : wk[o] * (o - frac) * (K::inverse_d * inv_h);
-          else
-            table[lane + o] = (o - frac) * grid.h;
-        }
+      u[k] = k % 2 ? u0 - 0.5 : u0;
+    }
+    for (int gi = 0; gi < groups; ++gi) {
+      const Lanes4 ul = load_lanes(u + 4 * gi);
+      const Lanes4 b = K::first(ul);
+      const Lanes4 f = ul - b;
+      store_lanes(cells + 4 * gi, floor_lanes(ul));
+      store_lanes(firsts + 4 * gi, b);
+      Lanes4 wk[W], dw[W];
+      K::weights(f, wk, dw);
+      for (int o = 0; o < W; ++o) {
+        store_lanes(w[o] + 4 * gi, wk[o]);
+        if constexpr (Affine)
+          store_lanes(t[o] + 4 * gi, K::affine_from_gradient ? dw[o] * inv_h : wk[o] * (static_cast<double>(o) - f) * (K::inverse_d * inv_h));
+        else
+          store_lanes(t[o] + 4 * gi, (static_cast<double>(o) - f) * grid.h);
       }
     }
+    for (int k = 0; k < 4 * groups; ++k) first[k] = static_cast<int>(firsts[k]);
+    for (int a = 0; a < Dim; ++a) {
+      cell[a] = static_cast<int>(cells[2 * a]);
+      inside &= cell[a] >= 1 && cell[a] + 4 <= grid.n[a];
+    }
+    for (int s = 0; s < 2; ++s)
+      for (int o = 0; o < 4; ++o) {
+        wx[s][o] = o < W ? w[o][s] : 0.0;
+        tx[s][o] = o < W ? t[o][s] : 0.0;
+      }
   }
 
-  // Index of the window's first sample (c - 1 on every axis) in the array of `ch`.
+  // Index of the stencil's first node (every axis) in the array of `ch`.
   std::size_t origin(const ChannelLayout<Dim>& ch) const {
     std::size_t l = 0;
-    for (int a = 0; a < Dim; ++a) l += static_cast<std::size_t>(low[a]) * ch.stride[a];
+    for (int a = 0; a < Dim; ++a) l += static_cast<std::size_t>(first[2 * a + ch.shift[a]]) * ch.stride[a];
     return l;
   }
 
   // P2G of one channel, as KernelWeights::scatter<false> (the same operations on every
-  // node, in the same order; an unused lane adds exactly 0 to m and f).
+  // node, in the same order; the lane past the stencil adds exactly 0 to m and f).
   void scatter(const ChannelLayout<Dim>& ch, double qp, const std::array<double, Dim>& cp, double* f,
                double* m) const {
-    const int s0 = ch.shift[0], s1 = ch.shift[1];
-    const Lanes4 wx = load_lanes(w[0][s0]);
-    const Lanes4 c0dx = cp[0] * load_lanes(d[0][s0]);
+    static_assert(!Affine, "scatter reads the offsets");
+    const int k1 = 2 + ch.shift[1];
+    const Lanes4 wxl = load_lanes(wx[ch.shift[0]]);
+    const Lanes4 c0dx = cp[0] * load_lanes(tx[ch.shift[0]]);
     const std::size_t o = origin(ch);
     auto row_of = [&](std::size_t r, double wyz, double a) {
-      const Lanes4 wt = wx * wyz;
+      const Lanes4 wt = wxl * wyz;
       store_lanes(m + r, load_lanes(m + r) + wt);
       store_lanes(f + r, load_lanes(f + r) + wt * (a + c0dx));
     };
-    const int y0 = first[1][s1];
     if constexpr (Dim == 2) {
-      for (int oy = y0; oy < y0 + W; ++oy)
-        row_of(o + static_cast<std::size_t>(oy) * ch.stride[1], w[1][s1][oy], qp + cp[1] * d[1][s1][oy]);
+      for (int oy = 0; oy < W; ++oy) row_of(o + static_cast<std::size_t>(oy) * ch.stride[1], w[oy][k1], qp + cp[1] * t[oy][k1]);
     } else {
-      const int s2 = ch.shift[2], z0 = first[2][s2];
-      for (int oz = z0; oz < z0 + W; ++oz) {
+      const int k2 = 4 + ch.shift[2];
+      for (int oz = 0; oz < W; ++oz) {
         const std::size_t plane = o + static_cast<std::size_t>(oz) * ch.stride[2];
-        const double az = qp + cp[2] * d[2][s2][oz], wz = w[2][s2][oz];
-        for (int oy = y0; oy < y0 + W; ++oy)
-          row_of(plane + static_cast<std::size_t>(oy) * ch.stride[1], w[1][s1][oy] * wz, az + cp[1] * d[1][s1][oy]);
+        const double az = qp + cp[2] * t[oz][k2], wz = w[oz][k2];
+        for (int oy = 0; oy < W; ++oy)
+          row_of(plane + static_cast<std::size_t>(oy) * ch.stride[1], w[oy][k1] * wz, az + cp[1] * t[oy][k1]);
       }
     }
   }
 
-  // G2P of one channel (value and APIC affine vector; Affine only): the rows of the
-  // stencil are summed lane by lane with their y (and z) weights, then each lane sum is
-  // weighted along x and the four lanes added. The formula of KernelWeights::gather_whole
-  // with the sums regrouped (results move at round-off).
+  // G2P of one channel (value and APIC affine vector): the rows of the stencil are summed
+  // lane by lane with their y (and z) weights, then each lane sum is weighted along x and
+  // the four lanes added. The formula of KernelWeights::gather_whole with the sums
+  // regrouped (results move at round-off).
   void gather(const ChannelLayout<Dim>& ch, const double* q, double& value, std::array<double, Dim>& c) const {
-    static_assert(Affine, "gather needs the affine factors");
-    const int s0 = ch.shift[0], s1 = ch.shift[1], y0 = first[1][s1];
+    static_assert(Affine, "gather reads the affine factors");
+    const int k1 = 2 + ch.shift[1];
     const double* window = q + origin(ch);
     // Per lane: sw = sum_y w_y q, sg = sum_y g_y q over the stencil's rows of one x-y plane.
     auto plane_sums = [&](const double* plane, Lanes4& sw, Lanes4& sg) {
-      const Lanes4 r0 = load_lanes(plane + static_cast<std::size_t>(y0) * ch.stride[1]);
-      sw = w[1][s1][y0] * r0;
-      sg = g[1][s1][y0] * r0;
-      for (int oy = y0 + 1; oy < y0 + W; ++oy) {
+      const Lanes4 r0 = load_lanes(plane);
+      sw = w[0][k1] * r0;
+      sg = t[0][k1] * r0;
+      for (int oy = 1; oy < W; ++oy) {
         const Lanes4 r = load_lanes(plane + static_cast<std::size_t>(oy) * ch.stride[1]);
-        sw += w[1][s1][oy] * r;
-        sg += g[1][s1][oy] * r;
+        sw += w[oy][k1] * r;
+        sg += t[oy][k1] * r;
       }
     };
-    const Lanes4 wx = load_lanes(w[0][s0]), gx = load_lanes(g[0][s0]);
+    const Lanes4 wxl = load_lanes(wx[ch.shift[0]]), gxl = load_lanes(tx[ch.shift[0]]);
     Lanes4 sw, sg;
     if constexpr (Dim == 2) {
       plane_sums(window, sw, sg);
-      value = lane_sum(wx * sw);
-      c = {lane_sum(gx * sw), lane_sum(wx * sg)};
+      value = lane_sum(wxl * sw);
+      c = {lane_sum(gxl * sw), lane_sum(wxl * sg)};
     } else {
-      const int s2 = ch.shift[2], z0 = first[2][s2];
+      const int k2 = 4 + ch.shift[2];
       Lanes4 tw{}, ty{}, tz{};
-      for (int oz = z0; oz < z0 + W; ++oz) {
+      for (int oz = 0; oz < W; ++oz) {
         plane_sums(window + static_cast<std::size_t>(oz) * ch.stride[2], sw, sg);
-        tw += w[2][s2][oz] * sw;
-        ty += w[2][s2][oz] * sg;
-        tz += g[2][s2][oz] * sw;
+        tw += w[oz][k2] * sw;
+        ty += w[oz][k2] * sg;
+        tz += t[oz][k2] * sw;
       }
-      value = lane_sum(wx * tw);
-      c = {lane_sum(gx * tw), lane_sum(wx * ty), lane_sum(wx * tz)};
+      value = lane_sum(wxl * tw);
+      c = {lane_sum(gxl * tw), lane_sum(wxl * ty), lane_sum(wxl * tz)};
     }
   }
 };
-
-#pragma GCC diagnostic pop
 
 // Cells whose particles may see a sample inside a solid in some channel's stencil: G2P
 // takes the general path there. Built once per geometry (a superset: two cells of margin

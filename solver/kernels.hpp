@@ -8,26 +8,55 @@
 // everywhere; for the linear one D varies with x_p and B D^-1 = sum_i grad w_ip v_i^T.
 
 #include <cmath>
+#include <cstring>
 
 namespace mpapic {
+
+// Four doubles in one value (a GCC vector: one AVX register, or two SSE2 ones). No such
+// value crosses a library boundary, so GCC's note that passing one without AVX changes the
+// ABI is moot; it is silenced for the rest of every file that includes this one (template
+// instantiations at the end of the file included), not only down to a pop.
+#pragma GCC diagnostic ignored "-Wpsabi"
+using Lanes4 = double __attribute__((vector_size(32)));
+using IntLanes4 = int __attribute__((vector_size(16)));
+inline Lanes4 load_lanes(const double* p) {
+  Lanes4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store_lanes(double* p, const Lanes4& v) { std::memcpy(p, &v, sizeof v); }
+inline double lane_sum(const Lanes4& v) { return (v[0] + v[1]) + (v[2] + v[3]); }
 
 // floor(u) as an int for |u| < 2^31, without the libm call std::floor is without SSE4.1.
 inline int floor_to_int(double u) {
   const int i = static_cast<int>(u);  // truncation
   return i - (u < static_cast<double>(i) ? 1 : 0);
 }
+// The same per lane, as doubles (exact integers).
+inline Lanes4 floor_lanes(const Lanes4& u) {
+  const Lanes4 t = __builtin_convertvector(__builtin_convertvector(u, IntLanes4), Lanes4);  // truncation
+  return t + __builtin_convertvector(u < t, Lanes4);  // a true comparison is -1
+}
 
+// Each kernel: first(u), the first stencil index (as a double for Lanes4), and
+// weights(f, w, dw) at f = u - first; one expression for doubles and Lanes4, so a lane
+// holds the bits of the scalar.
 struct LinearKernel {
   static constexpr int width = 2;
   static constexpr bool affine_from_gradient = true;
   static constexpr double inverse_d = 0.0;  // unused
-  static int stencil(double u, double* w, double* dw) {
-    const int b = floor_to_int(u);
-    const double f = u - b;  // in [0, 1)
+  static int first(double u) { return floor_to_int(u); }
+  static Lanes4 first(const Lanes4& u) { return floor_lanes(u); }
+  template <class T>
+  static void weights(const T& f, T* w, T* dw) {  // f in [0, 1)
     w[0] = 1.0 - f;
     w[1] = f;
-    dw[0] = -1.0;
-    dw[1] = 1.0;
+    dw[0] = T{} - 1.0;
+    dw[1] = T{} + 1.0;
+  }
+  static int stencil(double u, double* w, double* dw) {
+    const int b = first(u);
+    weights(u - b, w, dw);
     return b;
   }
 };
@@ -36,15 +65,20 @@ struct QuadraticKernel {
   static constexpr int width = 3;
   static constexpr bool affine_from_gradient = false;
   static constexpr double inverse_d = 4.0;  // D = h^2 / 4, in grid units 1/4
-  static int stencil(double u, double* w, double* dw) {
-    const int b = floor_to_int(u - 0.5);
-    const double f = u - b;  // in [0.5, 1.5): distance to the first stencil sample
+  static int first(double u) { return floor_to_int(u - 0.5); }
+  static Lanes4 first(const Lanes4& u) { return floor_lanes(u - 0.5); }
+  template <class T>
+  static void weights(const T& f, T* w, T* dw) {  // f in [0.5, 1.5): distance to the first stencil sample
     w[0] = 0.5 * (1.5 - f) * (1.5 - f);
     w[1] = 0.75 - (f - 1.0) * (f - 1.0);
     w[2] = 0.5 * (f - 0.5) * (f - 0.5);
     dw[0] = -(1.5 - f);
     dw[1] = -2.0 * (f - 1.0);
     dw[2] = f - 0.5;
+  }
+  static int stencil(double u, double* w, double* dw) {
+    const int b = first(u);
+    weights(u - b, w, dw);
     return b;
   }
 };
