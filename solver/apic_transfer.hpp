@@ -21,6 +21,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "solver/kernels.hpp"
@@ -273,6 +274,136 @@ struct KernelWeights {
   }
 };
 
+// The kernel of a particle far enough from every side that no stencil (both kernels,
+// both shifts, every axis) wraps or loses a node, and that the four samples from each
+// stencil's first node on lie inside the array (`inside`: 1 <= c and c + 4 <= n on every
+// axis, c the particle's cell). A stencil row along x is then one 4-lane operation on
+// the array, the lane past the stencil weighted 0 (apic_transfer.md "Window rows").
+// The 2 Dim stencils (axis a, shift s: k = 2a + s) are built side by side in lanes of
+// four; the values are KernelWeights' to the bit.
+template <int Dim, class K, bool Affine = true>
+struct WindowWeights {
+  static constexpr int W = K::width;
+  static_assert(W <= 3, "a stencil and the lane past it must fit in 4 samples");
+  static constexpr int groups = (2 * Dim + 3) / 4;
+  // Node o of stencil k: weight w[o][k]; with Affine the affine factor t[o][k] (what G2P
+  // reads), otherwise the offset x_i - x_p (length, what P2G reads).
+  alignas(32) double w[W][4 * groups];
+  alignas(32) double t[W][4 * groups];
+  alignas(32) double wx[2][4], tx[2][4];  // the x stencils as rows: nodes 0 .. W-1, then 0
+  int first[4 * groups];                  // first node of stencil k
+  int cell[Dim];
+  bool inside = true;
+
+  WindowWeights(const GridShape<Dim>& grid, double inv_h, const std::array<double, Dim>& x) {
+    alignas(32) double u[4 * groups], cells[4 * groups], firsts[4 * groups];
+    for (int k = 0; k < 4 * groups; ++k) {
+      const int a = k / 2 < Dim ? k / 2 : 0;  // spare lanes: axis 0
+      const double u0 = (x[a] - grid.origin[a]) * inv_h;
+      u[k] = k % 2 ? u0 - 0.5 : u0;
+    }
+    for (int gi = 0; gi < groups; ++gi) {
+      const Lanes4 ul = load_lanes(u + 4 * gi);
+      const Lanes4 b = K::first(ul);
+      const Lanes4 f = ul - b;
+      store_lanes(cells + 4 * gi, floor_lanes(ul));
+      store_lanes(firsts + 4 * gi, b);
+      Lanes4 wk[W], dw[W];
+      K::weights(f, wk, dw);
+      for (int o = 0; o < W; ++o) {
+        store_lanes(w[o] + 4 * gi, wk[o]);
+        if constexpr (Affine)
+          store_lanes(t[o] + 4 * gi, K::affine_from_gradient ? dw[o] * inv_h : wk[o] * (static_cast<double>(o) - f) * (K::inverse_d * inv_h));
+        else
+          store_lanes(t[o] + 4 * gi, (static_cast<double>(o) - f) * grid.h);
+      }
+    }
+    for (int k = 0; k < 4 * groups; ++k) first[k] = static_cast<int>(firsts[k]);
+    for (int a = 0; a < Dim; ++a) {
+      cell[a] = static_cast<int>(cells[2 * a]);
+      inside &= cell[a] >= 1 && cell[a] + 4 <= grid.n[a];
+    }
+    for (int s = 0; s < 2; ++s)
+      for (int o = 0; o < 4; ++o) {
+        wx[s][o] = o < W ? w[o][s] : 0.0;
+        tx[s][o] = o < W ? t[o][s] : 0.0;
+      }
+  }
+
+  // Index of the stencil's first node (every axis) in the array of `ch`.
+  std::size_t origin(const ChannelLayout<Dim>& ch) const {
+    std::size_t l = 0;
+    for (int a = 0; a < Dim; ++a) l += static_cast<std::size_t>(first[2 * a + ch.shift[a]]) * ch.stride[a];
+    return l;
+  }
+
+  // P2G of one channel, as KernelWeights::scatter<false> (the same operations on every
+  // node, in the same order; the lane past the stencil adds exactly 0 to m and f).
+  void scatter(const ChannelLayout<Dim>& ch, double qp, const std::array<double, Dim>& cp, double* f,
+               double* m) const {
+    static_assert(!Affine, "scatter reads the offsets");
+    const int k1 = 2 + ch.shift[1];
+    const Lanes4 wxl = load_lanes(wx[ch.shift[0]]);
+    const Lanes4 c0dx = cp[0] * load_lanes(tx[ch.shift[0]]);
+    const std::size_t o = origin(ch);
+    auto row_of = [&](std::size_t r, double wyz, double a) {
+      const Lanes4 wt = wxl * wyz;
+      store_lanes(m + r, load_lanes(m + r) + wt);
+      store_lanes(f + r, load_lanes(f + r) + wt * (a + c0dx));
+    };
+    if constexpr (Dim == 2) {
+      for (int oy = 0; oy < W; ++oy) row_of(o + static_cast<std::size_t>(oy) * ch.stride[1], w[oy][k1], qp + cp[1] * t[oy][k1]);
+    } else {
+      const int k2 = 4 + ch.shift[2];
+      for (int oz = 0; oz < W; ++oz) {
+        const std::size_t plane = o + static_cast<std::size_t>(oz) * ch.stride[2];
+        const double az = qp + cp[2] * t[oz][k2], wz = w[oz][k2];
+        for (int oy = 0; oy < W; ++oy)
+          row_of(plane + static_cast<std::size_t>(oy) * ch.stride[1], w[oy][k1] * wz, az + cp[1] * t[oy][k1]);
+      }
+    }
+  }
+
+  // G2P of one channel (value and APIC affine vector): the rows of the stencil are summed
+  // lane by lane with their y (and z) weights, then each lane sum is weighted along x and
+  // the four lanes added. The formula of KernelWeights::gather_whole with the sums
+  // regrouped (results move at round-off).
+  void gather(const ChannelLayout<Dim>& ch, const double* q, double& value, std::array<double, Dim>& c) const {
+    static_assert(Affine, "gather reads the affine factors");
+    const int k1 = 2 + ch.shift[1];
+    const double* window = q + origin(ch);
+    // Per lane: sw = sum_y w_y q, sg = sum_y g_y q over the stencil's rows of one x-y plane.
+    auto plane_sums = [&](const double* plane, Lanes4& sw, Lanes4& sg) {
+      const Lanes4 r0 = load_lanes(plane);
+      sw = w[0][k1] * r0;
+      sg = t[0][k1] * r0;
+      for (int oy = 1; oy < W; ++oy) {
+        const Lanes4 r = load_lanes(plane + static_cast<std::size_t>(oy) * ch.stride[1]);
+        sw += w[oy][k1] * r;
+        sg += t[oy][k1] * r;
+      }
+    };
+    const Lanes4 wxl = load_lanes(wx[ch.shift[0]]), gxl = load_lanes(tx[ch.shift[0]]);
+    Lanes4 sw, sg;
+    if constexpr (Dim == 2) {
+      plane_sums(window, sw, sg);
+      value = lane_sum(wxl * sw);
+      c = {lane_sum(gxl * sw), lane_sum(wxl * sg)};
+    } else {
+      const int k2 = 4 + ch.shift[2];
+      Lanes4 tw{}, ty{}, tz{};
+      for (int oz = 0; oz < W; ++oz) {
+        plane_sums(window + static_cast<std::size_t>(oz) * ch.stride[2], sw, sg);
+        tw += w[oz][k2] * sw;
+        ty += w[oz][k2] * sg;
+        tz += t[oz][k2] * sw;
+      }
+      value = lane_sum(wxl * tw);
+      c = {lane_sum(gxl * tw), lane_sum(wxl * ty), lane_sum(wxl * tz)};
+    }
+  }
+};
+
 // Cells whose particles may see a sample inside a solid in some channel's stencil: G2P
 // takes the general path there. Built once per geometry (a superset: two cells of margin
 // on every side, enough for both kernels and both shifts).
@@ -471,6 +602,11 @@ void particles_to_grid(const GridShape<Dim>& g, const std::vector<Particle<Dim>>
   const double inv_h = 1.0 / g.h;
   bins.for_each([&](std::size_t pi) {
     const Particle<Dim>& p = particles[pi];
+    const WindowWeights<Dim, K, false> window(g, inv_h, p.x);
+    if (window.inside) {
+      for (int ch = 0; ch < nch; ++ch) window.scatter(layout[ch], p.q[ch], p.c[ch], f[ch], m[ch]);
+      return;
+    }
     const KernelWeights<Dim, K, false> k(g, inv_h, p.x);
     for (int ch = 0; ch < nch; ++ch) {
       if (k.cut) k.template scatter<true>(layout[ch], p.q[ch], p.c[ch], f[ch], m[ch]);
