@@ -250,6 +250,18 @@ void Simulation<Dim>::apply_body_force(double dt) {
     for (std::size_t l = 0; l < v_[a].size(); ++l)
       if (!constraints_.face_fixed[a][l]) v_[a].data[l] += dt * g;
   }
+  const double t = time_ + 0.5 * dt;  // the substep's midpoint
+  auto at = [&](const StaggeredField<Dim>& f, std::size_t l) {
+    return to_vec3<Dim>(grid_.position(f.stagger, GridShape<Dim>::unlinear(f.dims, l)));
+  };
+  if (velocity_source_)
+    for (int a = 0; a < Dim; ++a)
+      for (std::size_t l = 0; l < v_[a].size(); ++l)
+        if (!constraints_.face_fixed[a][l]) v_[a].data[l] += dt * velocity_source_(at(v_[a], l), t)[a];
+  if (rotation_source_)
+    for (int r = 0; r < NW; ++r)
+      for (std::size_t l = 0; l < w_[r].size(); ++l)
+        if (!constraints_.rot_fixed[r][l]) w_[r].data[l] += dt * rotation_source_(at(w_[r], l), t)[rotation_axis<Dim>(r)];
 }
 
 template <int Dim>

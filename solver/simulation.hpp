@@ -4,6 +4,7 @@
 
 #include <array>
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -70,6 +71,15 @@ class Simulation {
   void exchange_particles(double dt);       // exchange_on = particle: before P2G
   void transfer_to_grid();                  // P2G + prescribed values + extrapolation
   void apply_body_force(double dt);
+  // A body force given in space and time, beside the case's gravity: the rates dv/dt and
+  // dw/dt it adds at (x, t), applied by apply_body_force at the middle of each substep.
+  // For manufactured solutions (tests/unit/solver/test_manufactured_solution.cpp); not
+  // checkpointed. An empty function adds nothing.
+  using SourceField = std::function<Vec3d(const Vec3d& x, double t)>;
+  void set_body_force(SourceField velocity, SourceField microrotation = {}) {
+    velocity_source_ = std::move(velocity);
+    rotation_source_ = std::move(microrotation);
+  }
   void exchange_grid(double dt);            // exchange_on = grid
   void apply_viscosity(double dt, StepReport& r);
   void project(double dt, StepReport& r);
@@ -167,6 +177,7 @@ class Simulation {
   long step_ = 0;
   double energy_end_ = 0;  // grid energy at the end of the previous step (after projection)
   StepReport* current_ = nullptr;
+  SourceField velocity_source_, rotation_source_;  // set_body_force
   std::chrono::steady_clock::time_point mark_;
 };
 
