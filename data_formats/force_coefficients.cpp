@@ -37,4 +37,19 @@ void append_force_values(std::vector<double>& row, const Case& c, const Obstacle
   row.push_back(k.lift);
 }
 
+std::vector<std::string> control_volume_force_columns(const Case& c) {
+  std::vector<std::string> cols;
+  for (const auto& o : c.obstacles) {
+    cols.push_back(o.name + "_cd_cv");
+    cols.push_back(o.name + "_cl_cv");
+  }
+  return cols;
+}
+
+void append_control_volume_values(std::vector<double>& row, const Case& c, const ObstacleSpec& o, const Vec3d& force) {
+  const ForceCoefficients k = force_coefficients(c, o, force);
+  row.push_back(k.drag);
+  row.push_back(k.lift);
+}
+
 }  // namespace mpapic

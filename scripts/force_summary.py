@@ -6,7 +6,10 @@ are also given after a centred moving average over --window time units, short ag
 shedding period (it shrinks a sinusoid of period T by sinc(window / T)).
 
 usage: force_summary.py RUN/forces.csv [--obstacle cylinder] [--from 4] [--window 0.02]
-       [--length 0.1] [--velocity 1.0]
+       [--length 0.1] [--velocity 1.0] [--force surface|cv]
+
+--force cv reads the APIC solver's control-volume force (<o>_cd_cv, <o>_cl_cv:
+solver/control_volume_force.md) instead of the surface force (<o>_cd, <o>_cl).
 """
 import argparse
 import csv
@@ -37,11 +40,13 @@ def main():
     ap.add_argument("--window", type=float, default=0.02)
     ap.add_argument("--length", type=float, default=0.1)
     ap.add_argument("--velocity", type=float, default=1.0)
+    ap.add_argument("--force", choices=["surface", "cv"], default="surface")
     a = ap.parse_args()
     rows = list(csv.DictReader(open(a.forces)))
     t = np.array([float(r["time"]) for r in rows])
-    cd = np.array([float(r[a.obstacle + "_cd"]) for r in rows])
-    cl = np.array([float(r[a.obstacle + "_cl"]) for r in rows])
+    suffix = "_cv" if a.force == "cv" else ""
+    cd = np.array([float(r[a.obstacle + "_cd" + suffix]) for r in rows])
+    cl = np.array([float(r[a.obstacle + "_cl" + suffix]) for r in rows])
     cd_f, cl_f = moving_average(t, cd, a.window), moving_average(t, cl, a.window)
     m = t >= a.t0
     tm, clm = t[m], cl_f[m]

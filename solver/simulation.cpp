@@ -37,6 +37,7 @@ Simulation<Dim>::Simulation(const Case& c)
     for (int s = 0; s < 2; ++s) setup.dirichlet[a][s] = !grid_.periodic[a] && c.domain.side(a, s == 1) == SideType::outflow;
   projection_ = std::make_unique<PressureProjection<Dim>>(setup);
   if (c.micropolar.nu_v(c.fluid.nu) > 0) viscosity_ = std::make_unique<ImplicitViscosity<Dim>>(grid_, constraints_);
+  if (!c.obstacles.empty()) control_volume_ = std::make_unique<ControlVolumeForce<Dim>>(c, grid_);
   build_transfer_tables();
   seed_particles();
   transfer_to_grid();
@@ -57,6 +58,11 @@ StepReport Simulation<Dim>::advance(double dt) {
   current_ = &report;
   mark_ = Clock::now();
   std::fill(pressure_sum_.data.begin(), pressure_sum_.data.end(), 0.0);
+  std::vector<Vec3d> momentum_start, convection_start;
+  if (control_volume_) {
+    momentum_start = control_volume_->momentum(v_);
+    convection_start = control_volume_->flux(v_, w_, pressure_, true, false, false);
+  }
   if (case_.apic.splitting == Splitting::reflection) {
     // Advection-reflection (solver/advection_reflection.md): the first half step's pressure
     // impulse is applied twice (projection, then reflection), so it weighs 2 in the step's
@@ -66,6 +72,7 @@ StepReport Simulation<Dim>::advance(double dt) {
   } else {
     substep(dt, false, dt, report);
   }
+  if (control_volume_) report.force_control_volume = control_volume_force(dt, momentum_start, convection_start);
 
   report.cfl = particle_speed_max() * dt / grid_.h;
   if (!(report.cfl <= case_.time.blowup_cfl)) {
@@ -137,6 +144,23 @@ void Simulation<Dim>::substep(double h_t, bool reflect, double dt, StepReport& r
   record(Phase::boundary, energy);
   time_ += h_t;
   if (last) ++step_;
+}
+
+// F = rho [ -(M_end - M_start) / dt - oint (u u)_start n - oint (p I - stress)_end n + g |V_fluid| ]:
+// the convective flux of the velocity the particles were advected in, pressure (the step's
+// impulse / dt) and stresses of the projected end-of-step field (control_volume_force.md).
+template <int Dim>
+std::vector<Vec3d> Simulation<Dim>::control_volume_force(double dt, const std::vector<Vec3d>& momentum_start,
+                                                         const std::vector<Vec3d>& convection_start) const {
+  const std::vector<Vec3d> momentum_end = control_volume_->momentum(v_);
+  const std::vector<Vec3d> surface_end = control_volume_->flux(v_, w_, pressure_, false, true, true);
+  const std::vector<Vec3d> gravity = control_volume_->body_force();
+  std::vector<Vec3d> f(momentum_end.size(), Vec3d{0, 0, 0});
+  for (std::size_t k = 0; k < f.size(); ++k)
+    for (int a = 0; a < Dim; ++a)
+      f[k][a] = case_.fluid.density * (-(momentum_end[k][a] - momentum_start[k][a]) / dt - convection_start[k][a] -
+                                       surface_end[k][a] + gravity[k][a]);
+  return f;
 }
 
 template <int Dim>

@@ -12,6 +12,7 @@
 
 #include "data_formats/case_file.hpp"
 #include "solver/apic_transfer.hpp"
+#include "solver/control_volume_force.hpp"
 #include "solver/grid_constraints.hpp"
 #include "solver/implicit_viscosity.hpp"
 #include "solver/mimetic_curl.hpp"
@@ -50,6 +51,9 @@ struct StepReport {
   double max_divergence = 0;  // after projection, max |div v| h / max |v|
   double cfl = 0;             // max |v| dt / h measured after the step
   std::vector<Vec3d> force;   // per obstacle: force on the solid (pressure + viscous), times density
+  // The same force from the momentum balance of a box around each obstacle
+  // (solver/control_volume_force.md), times density: a second measurement, not on the wall.
+  std::vector<Vec3d> force_control_volume;
 };
 
 template <int Dim>
@@ -129,6 +133,10 @@ class Simulation {
 
  private:
   void substep(double h_t, bool reflect, double dt, StepReport& report);
+  // The control-volume force of a step of length dt, given the momentum in each box and
+  // the convective flux out of it at the start of the step.
+  std::vector<Vec3d> control_volume_force(double dt, const std::vector<Vec3d>& momentum_start,
+                                          const std::vector<Vec3d>& convection_start) const;
   void seed_particles();
   void seed_cell(const Index<Dim>& cell, bool inflow, int side);
   void extrapolate_empty_faces(const std::vector<StaggeredField<Dim>>& mass);
@@ -171,6 +179,7 @@ class Simulation {
   UniformStream rng_;
   std::unique_ptr<PressureProjection<Dim>> projection_;
   std::unique_ptr<ImplicitViscosity<Dim>> viscosity_;
+  std::unique_ptr<ControlVolumeForce<Dim>> control_volume_;  // null without obstacles
   EnergyBudget budget_;
   std::array<double, static_cast<int>(Phase::count)> seconds_{};
   double time_ = 0;
