@@ -552,15 +552,18 @@ class ParticleSlabs {
   }
 
   // f(particle index) for every binned particle, race-free for writes within its stencil.
+  // A slab's particles run through for_each_in (kernels.hpp: AVX2 where the CPU has it);
+  // mark f MPAPIC_INLINE so that it is compiled into both versions.
   template <class F>
   void for_each(F&& f) const {
+    auto particle = [&](std::size_t e) MPAPIC_INLINE { f(static_cast<std::size_t>(order_[e])); };
 #pragma omp parallel
     for (const auto& colour : colours_) {
       const auto count = static_cast<long>(colour.size());
 #pragma omp for schedule(dynamic, 1)
       for (long k = 0; k < count; ++k) {
         const int s = colour[k];
-        for (std::size_t e = start_[s]; e < start_[s + 1]; ++e) f(static_cast<std::size_t>(order_[e]));
+        for_each_in(start_[s], start_[s + 1], particle);
       }
     }
   }
@@ -600,7 +603,7 @@ void particles_to_grid(const GridShape<Dim>& g, const std::vector<Particle<Dim>>
   ParticleSlabs& bins = slabs ? *slabs : local;
   bins.bin(g, particles);
   const double inv_h = 1.0 / g.h;
-  bins.for_each([&](std::size_t pi) {
+  bins.for_each([&](std::size_t pi) MPAPIC_INLINE {
     const Particle<Dim>& p = particles[pi];
     const WindowWeights<Dim, K, false> window(g, inv_h, p.x);
     if (window.inside) {

@@ -8,6 +8,7 @@
 // everywhere; for the linear one D varies with x_p and B D^-1 = sum_i grad w_ip v_i^T.
 
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 
 namespace mpapic {
@@ -26,6 +27,24 @@ inline Lanes4 load_lanes(const double* p) {
 }
 inline void store_lanes(double* p, const Lanes4& v) { std::memcpy(p, &v, sizeof v); }
 inline double lane_sum(const Lanes4& v) { return (v[0] + v[1]) + (v[2] + v[3]); }
+
+// The hot per-particle loops run through for_each_in: GCC compiles it twice, for AVX2 and
+// for the baseline x86-64 (SSE2), and picks one when the program is loaded, by the CPU
+// (function multiversioning). f is inlined into both (mark it MPAPIC_INLINE), so on an AVX2
+// machine each Lanes4 operation is one 256-bit instruction, not two SSE2 halves. "avx2"
+// does not enable FMA, so no product and sum is fused into one rounding: both versions
+// compute the same bits (apic_transfer.md "Window rows").
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define MPAPIC_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
+#define MPAPIC_INLINE __attribute__((always_inline))
+#else
+#define MPAPIC_SIMD_CLONES
+#define MPAPIC_INLINE
+#endif
+template <class F>
+MPAPIC_SIMD_CLONES void for_each_in(std::size_t begin, std::size_t end, F& f) {
+  for (std::size_t i = begin; i < end; ++i) f(i);
+}
 
 // floor(u) as an int for |u| < 2^31, without the libm call std::floor is without SSE4.1.
 inline int floor_to_int(double u) {

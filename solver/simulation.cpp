@@ -386,39 +386,45 @@ void Simulation<Dim>::particle_pass(double dt, const FaceVelocity<Dim>* carrier,
   const auto count = static_cast<long>(particles_.size());
   if (boundary) keep_.assign(particles_.size(), 1);
   double speed2 = 0;
+  // Blocks of particles, each through for_each_in (kernels.hpp: AVX2 where the CPU has it).
+  constexpr long block = 4096;
+  const long blocks = (count + block - 1) / block;
 #pragma omp parallel for schedule(static) reduction(max : speed2)
-  for (long pi = 0; pi < count; ++pi) {
-    Particle<Dim>& p = particles_[pi];
-    if (g2p) {
-      const WindowWeights<Dim, K> window(grid_, inv_h, p.x);
-      if (window.inside && !solid_reach_.at(window.cell)) {
-        for (int c = 0; c < ch.size(); ++c) window.gather(ch.layout[c], ch.data[c], p.q[c], p.c[c]);
-      } else {
-        const KernelWeights<Dim, K> k(grid_, inv_h, p.x);
-        grid_to_particle<Dim, K>(grid_, k, !k.cut && !solid_reach_.at(k.cell), ch, p);
+  for (long bi = 0; bi < blocks; ++bi) {
+    auto particle = [&](std::size_t pi) MPAPIC_INLINE {
+      Particle<Dim>& p = particles_[pi];
+      if (g2p) {
+        const WindowWeights<Dim, K> window(grid_, inv_h, p.x);
+        if (window.inside && !solid_reach_.at(window.cell)) {
+          for (int c = 0; c < ch.size(); ++c) window.gather(ch.layout[c], ch.data[c], p.q[c], p.c[c]);
+        } else {
+          const KernelWeights<Dim, K> k(grid_, inv_h, p.x);
+          grid_to_particle<Dim, K>(grid_, k, !k.cut && !solid_reach_.at(k.cell), ch, p);
+        }
       }
-    }
-    if (carrier) {
-      auto& x = p.x;
-      const auto k1 = sample_velocity<Dim>(grid_, inv_h, vel, vel_layout, x);
-      std::array<double, Dim> y;
-      for (int a = 0; a < Dim; ++a) y[a] = x[a] + 0.5 * dt * k1[a];
-      const auto k2 = sample_velocity<Dim>(grid_, inv_h, vel, vel_layout, y);
-      if (!rk3) {
-        for (int a = 0; a < Dim; ++a) x[a] += dt * k2[a];
-      } else {
-        for (int a = 0; a < Dim; ++a) y[a] = x[a] - dt * k1[a] + 2 * dt * k2[a];
-        const auto k3 = sample_velocity<Dim>(grid_, inv_h, vel, vel_layout, y);
-        for (int a = 0; a < Dim; ++a) x[a] += dt / 6 * (k1[a] + 4 * k2[a] + k3[a]);
+      if (carrier) {
+        auto& x = p.x;
+        const auto k1 = sample_velocity<Dim>(grid_, inv_h, vel, vel_layout, x);
+        std::array<double, Dim> y;
+        for (int a = 0; a < Dim; ++a) y[a] = x[a] + 0.5 * dt * k1[a];
+        const auto k2 = sample_velocity<Dim>(grid_, inv_h, vel, vel_layout, y);
+        if (!rk3) {
+          for (int a = 0; a < Dim; ++a) x[a] += dt * k2[a];
+        } else {
+          for (int a = 0; a < Dim; ++a) y[a] = x[a] - dt * k1[a] + 2 * dt * k2[a];
+          const auto k3 = sample_velocity<Dim>(grid_, inv_h, vel, vel_layout, y);
+          for (int a = 0; a < Dim; ++a) x[a] += dt / 6 * (k1[a] + 4 * k2[a] + k3[a]);
+        }
       }
-    }
-    if (boundary && !fix_particle(p)) {
-      keep_[pi] = 0;
-      continue;
-    }
-    double s = 0;
-    for (int a = 0; a < Dim; ++a) s += p.q[a] * p.q[a];
-    speed2 = std::max(speed2, s);
+      if (boundary && !fix_particle(p)) {
+        keep_[pi] = 0;
+        return;
+      }
+      double s = 0;
+      for (int a = 0; a < Dim; ++a) s += p.q[a] * p.q[a];
+      speed2 = std::max(speed2, s);
+    };
+    for_each_in(static_cast<std::size_t>(bi * block), static_cast<std::size_t>(std::min(count, (bi + 1) * block)), particle);
   }
   if (boundary) remove_flagged();
   // The maximum holds for the particles as they are now only after G2P and removal.
