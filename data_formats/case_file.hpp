@@ -85,6 +85,11 @@ enum class Advection { rk2, rk3 };
 // projection loss at CFL 1 on the vortex sheet (solver/validation.md). Default Chorin until
 // the CI references are regenerated under reflection (solver/validation.md).
 enum class Splitting { chorin, reflection };
+// Which measurement of the force on an obstacle forces.csv's shared columns (<o>_fx ..
+// <o>_cl, what compare reads) carry: the momentum the grid phases exchange with the cut
+// cells (surface), or the momentum balance of a box around the body (control volume,
+// solver/control_volume_force.md). Both are always written under their own names too.
+enum class ForceMeasure { surface, control_volume };
 
 struct ApicSpec {
   Kernel kernel = Kernel::quadratic;
@@ -92,6 +97,7 @@ struct ApicSpec {
   std::uint64_t seed = 1;
   Advection advection = Advection::rk2;
   Splitting splitting = Splitting::chorin;
+  ForceMeasure force = ForceMeasure::surface;
 };
 
 enum class SolidMethod { fractions, voxels };

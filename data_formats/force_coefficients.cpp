@@ -37,19 +37,23 @@ void append_force_values(std::vector<double>& row, const Case& c, const Obstacle
   row.push_back(k.lift);
 }
 
-std::vector<std::string> control_volume_force_columns(const Case& c) {
+std::vector<std::string> apic_force_columns(const Case& c) {
   std::vector<std::string> cols;
-  for (const auto& o : c.obstacles) {
-    cols.push_back(o.name + "_cd_cv");
-    cols.push_back(o.name + "_cl_cv");
-  }
+  for (const auto& o : c.obstacles)
+    for (const char* kind : {"_cv", "_surface"}) {
+      cols.push_back(o.name + "_cd" + kind);
+      cols.push_back(o.name + "_cl" + kind);
+    }
   return cols;
 }
 
-void append_control_volume_values(std::vector<double>& row, const Case& c, const ObstacleSpec& o, const Vec3d& force) {
-  const ForceCoefficients k = force_coefficients(c, o, force);
-  row.push_back(k.drag);
-  row.push_back(k.lift);
+void append_apic_force_values(std::vector<double>& row, const Case& c, const ObstacleSpec& o,
+                              const Vec3d& control_volume, const Vec3d& surface) {
+  for (const Vec3d& f : {control_volume, surface}) {
+    const ForceCoefficients k = force_coefficients(c, o, f);
+    row.push_back(k.drag);
+    row.push_back(k.lift);
+  }
 }
 
 }  // namespace mpapic

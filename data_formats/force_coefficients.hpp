@@ -25,11 +25,14 @@ ForceCoefficients force_coefficients(const Case& c, const ObstacleSpec& o, const
 // (time_series_csv.hpp): f_x, f_y[, f_z], c_D, c_L.
 void append_force_values(std::vector<double>& row, const Case& c, const ObstacleSpec& o, const Vec3d& force);
 
-// The APIC solver's second measurement of the same force, from the momentum balance of a box
-// around the body (solver/control_volume_force.md): columns <o>_cd_cv, <o>_cl_cv per
-// obstacle, written after all shared columns; readers find columns by name.
-std::vector<std::string> control_volume_force_columns(const Case& c);
-// Their values for obstacle o: c_D, c_L of `force` (the same scale as the shared columns).
-void append_control_volume_values(std::vector<double>& row, const Case& c, const ObstacleSpec& o, const Vec3d& force);
+// The APIC solver's two measurements of the same force under their own names, after all
+// shared columns (which carry the one apic.force selects): <o>_cd_cv, <o>_cl_cv from the
+// momentum balance of a box around the body (solver/control_volume_force.md), <o>_cd_surface,
+// <o>_cl_surface from the cut cells' pressure and the viscous wall links. Readers find
+// columns by name.
+std::vector<std::string> apic_force_columns(const Case& c);
+// Their values for obstacle o: c_D, c_L of each force (the same scale as the shared columns).
+void append_apic_force_values(std::vector<double>& row, const Case& c, const ObstacleSpec& o,
+                              const Vec3d& control_volume, const Vec3d& surface);
 
 }  // namespace mpapic

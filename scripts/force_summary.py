@@ -6,10 +6,12 @@ are also given after a centred moving average over --window time units, short ag
 shedding period (it shrinks a sinusoid of period T by sinc(window / T)).
 
 usage: force_summary.py RUN/forces.csv [--obstacle cylinder] [--from 4] [--window 0.02]
-       [--length 0.1] [--velocity 1.0] [--force surface|cv]
+       [--length 0.1] [--velocity 1.0] [--force shared|surface|cv]
 
---force cv reads the APIC solver's control-volume force (<o>_cd_cv, <o>_cl_cv:
-solver/control_volume_force.md) instead of the surface force (<o>_cd, <o>_cl).
+--force: which columns. shared (default): <o>_cd, <o>_cl, what both solvers write (for APIC the
+measurement apic.force selects); surface / cv: the APIC solver's surface force
+(<o>_cd_surface; <o>_cd in files that lack it) or its control-volume force (<o>_cd_cv:
+solver/control_volume_force.md).
 """
 import argparse
 import csv
@@ -40,11 +42,15 @@ def main():
     ap.add_argument("--window", type=float, default=0.02)
     ap.add_argument("--length", type=float, default=0.1)
     ap.add_argument("--velocity", type=float, default=1.0)
-    ap.add_argument("--force", choices=["surface", "cv"], default="surface")
+    ap.add_argument("--force", choices=["shared", "surface", "cv"], default="shared")
     a = ap.parse_args()
     rows = list(csv.DictReader(open(a.forces)))
     t = np.array([float(r["time"]) for r in rows])
-    suffix = "_cv" if a.force == "cv" else ""
+    suffix = {"shared": "", "cv": "_cv", "surface": "_surface"}[a.force]
+    if suffix and a.obstacle + "_cd" + suffix not in rows[0]:
+        if a.force != "surface":
+            raise SystemExit("%s: no column %s_cd%s" % (a.forces, a.obstacle, suffix))
+        suffix = ""  # a run from before the APIC solver wrote both: <o>_cd is the surface force
     cd = np.array([float(r[a.obstacle + "_cd" + suffix]) for r in rows])
     cl = np.array([float(r[a.obstacle + "_cl" + suffix]) for r in rows])
     cd_f, cl_f = moving_average(t, cd, a.window), moving_average(t, cl, a.window)

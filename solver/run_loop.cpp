@@ -221,11 +221,11 @@ int run_dim(const Case& c, const RunOptions& opt) {
   check_stream(probes, probes_file);
   check_stream(forces, forces_file);
   // Columns and c_D, c_L as the OpenFOAM side writes them (data_formats/time_series_csv.hpp),
-  // then the control-volume force (solver/control_volume_force.md).
+  // then both of the solver's force measurements by name (apic.force picks the shared one).
   if (!opt.restart) {
     probes << csv_header_line(probes_csv_columns(c, true));
     std::vector<std::string> force_columns = forces_csv_columns(c);
-    for (auto& col : control_volume_force_columns(c)) force_columns.push_back(std::move(col));
+    for (auto& col : apic_force_columns(c)) force_columns.push_back(std::move(col));
     forces << csv_header_line(force_columns);
   }
   probes.flush();
@@ -388,9 +388,11 @@ int run_dim(const Case& c, const RunOptions& opt) {
       }
       probes << csv_row_line(sim.time(), row);
       row.clear();
-      for (std::size_t k = 0; k < c.obstacles.size(); ++k) append_force_values(row, c, c.obstacles[k], r.force[k]);
+      const bool cv = c.apic.force == ForceMeasure::control_volume;
       for (std::size_t k = 0; k < c.obstacles.size(); ++k)
-        append_control_volume_values(row, c, c.obstacles[k], r.force_control_volume[k]);
+        append_force_values(row, c, c.obstacles[k], cv ? r.force_control_volume[k] : r.force[k]);
+      for (std::size_t k = 0; k < c.obstacles.size(); ++k)
+        append_apic_force_values(row, c, c.obstacles[k], r.force_control_volume[k], r.force[k]);
       forces << csv_row_line(sim.time(), row);
       if (std::abs(sim.time() - next_output) <= 1e-9 * std::max(1.0, end)) {
         probes.flush();

@@ -3,12 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <sstream>
 #include <string>
 
 #include "data_formats/case_file.hpp"
+#include "data_formats/time_series_csv.hpp"
 #include "solver/control_volume_force.hpp"
+#include "solver/run_loop.hpp"
 #include "solver/simulation.hpp"
 
 namespace {
@@ -113,6 +116,65 @@ TEST(ControlVolumeForce, ArchimedesBuoyancyBothWays) {
   EXPECT_NEAR(r.force_control_volume[0][1], buoyancy, 0.01 * buoyancy);
   EXPECT_NEAR(r.force[0][0], 0.0, 1e-3 * buoyancy);
   EXPECT_NEAR(r.force_control_volume[0][0], 0.0, 1e-3 * buoyancy);
+}
+
+// Steady flow past a cylinder (Schaefer-Turek 2D-1's Re 20, U_max 0.3, D = 0.1 at 10 cells,
+// in a channel shortened to 0.8): once steady, dM/dt vanishes and the momentum the wall
+// takes out of the flow (surface force) must equal the momentum deficit through the box
+// (CV force). Measured on the full 2.2 channel: 5.708 and 5.698 at D/10, 5.691 and 5.662
+// at D/20 (solver/validation.md); a sign or scale slip in either is tens of per cent. The
+// shared column carries the one apic.force selects. ~1 s.
+TEST(ControlVolumeForce, SteadyCylinderBothForcesAgree) {
+  const std::string toml = R"([case]
+name = "steady_cylinder"
+[domain]
+dim = 2
+size = [0.8, 0.41]
+cells = [80, 41]
+boundary = { x_min = "inflow", x_max = "outflow", y_min = "no-slip", y_max = "no-slip" }
+[fluid]
+nu = 1e-3
+[micropolar]
+nu_t = 0.0
+[inflow]
+profile = "parabolic"
+max_velocity = 0.3
+[apic]
+force = "control-volume"
+[time]
+end = 3.0
+output_interval = 1.5
+[initial]
+type = "rest"
+[[obstacle]]
+name = "cylinder"
+shape = "disc"
+center = [0.2, 0.2]
+radius = 0.05
+reference = { velocity = 0.2, length = 0.1 }
+)";
+  const Case c = parse_case(toml, "steady_cylinder.toml");
+  const std::filesystem::path out = std::filesystem::path(MPAPIC_BINARY_DIR) / "test_output" / "steady_cylinder";
+  std::filesystem::remove_all(out);
+  ASSERT_EQ(run_case(c, {out, true}), 0);
+  const TimeSeriesTable t = read_time_series_csv(out / "forces.csv");
+  const auto *cd = t.find("cylinder_cd"), *cd_cv = t.find("cylinder_cd_cv"), *cd_surface = t.find("cylinder_cd_surface");
+  ASSERT_TRUE(cd && cd_cv && cd_surface);
+  double cv = 0, surface = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < t.time.size(); ++i) {
+    EXPECT_EQ((*cd)[i], (*cd_cv)[i]);
+    if (t.time[i] < 2.5) continue;
+    cv += (*cd_cv)[i];
+    surface += (*cd_surface)[i];
+    ++n;
+  }
+  ASSERT_GT(n, 10);
+  cv /= n;
+  surface /= n;
+  EXPECT_NEAR(cv, surface, 0.015 * surface);
+  // Near the published 5.58 (this short channel and coarse grid: within 8 %).
+  EXPECT_NEAR(cv, 5.58, 0.08 * 5.58);
 }
 
 }  // namespace
