@@ -274,6 +274,17 @@ struct KernelWeights {
   }
 };
 
+// u = (x_a - origin_a) / h - s / 2 of the 2 Dim stencils (axis a, shift s: lane k = 2a + s)
+// in lanes, group gi holding k = 4 gi .. 4 gi + 3 (spare lanes: axis 0). Built in registers:
+// lanes stored one by one and loaded as four would stall on the store forwarding.
+template <int Dim>
+MPAPIC_INLINE inline Lanes4 stencil_positions(const GridShape<Dim>& g, double inv_h, const std::array<double, Dim>& x, int gi) {
+  const int a0 = 2 * gi < Dim ? 2 * gi : 0, a1 = 2 * gi + 1 < Dim ? 2 * gi + 1 : 0;
+  const Lanes4 xl{x[a0], x[a0], x[a1], x[a1]};
+  const Lanes4 ol{g.origin[a0], g.origin[a0], g.origin[a1], g.origin[a1]};
+  return (xl - ol) * inv_h - Lanes4{0.0, 0.5, 0.0, 0.5};
+}
+
 // The kernel of a particle far enough from every side that no stencil (both kernels,
 // both shifts, every axis) wraps or loses a node, and that the four samples from each
 // stencil's first node on lie inside the array (`inside`: 1 <= c and c + 4 <= n on every
@@ -296,26 +307,29 @@ struct WindowWeights {
   bool inside = true;
 
   WindowWeights(const GridShape<Dim>& grid, double inv_h, const std::array<double, Dim>& x) {
-    alignas(32) double u[4 * groups], cells[4 * groups], firsts[4 * groups];
-    for (int k = 0; k < 4 * groups; ++k) {
-      const int a = k / 2 < Dim ? k / 2 : 0;  // spare lanes: axis 0
-      const double u0 = (x[a] - grid.origin[a]) * inv_h;
-      u[k] = k % 2 ? u0 - 0.5 : u0;
-    }
+    alignas(32) double cells[4 * groups], firsts[4 * groups];
     for (int gi = 0; gi < groups; ++gi) {
-      const Lanes4 ul = load_lanes(u + 4 * gi);
+      const Lanes4 ul = stencil_positions<Dim>(grid, inv_h, x, gi);
       const Lanes4 b = K::first(ul);
       const Lanes4 f = ul - b;
       store_lanes(cells + 4 * gi, floor_lanes(ul));
       store_lanes(firsts + 4 * gi, b);
-      Lanes4 wk[W], dw[W];
+      Lanes4 wk[W], dw[W], tk[W];
       K::weights(f, wk, dw);
       for (int o = 0; o < W; ++o) {
-        store_lanes(w[o] + 4 * gi, wk[o]);
         if constexpr (Affine)
-          store_lanes(t[o] + 4 * gi, K::affine_from_gradient ? dw[o] * inv_h : wk[o] * (static_cast<double>(o) - f) * (K::inverse_d * inv_h));
+          tk[o] = K::affine_from_gradient ? dw[o] * inv_h : wk[o] * (static_cast<double>(o) - f) * (K::inverse_d * inv_h);
         else
-          store_lanes(t[o] + 4 * gi, (static_cast<double>(o) - f) * grid.h);
+          tk[o] = (static_cast<double>(o) - f) * grid.h;
+        store_lanes(w[o] + 4 * gi, wk[o]);
+        store_lanes(t[o] + 4 * gi, tk[o]);
+      }
+      if (gi > 0) continue;
+      // The x stencils (lanes 0 and 1) as rows, transposed in registers: built from the
+      // scalar copies in memory, their 4-lane loads would wait for the stores to retire.
+      for (int s = 0; s < 2; ++s) {
+        store_lanes(wx[s], row_of_lane(wk, s));
+        store_lanes(tx[s], row_of_lane(tk, s));
       }
     }
     for (int k = 0; k < 4 * groups; ++k) first[k] = static_cast<int>(firsts[k]);
@@ -323,11 +337,11 @@ struct WindowWeights {
       cell[a] = static_cast<int>(cells[2 * a]);
       inside &= cell[a] >= 1 && cell[a] + 4 <= grid.n[a];
     }
-    for (int s = 0; s < 2; ++s)
-      for (int o = 0; o < 4; ++o) {
-        wx[s][o] = o < W ? w[o][s] : 0.0;
-        tx[s][o] = o < W ? t[o][s] : 0.0;
-      }
+  }
+
+  // Lane s of the W node values v[0 .. W-1] as one row: v[0][s] .. v[W-1][s], then 0.
+  MPAPIC_INLINE static Lanes4 row_of_lane(const Lanes4* v, int s) {
+    return Lanes4{v[0][s], v[1][s], W > 2 ? v[W - 1][s] : 0.0, 0.0};
   }
 
   // Index of the stencil's first node (every axis) in the array of `ch`.
@@ -652,45 +666,57 @@ void grid_to_particles(const GridShape<Dim>& g, const std::vector<const Staggere
   }
 }
 
-// Linear interpolation of the Dim velocity components at x (renormalised at walls: the
-// kept weight per axis), from one set of linear weights: the velocity the particles are
-// advected in.
+// Linear interpolation of the Dim velocity components (renormalised at walls: the kept
+// weight per axis), the velocity the particles are advected in. Built once per pass over
+// the particles; at(x) per sample.
 template <int Dim>
-std::array<double, Dim> sample_velocity(const GridShape<Dim>& g, double inv_h,
-                                        const std::array<const StaggeredField<Dim>*, Dim>& v,
-                                        const std::array<ChannelLayout<Dim>, Dim>& layout,
-                                        const std::array<double, Dim>& x) {
-  std::array<double, Dim> u;
-  // Interior fast path (no wrap, nothing dropped on any axis and shift): the first node and
-  // fraction per axis and shift, then per component one pointer and constant offsets. The
-  // same weights and sum order as KernelWeights::value_whole, so the same bits.
-  int base[Dim][2];
-  double frac[Dim][2];
-  bool inside = true;
-  for (int a = 0; a < Dim; ++a) {
-    const double u0 = (x[a] - g.origin[a]) * inv_h;
-    for (int s = 0; s < 2; ++s) {
-      const double us = s ? u0 - 0.5 : u0;
-      const int b = floor_to_int(us);
-      base[a][s] = b;
-      frac[a][s] = us - b;
-      const int dims = g.n[a] + (s == 0 && !g.periodic[a] ? 1 : 0);
-      inside &= b >= 0 && b + 2 <= dims;
+class VelocitySampler {
+ public:
+  VelocitySampler(const GridShape<Dim>& g, const std::array<const StaggeredField<Dim>*, Dim>& v)
+      : g_(g), inv_h_(1.0 / g.h) {
+    for (int k = 0; k < 4 * groups; ++k) {
+      const int a = k / 2 < Dim ? k / 2 : 0;  // spare lanes: axis 0
+      const int s = k % 2;
+      // Both nodes of the stencil inside the array, without a wrap: 0 <= first <= dims - 2.
+      last_[k] = g.n[a] + (s == 0 && !g.periodic[a] ? 1 : 0) - 2;
+    }
+    for (int c = 0; c < Dim; ++c) {
+      data_[c] = v[c]->data.data();
+      layout_[c] = ChannelLayout<Dim>::of(*v[c]);
     }
   }
-  if (inside) {
+
+  // Interior fast path (no wrap, nothing dropped on any axis and shift): the first node and
+  // fraction of the 2 Dim stencils (axis a, shift s: lane 2a + s) side by side in lanes
+  // (WindowWeights' floor per lane, so each lane holds the scalar's bits), then per
+  // component one pointer and constant offsets, summed in KernelWeights::value_whole's order.
+  MPAPIC_INLINE std::array<double, Dim> at(const std::array<double, Dim>& x) const {
+    alignas(32) double frac[4 * groups];
+    int first[4 * groups];
+    bool inside = true;
+    for (int gi = 0; gi < groups; ++gi) {
+      const Lanes4 u = stencil_positions<Dim>(g_, inv_h_, x, gi);
+      const Lanes4 b = floor_lanes(u);
+      store_lanes(frac + 4 * gi, u - b);
+      const auto ok = (b >= 0.0) & (b <= load_lanes(last_ + 4 * gi));
+      inside &= (ok[0] & ok[1] & ok[2] & ok[3]) != 0;
+      const IntLanes4 bi = __builtin_convertvector(b, IntLanes4);
+      std::memcpy(first + 4 * gi, &bi, sizeof bi);
+    }
+    if (!inside) return at_general(x);
+    std::array<double, Dim> u;
     for (int c = 0; c < Dim; ++c) {
-      const ChannelLayout<Dim>& l = layout[c];
-      const double* q = v[c]->data.data();
-      for (int a = 0; a < Dim; ++a) q += static_cast<std::size_t>(base[a][l.shift[a]]) * l.stride[a];
-      const double fx = frac[0][l.shift[0]], gx = 1.0 - fx;
+      const ChannelLayout<Dim>& l = layout_[c];
+      const double* q = data_[c];
+      for (int a = 0; a < Dim; ++a) q += static_cast<std::size_t>(first[2 * a + l.shift[a]]) * l.stride[a];
+      const double fx = frac[l.shift[0]], gx = 1.0 - fx;
       auto row_sum = [&](const double* row) {
         double sw = 0;
         sw += gx * row[0];
         sw += fx * row[1];
         return sw;
       };
-      const double fy = frac[1][l.shift[1]], gy = 1.0 - fy;
+      const double fy = frac[2 + l.shift[1]], gy = 1.0 - fy;
       const std::size_t sy = l.stride[1];
       auto plane_sum = [&](const double* plane) {
         double t = 0;
@@ -701,7 +727,7 @@ std::array<double, Dim> sample_velocity(const GridShape<Dim>& g, double inv_h,
       if constexpr (Dim == 2) {
         u[c] = plane_sum(q);
       } else {
-        const double fz = frac[2][l.shift[2]];
+        const double fz = frac[4 + l.shift[2]];
         double t = 0;
         t += (1.0 - fz) * plane_sum(q);
         t += fz * plane_sum(q + l.stride[2]);
@@ -710,22 +736,36 @@ std::array<double, Dim> sample_velocity(const GridShape<Dim>& g, double inv_h,
     }
     return u;
   }
-  const KernelWeights<Dim, LinearKernel, false> k(g, inv_h, x);
-  for (int a = 0; a < Dim; ++a) {
-    const double* q = v[a]->data.data();
-    if (!k.cut) {
-      u[a] = k.value_whole(layout[a], q);
-      continue;
+
+ private:
+  static constexpr int groups = (2 * Dim + 3) / 4;
+
+  // Near a side (walls: the kept nodes renormalised) or on a periodic seam (wrapped indices).
+  std::array<double, Dim> at_general(const std::array<double, Dim>& x) const {
+    const KernelWeights<Dim, LinearKernel, false> k(g_, inv_h_, x);
+    std::array<double, Dim> u;
+    for (int a = 0; a < Dim; ++a) {
+      const double* q = data_[a];
+      if (!k.cut) {
+        u[a] = k.value_whole(layout_[a], q);
+        continue;
+      }
+      double value = 0, total = 0;
+      k.for_each_node(layout_[a], [&](std::size_t i, double wt, const auto&, const auto&) {
+        value += wt * q[i];
+        total += wt;
+      });
+      u[a] = total > 0 ? value / total : 0.0;
     }
-    double value = 0, total = 0;
-    k.for_each_node(layout[a], [&](std::size_t i, double wt, const auto&, const auto&) {
-      value += wt * q[i];
-      total += wt;
-    });
-    u[a] = total > 0 ? value / total : 0.0;
+    return u;
   }
-  return u;
-}
+
+  GridShape<Dim> g_;
+  double inv_h_;
+  alignas(32) double last_[4 * groups];
+  std::array<const double*, Dim> data_{};
+  std::array<ChannelLayout<Dim>, Dim> layout_{};
+};
 
 // Linear interpolation of one staggered field at x (renormalised at walls): probes.
 template <int Dim>

@@ -20,6 +20,7 @@ namespace mpapic {
 #pragma GCC diagnostic ignored "-Wpsabi"
 using Lanes4 = double __attribute__((vector_size(32)));
 using IntLanes4 = int __attribute__((vector_size(16)));
+using MaskLanes4 = long long __attribute__((vector_size(32)));  // what a Lanes4 comparison gives
 inline Lanes4 load_lanes(const double* p) {
   Lanes4 v;
   std::memcpy(&v, p, sizeof v);
@@ -51,10 +52,13 @@ inline int floor_to_int(double u) {
   const int i = static_cast<int>(u);  // truncation
   return i - (u < static_cast<double>(i) ? 1 : 0);
 }
-// The same per lane, as doubles (exact integers).
+// The same per lane, as doubles (exact integers). The comparison's all-ones lanes select
+// the bits of 1.0 (converting the 64-bit -1 to a double has no AVX2 instruction: four
+// scalar conversions).
 inline Lanes4 floor_lanes(const Lanes4& u) {
   const Lanes4 t = __builtin_convertvector(__builtin_convertvector(u, IntLanes4), Lanes4);  // truncation
-  return t + __builtin_convertvector(u < t, Lanes4);  // a true comparison is -1
+  const Lanes4 one{1.0, 1.0, 1.0, 1.0};
+  return t - (Lanes4)((u < t) & (MaskLanes4)one);
 }
 
 // Each kernel: first(u), the first stencil index (as a double for Lanes4), and

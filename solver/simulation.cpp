@@ -375,12 +375,8 @@ void Simulation<Dim>::particle_pass(double dt, const FaceVelocity<Dim>* carrier,
   }
   const GridChannels<Dim> ch(fields, solid);
   std::array<const StaggeredField<Dim>*, Dim> vel{};
-  std::array<ChannelLayout<Dim>, Dim> vel_layout{};
-  if (carrier)
-    for (int a = 0; a < Dim; ++a) {
-      vel[a] = &(*carrier)[a];
-      vel_layout[a] = ChannelLayout<Dim>::of((*carrier)[a]);
-    }
+  for (int a = 0; a < Dim; ++a) vel[a] = carrier ? &(*carrier)[a] : &v_[a];
+  const VelocitySampler<Dim> carried(grid_, vel);
   const bool rk3 = case_.apic.advection == Advection::rk3;
   const double inv_h = 1.0 / grid_.h;
   const auto count = static_cast<long>(particles_.size());
@@ -404,15 +400,15 @@ void Simulation<Dim>::particle_pass(double dt, const FaceVelocity<Dim>* carrier,
       }
       if (carrier) {
         auto& x = p.x;
-        const auto k1 = sample_velocity<Dim>(grid_, inv_h, vel, vel_layout, x);
+        const auto k1 = carried.at(x);
         std::array<double, Dim> y;
         for (int a = 0; a < Dim; ++a) y[a] = x[a] + 0.5 * dt * k1[a];
-        const auto k2 = sample_velocity<Dim>(grid_, inv_h, vel, vel_layout, y);
+        const auto k2 = carried.at(y);
         if (!rk3) {
           for (int a = 0; a < Dim; ++a) x[a] += dt * k2[a];
         } else {
           for (int a = 0; a < Dim; ++a) y[a] = x[a] - dt * k1[a] + 2 * dt * k2[a];
-          const auto k3 = sample_velocity<Dim>(grid_, inv_h, vel, vel_layout, y);
+          const auto k3 = carried.at(y);
           for (int a = 0; a < Dim; ++a) x[a] += dt / 6 * (k1[a] + 4 * k2[a] + k3[a]);
         }
       }
