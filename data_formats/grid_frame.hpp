@@ -32,8 +32,16 @@ struct GridFrame {
   FieldArray& add(const std::string& name, int components);  // zero-filled; valid as long as the frame
 };
 
+// How the arrays are laid out in a .vti (VTK's data modes); the default is what mpapic
+// writes, the others are what ParaView can write and read_vti must read.
+struct VtiLayout {
+  bool appended = true;  // false: inline base64 ("binary") in each DataArray
+  bool base64 = false;   // appended data base64-encoded instead of raw
+  bool zlib = true;      // zlib-compressed blocks
+};
+
 // VTK XML ImageData, binary appended with zlib compression; ParaView opens it as it is.
-void write_vti(const GridFrame& frame, const std::filesystem::path& file);
+void write_vti(const GridFrame& frame, const std::filesystem::path& file, const VtiLayout& layout = {});
 GridFrame read_vti(const std::filesystem::path& file);
 
 // A ParaView collection (.pvd) listing frames with their times.

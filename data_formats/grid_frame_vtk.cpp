@@ -15,6 +15,7 @@
 #include <vtkXMLImageDataReader.h>
 #include <vtkXMLImageDataWriter.h>
 #include <vtkXMLDataElement.h>
+#include <vtkXMLDataParser.h>
 #include <vtkXMLUtilities.h>
 
 #include "data_formats/file_write.hpp"
@@ -65,7 +66,7 @@ FieldArray& GridFrame::add(const std::string& name, int components) {
   return arrays.back();
 }
 
-void write_vti(const GridFrame& frame, const std::filesystem::path& file) {
+void write_vti(const GridFrame& frame, const std::filesystem::path& file, const VtiLayout& layout) {
   vtkNew<vtkImageData> image;
   image->SetDimensions(frame.cells[0], frame.cells[1], frame.cells[2]);
   image->SetOrigin(frame.origin.data());
@@ -84,9 +85,11 @@ void write_vti(const GridFrame& frame, const std::filesystem::path& file) {
     vtkNew<vtkXMLImageDataWriter> writer;
     writer->SetFileName(tmp.c_str());
     writer->SetInputData(image);
-    writer->SetDataModeToAppended();
-    writer->SetCompressorTypeToZLib();
-    writer->EncodeAppendedDataOff();
+    if (layout.appended) writer->SetDataModeToAppended();
+    else writer->SetDataModeToBinary();
+    if (layout.zlib) writer->SetCompressorTypeToZLib();
+    else writer->SetCompressorTypeToNone();
+    writer->SetEncodeAppendedData(layout.base64);
     // Write() can return 1 with the disk full: the error code says so.
     if (writer->Write() != 1 || writer->GetErrorCode() != vtkErrorCode::NoError)
       throw WriteError(file.string() + ": VTK could not write the file (" +
@@ -96,78 +99,187 @@ void write_vti(const GridFrame& frame, const std::filesystem::path& file) {
 
 namespace {
 
-std::string attribute(const std::string& tag, const std::string& name) {
-  const std::string key = " " + name + "=\"";
-  const auto at = tag.find(key);
-  if (at == std::string::npos) return "";
-  const auto end = tag.find('"', at + key.size());
-  return end == std::string::npos ? "" : tag.substr(at + key.size(), end - at - key.size());
+// One array's data block, byte by byte, as VTK will read it: raw bytes, or base64 text
+// (leading whitespace skipped, then groups of 4 characters; '=' ends the unit).
+class DataBlockBytes {
+ public:
+  DataBlockBytes(std::ifstream& in, std::streamoff at, bool base64, int word, bool big_endian)
+      : in_(in), base64_(base64), word_(word), big_endian_(big_endian) {
+    in_.clear();
+    in_.seekg(at);
+    if (base64_)
+      while (in_.peek() == ' ' || in_.peek() == '\t' || in_.peek() == '\n' || in_.peek() == '\r') in_.get();
+  }
+  bool word(std::uint64_t& v) {
+    v = 0;
+    for (int k = 0; k < word_; ++k) {
+      unsigned char b = 0;
+      if (!byte(b)) return false;
+      v = big_endian_ ? (v << 8) | b : v | (std::uint64_t(b) << (8 * k));
+    }
+    return true;
+  }
+
+ private:
+  bool byte(unsigned char& b) {
+    if (!base64_) {
+      char c;
+      if (!in_.get(c)) return false;
+      b = static_cast<unsigned char>(c);
+      return true;
+    }
+    if (next_ == count_ && !decode_group()) return false;
+    b = group_[next_++];
+    return true;
+  }
+  bool decode_group() {
+    if (ended_) return false;
+    char c[4];
+    if (!in_.read(c, 4)) return false;
+    unsigned v = 0;
+    int n = 0;
+    for (char ch : c) {
+      const int d = ch >= 'A' && ch <= 'Z' ? ch - 'A' : ch >= 'a' && ch <= 'z' ? ch - 'a' + 26
+                  : ch >= '0' && ch <= '9' ? ch - '0' + 52 : ch == '+' ? 62 : ch == '/' ? 63 : ch == '=' ? -2 : -1;
+      if (d == -1 || (d >= 0 && ended_)) return false;
+      if (d == -2) ended_ = true;
+      else ++n;
+      v = (v << 6) | unsigned(d < 0 ? 0 : d);
+    }
+    if (n < 2) return false;
+    group_[0] = (v >> 16) & 255, group_[1] = (v >> 8) & 255, group_[2] = v & 255;
+    next_ = 0, count_ = n - 1;
+    return true;
+  }
+  std::ifstream& in_;
+  bool base64_, ended_ = false;
+  int word_;
+  bool big_endian_;
+  unsigned char group_[3] = {0, 0, 0};
+  int next_ = 0, count_ = 0;
+};
+
+std::string name_of(vtkXMLDataElement* e) { return e && e->GetName() ? e->GetName() : ""; }
+std::string attribute_of(vtkXMLDataElement* e, const char* key) {
+  const char* v = e->GetAttribute(key);
+  return v ? v : "";
 }
 
 // VTK reads as many values as the extent asks for and ignores the rest: a file whose
 // appended arrays hold 4x the grid's data read as the first quarter. And it trusts the
-// block headers: a corrupted count of blocks had it allocate and scan gigabytes (found by
-// fuzzing). So before VTK reads: the extent is sane, each array's blocks hold exactly
-// the bytes the extent needs, and their compressed sizes fit in the file.
-void require_arrays_match_extent(const std::filesystem::path& file) {
-  const std::uintmax_t file_size = std::filesystem::file_size(file);
-  std::ifstream in(file, std::ios::binary);
-  std::string head;
-  for (char ch; head.size() < (1 << 20) && in.get(ch);) {
-    head += ch;
-    if (ch == '_' && head.find("<AppendedData") != std::string::npos) break;
-  }
-  const auto image_at = head.find("<ImageData");
-  if (image_at == std::string::npos) throw std::runtime_error(file.string() + ": no ImageData element");
-  std::istringstream extent(attribute(head.substr(image_at, head.find('>', image_at) - image_at), "WholeExtent"));
-  std::uint64_t points = 1;
-  for (int a = 0; a < 3; ++a) {
-    long long lo = 0, hi = -1;
-    if (!(extent >> lo >> hi) || hi < lo || hi - lo >= (1LL << 31))
-      throw std::runtime_error(file.string() + ": ImageData WholeExtent: expected 6 integers lo <= hi");
-    points *= std::uint64_t(hi - lo + 1);
-    if (points > (1ULL << 31)) throw std::runtime_error(file.string() + ": ImageData WholeExtent: more than 2^31 points");
-  }
-  const auto appended = head.find("<AppendedData");
-  if (appended == std::string::npos || attribute(head.substr(appended, 64), "encoding") != "raw") return;
-  const std::streamoff base = static_cast<std::streamoff>(head.size());
-  const auto root_at = head.find("<VTKFile");
-  const std::string root = root_at == std::string::npos ? "" : head.substr(root_at, head.find('>', root_at) - root_at);
-  const int word = attribute(root, "header_type") == "UInt64" ? 8 : 4;
-  const bool compressed = !attribute(root, "compressor").empty();
-  auto read_word = [&](std::uint64_t& v) {
-    v = 0;
-    unsigned char b[8] = {0};
-    if (!in.read(reinterpret_cast<char*>(b), word)) return false;
-    for (int k = word - 1; k >= 0; --k) v = (v << 8) | b[k];  // little-endian (what VTK writes here)
-    return true;
+// block headers: a corrupted count of blocks has it allocate gigabytes (found by fuzzing).
+// So before VTK reads any array: every extent is sane, every array's blocks hold exactly
+// the bytes its tuples need, and their compressed sizes fit in the file. The checks read
+// the tags through VTK's own XML parse (`reader` after UpdateInformation), so they and
+// VTK cannot disagree on an attribute, on quoting or on where the appended data start.
+void require_arrays_match_extent(const std::filesystem::path& file, vtkXMLImageDataReader& reader) {
+  const std::string where = file.string() + ": ";
+  vtkXMLDataParser* parser = reader.GetXMLParser();
+  vtkXMLDataElement* root = parser ? parser->GetRootElement() : nullptr;
+  vtkXMLDataElement* image = root ? root->FindNestedElementWithName("ImageData") : nullptr;
+  if (!image) throw std::runtime_error(where + "no ImageData element");
+  auto extent_of = [&](vtkXMLDataElement* e, const char* key, long long* x) {
+    if (e->GetVectorAttribute(key, 6, x) != 6)
+      throw std::runtime_error(where + name_of(e) + " " + key + ": expected 6 integers lo hi lo hi lo hi");
+    for (int a = 0; a < 3; ++a)
+      if (x[2 * a + 1] < x[2 * a] || x[2 * a + 1] - x[2 * a] >= (1LL << 31))
+        throw std::runtime_error(where + name_of(e) + " " + key + ": expected lo <= hi on every axis");
   };
-  for (std::size_t at = head.find("<DataArray"); at < appended; at = head.find("<DataArray", at + 1)) {
-    const std::string tag = head.substr(at, head.find('>', at) - at);
-    if (attribute(tag, "format") != "appended") continue;
-    const std::string type = attribute(tag, "type"), comps = attribute(tag, "NumberOfComponents");
-    const int size = type.ends_with("64") ? 8 : type.ends_with("32") ? 4 : type.ends_with("16") ? 2 : 1;
-    const unsigned long n_comp = comps.empty() ? 1 : std::stoul(comps);
-    if (n_comp < 1 || n_comp > 64)
-      throw std::runtime_error(file.string() + ": array " + attribute(tag, "Name") + ": NumberOfComponents: expected 1 to 64");
-    const std::uint64_t want = points * n_comp * size;
+  long long whole[6];
+  extent_of(image, "WholeExtent", whole);
+
+  const std::uintmax_t file_size = std::filesystem::file_size(file);
+  const std::string header_type = attribute_of(root, "header_type");
+  if (!header_type.empty() && header_type != "UInt32" && header_type != "UInt64")
+    throw std::runtime_error(where + "VTKFile header_type: expected UInt32 or UInt64, got \"" + header_type + "\"");
+  const int word = header_type == "UInt64" ? 8 : 4;
+  const bool big_endian = attribute_of(root, "byte_order") == "BigEndian";
+  const bool compressed = parser->GetCompressor() != nullptr || !attribute_of(root, "compressor").empty();
+  vtkXMLDataElement* appended = root->FindNestedElementWithName("AppendedData");
+  const std::string encoding = appended ? attribute_of(appended, "encoding") : "";
+  if (appended && encoding != "raw" && encoding != "base64")
+    throw std::runtime_error(where + "AppendedData encoding: expected raw or base64, got \"" + encoding + "\"");
+  std::ifstream in(file, std::ios::binary);
+  if (appended) {
+    // VTK takes the first non-space character after the tag to be the '_' and starts after it.
+    in.seekg(parser->GetAppendedDataPosition() - 1);
+    if (in.get() != '_') throw std::runtime_error(where + "AppendedData: expected '_' before the data");
+  }
+
+  // One array: its tuples' bytes against what its block header says it holds.
+  auto check_array = [&](vtkXMLDataElement* da, std::uint64_t tuples) {
+    const std::string array = "array \"" + attribute_of(da, "Name") + "\": ";
+    int type = 0, components = 1;
+    if (!da->GetWordTypeAttribute("type", type) || vtkAbstractArray::GetDataTypeSize(type) < 1 || type == VTK_STRING)
+      throw std::runtime_error(where + array + "type: expected a numeric type such as Float64");
+    if (da->GetAttribute("NumberOfComponents") &&
+        (!da->GetScalarAttribute("NumberOfComponents", components) || components < 1 || components > 64))
+      throw std::runtime_error(where + array + "NumberOfComponents: expected 1 to 64");
+    const std::string format = attribute_of(da, "format");
+    if (format == "ascii") return;  // VTK parses numbers into the array the extent sized
+    if (format != "binary" && format != "appended")
+      throw std::runtime_error(where + array + "format: expected ascii, binary or appended, got \"" + format + "\"");
+    std::streamoff at = 0;
+    if (format == "appended") {
+      long long offset = -1;
+      if (!appended) throw std::runtime_error(where + array + "format appended, but the file has no AppendedData");
+      if (!da->GetScalarAttribute("offset", offset) || offset < 0 || std::uintmax_t(offset) >= file_size)
+        throw std::runtime_error(where + array + "offset: expected a position inside the appended data");
+      at = static_cast<std::streamoff>(parser->GetAppendedDataPosition() + offset);
+    } else {
+      // VTK's inline data start after the tag's first '>' (and the spaces DataBlockBytes skips).
+      in.clear();
+      in.seekg(static_cast<std::streamoff>(da->GetXMLByteIndex()));
+      for (int c; (c = in.get()) != EOF && c != '>';) {
+      }
+      at = in.tellg();
+      if (at < 0) throw std::runtime_error(where + array + "format binary, but the file ends in its tag");
+    }
+    const std::uint64_t want = tuples * std::uint64_t(components) * std::uint64_t(vtkAbstractArray::GetDataTypeSize(type));
+    DataBlockBytes bytes(in, at, format == "binary" || encoding == "base64", word, big_endian);
     std::uint64_t have = 0, blocks = 0, block = 0, last = 0;
-    in.clear();
-    in.seekg(base + static_cast<std::streamoff>(std::stoull(attribute(tag, "offset").empty() ? "0" : attribute(tag, "offset"))));
-    bool ok = compressed ? read_word(blocks) && read_word(block) && read_word(last) : read_word(have);
+    bool ok = compressed ? bytes.word(blocks) && bytes.word(block) && bytes.word(last) : bytes.word(have);
     if (ok && compressed) {
-      ok = blocks <= want + 1 && block <= want + (1 << 16) && last <= block;
+      ok = blocks <= want + 1 && blocks <= file_size && block <= want + (1 << 16) && last <= block;
       have = !ok ? 0 : blocks == 0 ? 0 : (blocks - 1) * block + (last ? last : block);
       std::uint64_t packed = 0, size_k = 0;
-      for (std::uint64_t k = 0; ok && k < blocks; ++k) ok = read_word(size_k) && (packed += size_k) <= file_size;
+      for (std::uint64_t k = 0; ok && k < blocks; ++k) ok = bytes.word(size_k) && (packed += size_k) <= file_size;
     } else if (ok && have > file_size) {
       ok = false;
     }
     if (!ok || have != want)
-      throw std::runtime_error(file.string() + ": array " + attribute(tag, "Name") + ": its data block " +
+      throw std::runtime_error(where + array + "its data block " +
                                (ok ? "holds " + std::to_string(have) + " bytes" : std::string("header is corrupt")) +
-                               "; the grid's extent (" + std::to_string(points) + " points) needs " +
-                               std::to_string(want) + " bytes");
+                               "; its " + std::to_string(tuples) + " tuples need " + std::to_string(want) + " bytes");
+  };
+  auto check_arrays_in = [&](vtkXMLDataElement* group, std::uint64_t tuples) {
+    for (int i = 0; group && i < group->GetNumberOfNestedElements(); ++i) {
+      vtkXMLDataElement* da = group->GetNestedElement(i);
+      if (name_of(da) != "DataArray" && name_of(da) != "Array") continue;
+      std::uint64_t n = tuples;
+      if (tuples == 0 && (!da->GetScalarAttribute("NumberOfTuples", n) || n > file_size))
+        throw std::runtime_error(where + "field array \"" + attribute_of(da, "Name") +
+                                 "\" NumberOfTuples: expected a count the file can hold");
+      check_array(da, n);
+    }
+  };
+  check_arrays_in(image->FindNestedElementWithName("FieldData"), 0);
+  for (int i = 0; i < image->GetNumberOfNestedElements(); ++i) {
+    vtkXMLDataElement* piece = image->GetNestedElement(i);
+    if (name_of(piece) != "Piece") continue;
+    long long x[6];
+    extent_of(piece, "Extent", x);
+    std::uint64_t points = 1, cells = 1;
+    for (int a = 0; a < 3; ++a) {
+      if (x[2 * a] < whole[2 * a] || x[2 * a + 1] > whole[2 * a + 1])
+        throw std::runtime_error(where + "Piece Extent: expected inside the WholeExtent");
+      points *= std::uint64_t(x[2 * a + 1] - x[2 * a] + 1);
+      cells *= std::uint64_t(std::max(x[2 * a + 1] - x[2 * a], 1LL));
+      if (points > (1ULL << 31)) throw std::runtime_error(where + "Piece Extent: more than 2^31 points");
+    }
+    check_arrays_in(piece->FindNestedElementWithName("PointData"), points);
+    check_arrays_in(piece->FindNestedElementWithName("CellData"), cells);
+    check_arrays_in(piece->FindNestedElementWithName("FieldData"), 0);
   }
 }
 
@@ -176,13 +288,10 @@ void require_arrays_match_extent(const std::filesystem::path& file) {
 GridFrame read_vti(const std::filesystem::path& file) {
   if (!std::filesystem::is_regular_file(file)) throw std::runtime_error(file.string() + ": no such file");
   require_shallow_xml(file);
-  try {
-    require_arrays_match_extent(file);
-  } catch (const std::logic_error&) {  // stoul on a garbled attribute
-    throw std::runtime_error(file.string() + ": a DataArray attribute is not a number");
-  }
   vtkNew<vtkXMLImageDataReader> reader;
   reader->SetFileName(file.c_str());
+  reader->UpdateInformation();  // parses the tags only; the arrays are read by Update
+  require_arrays_match_extent(file, *reader);
   reader->Update();
   vtkImageData* image = reader->GetOutput();
   if (!image || image->GetNumberOfPoints() == 0)

@@ -177,7 +177,57 @@ TEST(VtkReaders, CorruptBlockHeadersAreRefusedBeforeVtkReads) {
   text.replace(data, 4, std::string("\xff\xff\xff\x7f", 4));
   spit(d / "f.vti", text);
   const std::string m = message_of([&] { read_vti(d / "f.vti"); });
-  EXPECT_NE(m.find("f.vti: array velocity: its data block header is corrupt"), std::string::npos) << m;
+  EXPECT_NE(m.find("f.vti: array \"velocity\": its data block header is corrupt"), std::string::npos) << m;
+}
+
+// The file as ParaView's other data modes write it (inline base64 "binary", base64-encoded
+// appended data, uncompressed), and the same corrupted block count in each: the check
+// must read the headers as VTK does, or it refuses good files or lets bad ones through.
+TEST(VtkReaders, EveryVtkDataModeReadsAndACorruptBlockCountInEachIsRefused) {
+  const fs::path d = fresh_dir("modes");
+  const GridFrame frame = small_frame(4);
+  for (bool inline_binary : {false, true})
+    for (bool base64 : {false, true})
+      for (bool zlib : {false, true}) {
+        if (inline_binary && !base64) continue;  // inline binary is always base64
+        const std::string mode = std::string(inline_binary ? "inline" : "appended") + (base64 ? " base64" : " raw") +
+                                 (zlib ? " zlib" : "");
+        write_vti(frame, d / "f.vti", VtiLayout{!inline_binary, base64, zlib});
+        std::string text = slurp(d / "f.vti");
+        const GridFrame back = read_vti(d / "f.vti");
+        ASSERT_NE(back.find("velocity"), nullptr) << mode;
+        EXPECT_EQ(back.find("velocity")->values, frame.find("velocity")->values) << mode;
+        // The first header word is the block count (compressed) or the byte count: make it huge.
+        std::size_t data = inline_binary ? text.find_first_not_of(" \n", text.find('>', text.find("Name=\"velocity\"")) + 1)
+                                         : text.find('_', text.find("<AppendedData")) + 1;
+        text.replace(data, base64 ? 4 : 3, base64 ? "////" : "\xff\xff\xff");
+        spit(d / "f.vti", text);
+        const std::string m = message_of([&] { read_vti(d / "f.vti"); });
+        EXPECT_NE(m.find("f.vti: array \"velocity\": its data block"), std::string::npos) << mode << ": " << m;
+      }
+}
+
+// Found by fuzzing (each made VTK allocate gigabytes or leak): a control character where
+// the newline before the appended data's '_' was (VTK then reads the data 4 bytes early),
+// an array tag whose format attribute was lost, and a Piece larger than the WholeExtent.
+TEST(VtkReaders, FuzzedTagsAreRefusedBeforeVtkReads) {
+  const fs::path d = fresh_dir("tags");
+  write_vti(small_frame(4), d / "good.vti");
+  const std::string good = slurp(d / "good.vti");
+  auto refused = [&](std::string text, const std::string& expect) {
+    spit(d / "f.vti", text);
+    const std::string m = message_of([&] { read_vti(d / "f.vti"); });
+    EXPECT_NE(m.find(expect), std::string::npos) << m;
+  };
+  std::string t = good;
+  t[t.find('_', t.find("<AppendedData")) - 4] = '\x0e';
+  refused(t, "f.vti: AppendedData: expected '_' before the data");
+  t = good;
+  t.replace(t.find("format=\"appended\""), 17, "fxrmat=\"appended\"");
+  refused(t, "f.vti: array \"velocity\": format: expected ascii, binary or appended");
+  t = good;
+  t.replace(t.find("<Piece Extent=\"0 3 0 3 0 0\""), 28, "<Piece Extent=\"0 6 0 3 0 0\"");
+  refused(t, "f.vti: Piece Extent: expected inside the WholeExtent");
 }
 
 // check's reference reader: 1e400 (json out_of_range) and a directory aborted (exit 134);
