@@ -124,7 +124,7 @@ void BM_FrameMeasure3D(benchmark::State& state) {
   f.microrotation = abc_noise(g, 0.3, 2);
   f.valid.assign(g.size(), 1);
   RegionMasks masks = region_masks(g, f.valid, 3);
-  FrameMeasurer m(g, 0.25 * std::numbers::pi / g.h, 2.0, 4, {});
+  FrameMeasurer m(g, 0.25 * std::numbers::pi / g.h, 2.0, VortexRule{}, {});
   for (auto _ : state) benchmark::DoNotOptimize(m.measure(f, masks));
   state.SetLabel(std::to_string(g.n[0]) + "^3, whole + bulk + band");
 }

@@ -198,7 +198,8 @@ Measured measure_runs(Inputs& in, const Timeline& tl, const CompareOptions& opt)
   const auto& cs = in.cs;
   const SampleGrid& grid = in.grid;
   const double k_cut = cs.compare.high_k_fraction * std::numbers::pi / grid.h;
-  FrameMeasurer measurer(grid, k_cut, cs.micropolar.theta, opt.vortex_min_area, cs.compare.window);
+  const VortexRule rule{opt.vortex_min_area, cs.compare.q_threshold};
+  FrameMeasurer measurer(grid, k_cut, cs.micropolar.theta, rule, cs.compare.window);
   Measured ms;
   ms.run.resize(in.runs.size());
   const std::size_t n_avg = std::count(tl.averaged.begin(), tl.averaged.end(), true);
@@ -277,7 +278,7 @@ Measured measure_runs(Inputs& in, const Timeline& tl, const CompareOptions& opt)
             rm.last_q.assign(m.q.begin(), m.q.end());
             for (std::size_t p = 0; p < grid.size(); ++p)
               if (!valid[p]) rm.last_q[p] = 0.0f;
-            rm.last_q_threshold = vortex_threshold(grid, m.q, m.omega, valid);
+            rm.last_q_threshold = vortex_threshold(grid, m.q, m.omega, valid, rule);
           }
         }
       }
@@ -542,7 +543,7 @@ json write_images(const Inputs& in, const Timeline& tl, const Measured& ms, cons
       write_volume_vti(out / file, g, {{"q", rm.last_q}, {"valid", ms.last_valid}});
       images.push_back({{"file", file}, {"kind", "q_field"}, {"time", t}, {"run", labels[r]},
                         {"threshold", json_number(rm.last_q_threshold)},
-                        {"threshold_rule", "Q > <|Omega|^2> / 2 over the whole region (compare/vortex_statistics.md)"}});
+                        {"threshold_rule", "Q > q_threshold <|Omega|^2> over the whole region (compare/vortex_statistics.md)"}});
     }
   }
   return images;
@@ -640,6 +641,7 @@ void run_compare(const CompareOptions& opt) {
                      {"pdf_range", {-m, m}},
                      {"pdf_magnitude_range", grid.dim == 3 ? json{0.0, ms.pdf_magnitude_max > 0 ? ms.pdf_magnitude_max : 1.0} : json(nullptr)},
                      {"pdf_bins", opt.pdf_bins}, {"vortex_min_area", opt.vortex_min_area},
+                     {"q_threshold", grid.dim == 3 ? json(cs.compare.q_threshold) : json(nullptr)},
                      {"pdf_sample_stride", ms.pdf_stride}, {"times", tl.times}};
   Flat flat;
   std::vector<SpectrumRow> spectrum_rows;

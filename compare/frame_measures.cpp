@@ -12,9 +12,9 @@ std::optional<double> RegionValues::operator[](const std::string& key) const {
   return it == frame_keys.end() ? std::nullopt : value[it - frame_keys.begin()];
 }
 
-FrameMeasurer::FrameMeasurer(const SampleGrid& grid, double k_cut, double theta, int vortex_min_area,
+FrameMeasurer::FrameMeasurer(const SampleGrid& grid, double k_cut, double theta, const VortexRule& vortex_rule,
                              const std::vector<double>& window)
-    : grid_(grid), k_cut_(k_cut), theta_(theta), vortex_min_area_(vortex_min_area) {
+    : grid_(grid), k_cut_(k_cut), theta_(theta), vortex_rule_(vortex_rule) {
   std::array<bool, 3> taper{};
   for (int a = 0; a < grid.dim; ++a) taper[a] = !grid.periodic[a];
   full_ = std::make_unique<SpectralAnalyzer>(grid, taper);
@@ -57,7 +57,7 @@ FrameMeasures FrameMeasurer::measure(const SampledFrame& f, const RegionMasks& m
     }
     const std::size_t n = std::count(m.begin(), m.end(), 1);
     if (n > 0) {
-      FieldStatistics st = field_statistics(grid_, f.velocity, out.omega, q, f.microrotation, theta_, m, vortex_min_area_);
+      FieldStatistics st = field_statistics(grid_, f.velocity, out.omega, q, f.microrotation, theta_, m, vortex_rule_);
       Spectrum shell = full_->shell(f.velocity, m);
       v.value[idx("kinetic_energy")] = st.kinetic_energy;
       v.value[idx("enstrophy")] = st.enstrophy;

@@ -12,6 +12,7 @@
 #include "compare/regions.hpp"
 #include "compare/sampled_field.hpp"
 #include "compare/spectra.hpp"
+#include "compare/vorticity.hpp"  // VortexRule
 
 namespace mpapic::compare {
 
@@ -51,7 +52,7 @@ struct FrameMeasures {
 // What stays the same from frame to frame: the grid, the FFTW plans, the settings.
 class FrameMeasurer {
  public:
-  FrameMeasurer(const SampleGrid& grid, double k_cut, double theta, int vortex_min_area, const std::vector<double>& window);
+  FrameMeasurer(const SampleGrid& grid, double k_cut, double theta, const VortexRule& vortex_rule, const std::vector<double>& window);
   ~FrameMeasurer();
   // `reference` (its frame and its measures) is given for test runs: the error keys.
   FrameMeasures measure(const SampledFrame& frame, const RegionMasks& masks, const SampledFrame* reference = nullptr,
@@ -61,7 +62,7 @@ class FrameMeasurer {
  private:
   SampleGrid grid_;
   double k_cut_, theta_;
-  int vortex_min_area_;
+  VortexRule vortex_rule_;
   std::unique_ptr<SpectralAnalyzer> full_, windowed_;
   std::optional<GridWindow> window_;
 };

@@ -119,7 +119,7 @@ int count_regions_above(const SampleGrid& g, const std::vector<double>& field, c
 }
 
 std::optional<double> vortex_threshold(const SampleGrid& g, const std::vector<double>& q, const std::vector<double>& omega,
-                                       const std::vector<std::uint8_t>& valid) {
+                                       const std::vector<std::uint8_t>& valid, const VortexRule& rule) {
   if (g.dim == 2) {
     // sigma of Q (= sigma of Q_ow / 4): the sums are Q_ow's scaled by powers of 2, so the
     // decisions are those of the Okubo-Weiss rule exactly.
@@ -138,18 +138,18 @@ std::optional<double> vortex_threshold(const SampleGrid& g, const std::vector<do
   for (std::size_t p = 0; p < valid.size(); ++p)
     if (valid[p]) o2 += 0.5 * (omega[3 * p] * omega[3 * p] + omega[3 * p + 1] * omega[3 * p + 1] + omega[3 * p + 2] * omega[3 * p + 2]), ++n;
   if (n == 0 || o2 == 0) return std::nullopt;
-  return q_threshold_factor_3d * o2 / n;
+  return rule.q_threshold_3d * o2 / n;
 }
 
 int count_vortices(const SampleGrid& g, const std::vector<double>& q, const std::vector<double>& omega,
-                   const std::vector<std::uint8_t>& valid, int min_cells) {
-  auto t = vortex_threshold(g, q, omega, valid);
-  return t ? count_regions_above(g, q, valid, *t, min_cells) : 0;
+                   const std::vector<std::uint8_t>& valid, const VortexRule& rule) {
+  auto t = vortex_threshold(g, q, omega, valid, rule);
+  return t ? count_regions_above(g, q, valid, *t, rule.min_cells) : 0;
 }
 
 FieldStatistics field_statistics(const SampleGrid& g, const std::vector<double>& v, const std::vector<double>& omega,
                                  const std::vector<double>& q, const std::vector<double>& micro, double theta,
-                                 const std::vector<std::uint8_t>& valid, int min_cells) {
+                                 const std::vector<std::uint8_t>& valid, const VortexRule& rule) {
   FieldStatistics st;
   std::size_t n = 0;
   double ke = 0, ens = 0, me = 0, hel = 0;
@@ -199,7 +199,7 @@ FieldStatistics field_statistics(const SampleGrid& g, const std::vector<double>&
     st.helicity = hel / n;
     if (ke > 0 && ens > 0) st.relative_helicity = hel / std::sqrt(ke * ens);
   }
-  st.vortex_count = count_vortices(g, q, omega, valid, min_cells);
+  st.vortex_count = count_vortices(g, q, omega, valid, rule);
   return st;
 }
 

@@ -32,17 +32,21 @@ std::vector<double> q_criterion(const SampleGrid& g, const std::vector<double>& 
 int count_regions_above(const SampleGrid& g, const std::vector<double>& field,
                         const std::vector<std::uint8_t>& valid, double threshold, int min_cells);
 
-// The 3D threshold factor c of Q > c <|Omega|^2> (<|Omega|^2> = 1/2 <|omega|^2>, the
-// enstrophy of metrics.md): compare/vortex_statistics.md says why 1/2.
-inline constexpr double q_threshold_factor_3d = 0.5;
-// The vortex-count threshold on Q over the valid points: 2D 0.2 sigma_Q (the Okubo-Weiss
-// rule Q_ow < -0.2 sigma_Qow), 3D q_threshold_factor_3d * <|Omega|^2>. nullopt when the
-// field has no rotation or spread at all (nothing to count).
+// How vortices are counted (compare/vortex_statistics.md): regions of at least min_cells
+// points (compare --vortex-min-area) with Q above 0.2 sigma_Q in 2D (the Okubo-Weiss rule
+// Q_ow < -0.2 sigma_Qow) or above q_threshold_3d <|Omega|^2> in 3D ([compare] q_threshold;
+// <|Omega|^2> = 1/2 <|omega|^2>, the enstrophy of metrics.md). The .md says why 1/2.
+struct VortexRule {
+  int min_cells = 4;
+  double q_threshold_3d = 0.5;
+};
+// The vortex-count threshold on Q over the valid points; nullopt when the field has no
+// rotation or spread at all (nothing to count).
 std::optional<double> vortex_threshold(const SampleGrid& g, const std::vector<double>& q, const std::vector<double>& omega,
-                                       const std::vector<std::uint8_t>& valid);
-// Regions of Q above vortex_threshold with at least min_cells points (0 without a threshold).
+                                       const std::vector<std::uint8_t>& valid, const VortexRule& rule);
+// Regions of Q above vortex_threshold with at least rule.min_cells points (0 without a threshold).
 int count_vortices(const SampleGrid& g, const std::vector<double>& q, const std::vector<double>& omega,
-                   const std::vector<std::uint8_t>& valid, int min_cells);
+                   const std::vector<std::uint8_t>& valid, const VortexRule& rule);
 
 // Mean, variance, skewness <d^3>/sigma^3 and flatness <d^4>/sigma^4 (d = x - <x>) of the
 // samples that `for_each(f)` passes to f, in two passes (so no cancellation of big means).
@@ -86,7 +90,7 @@ struct FieldStatistics {
 FieldStatistics field_statistics(const SampleGrid& g, const std::vector<double>& velocity,
                                  const std::vector<double>& omega, const std::vector<double>& q,
                                  const std::vector<double>& microrotation, double theta,
-                                 const std::vector<std::uint8_t>& valid, int min_cells);
+                                 const std::vector<std::uint8_t>& valid, const VortexRule& rule);
 
 // The vorticity samples the PDF uses: omega_z in 2D, the three components pooled in 3D.
 template <class F>

@@ -593,6 +593,7 @@ void read_tools(TableReader& root, Case& c) {
     if (!cm.window.empty() && cm.window.size() != static_cast<std::size_t>(2 * c.domain.dim))
       r.fail("window", "an array of " + std::to_string(2 * c.domain.dim) + " numbers [lo, hi] per axis");
     cm.wall_band = static_cast<int>(r.integer("wall_band", cm.wall_band, "an integer >= 0 (cells)", [](auto v) { return v >= 0; }));
+    cm.q_threshold = r.number("q_threshold", cm.q_threshold, "a number > 0", [](double x) { return x > 0; });
     r.finish();
   }
   if (const toml::table* t = root.table("benchmark")) {

@@ -175,6 +175,7 @@ struct CompareSpec {
   double average_from = 0.0;       // time averages start here
   std::vector<double> window;      // [x0, x1, y0, y1(, z0, z1)] for windowed spectra; empty: none
   int wall_band = 3;               // cells from walls and solids reported apart from the bulk (0: none)
+  double q_threshold = 0.5;        // 3D vortex count: Q > q_threshold <|Omega|^2> (compare/vortex_statistics.md)
 };
 
 struct LimitsSpec {

@@ -561,8 +561,10 @@ def vortex_3d_section(d):
     for r in d.runs:
         for region in ("whole", "bulk"):
             rows.append([html.escape(r.get("label", "?")), region] + [fmt_pm(*d.average(r, q, region), 3) for q, _ in VORTEX_3D])
+    c = d.settings.get("q_threshold")
     intro = ("Time means ± one standard error. Vortex count: connected regions of Q = ½(|Ω|² − |S|²) above "
-             "½⟨|Ω|²⟩ = ¼⟨|ω|²⟩ of the region (at least " + fmt(d.settings.get("vortex_min_area")) + " points; "
+             f"{fmt(c)} ⟨|Ω|²⟩ = {fmt(c / 2 if c is not None else None)} ⟨|ω|²⟩ of the region ([compare] q_threshold; "
+             "at least " + fmt(d.settings.get("vortex_min_area")) + " points; "
              "compare/vortex_statistics.md). Relative helicity ⟨v·ω⟩ / (⟨|v|²⟩⟨|ω|²⟩)<sup>½</sup> is ±1 for a Beltrami "
              "flow (ABC) and 0 for a planar one. Flatness 3 is Gaussian; intermittent vorticity has more.")
     return section("Vortex statistics (3D)", table(["run", "region"] + [n for _, n in VORTEX_3D], rows, "num"), "vortex3d", intro)
@@ -635,7 +637,7 @@ def render_isosurfaces(d, figs):
     t = q[0].get("time")
     out = os.path.join(figs.dir, f"q_isosurface_t{t:.4f}.png")
     specs = [f"{os.path.join(d.compare_dir, im['file'])}:{im['run']}:{im['threshold']!r}" for im in q]
-    cmd = [sys.executable, script, out, f"Q isosurfaces at t = {fmt(t)}: each run at its own vortex threshold, half its mean squared rotation rate"] + specs
+    cmd = [sys.executable, script, out, f"Q isosurfaces at t = {fmt(t)}: each run at its own vortex threshold, {fmt(d.settings.get('q_threshold'))} of its mean squared rotation rate"] + specs
     if not os.environ.get("DISPLAY"):
         xvfb = shutil.which("xvfb-run")
         if not xvfb:
@@ -658,7 +660,7 @@ def images_3d_section(d, figs):
         return ""
     intro = ("The mid-plane z = middle of every run: speed |v| and vorticity magnitude |ω| (each on [0, the 99.5th "
              "percentile over the bulk of every run]; masked points grey). Then the Q-criterion isosurface of each run at "
-             "its own vortex threshold Q = ½⟨|Ω|²⟩ (the surfaces compare counts as vortices), coloured by height z, rendered "
+             "its own vortex threshold Q = q_threshold ⟨|Ω|²⟩ (the surfaces compare counts as vortices), coloured by height z, rendered "
              "off-screen with VTK; solids grey.")
     body = "\n".join(mags) + "<h3>Q isosurfaces</h3>" + (iso or f"<p>{note}</p>")
     return section("3D fields", body, "fields3d", intro)

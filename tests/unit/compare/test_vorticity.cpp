@@ -63,7 +63,7 @@ TEST(Vorticity, CountsLambOseenVortices) {
   auto grad = velocity_gradient(g, v, valid);
   auto q = q_criterion(g, grad);
   auto omega = vorticity(grad);
-  EXPECT_EQ(count_vortices(g, q, omega, valid, 8), 5);
+  EXPECT_EQ(count_vortices(g, q, omega, valid, VortexRule{8, 0.5}), 5);
   // Solid-body rotation has Q = omega^2 / 4 > 0 everywhere: one region.
   for (std::size_t p = 0; p < g.size(); ++p) {
     auto x = g.point(p);
@@ -114,7 +114,7 @@ TEST(Vorticity, AbcFlowHelicityEnstrophyAndMoments) {
     auto v = abc_flow(g, mirrored);
     auto grad = velocity_gradient(g, v, valid);
     auto omega = vorticity(grad);
-    auto st = field_statistics(g, v, omega, q_criterion(g, grad), {}, 2.0, valid, 4);
+    auto st = field_statistics(g, v, omega, q_criterion(g, grad), {}, 2.0, valid, VortexRule{});
     const double sign = mirrored ? -1.0 : 1.0;
     ASSERT_TRUE(st.helicity && st.relative_helicity);
     EXPECT_NEAR(*st.relative_helicity, sign, 1e-12);
@@ -135,7 +135,7 @@ TEST(Vorticity, AbcFlowHelicityEnstrophyAndMoments) {
     tg[3 * p] = std::sin(x[0]) * std::cos(x[1]), tg[3 * p + 1] = -std::cos(x[0]) * std::sin(x[1]);
   }
   auto grad = velocity_gradient(g, tg, valid);
-  auto st = field_statistics(g, tg, vorticity(grad), q_criterion(g, grad), {}, 2.0, valid, 4);
+  auto st = field_statistics(g, tg, vorticity(grad), q_criterion(g, grad), {}, 2.0, valid, VortexRule{});
   EXPECT_NEAR(*st.relative_helicity, 0.0, 1e-12);
 }
 
@@ -182,16 +182,18 @@ TEST(Vorticity, CountsVortexTubesIn3D) {
   auto grad = velocity_gradient(g, v, valid);
   auto q = q_criterion(g, grad);
   auto omega = vorticity(grad);
-  EXPECT_EQ(count_vortices(g, q, omega, valid, 8), 4);
+  EXPECT_EQ(count_vortices(g, q, omega, valid, VortexRule{8, 0.5}), 4);
+  // [compare] q_threshold moves the cut: above every core's peak, nothing is counted.
+  EXPECT_EQ(count_vortices(g, q, omega, valid, VortexRule{8, 1e4}), 0);
   // The threshold is <|Omega|^2> / 2 = <|omega|^2> / 4.
   double o2 = 0;
   for (std::size_t p = 0; p < g.size(); ++p) o2 += 0.5 * (omega[3 * p] * omega[3 * p] + omega[3 * p + 1] * omega[3 * p + 1] + omega[3 * p + 2] * omega[3 * p + 2]);
-  EXPECT_NEAR(*vortex_threshold(g, q, omega, valid), 0.5 * o2 / g.size(), 1e-9 * o2 / g.size());
+  EXPECT_NEAR(*vortex_threshold(g, q, omega, valid, VortexRule{8, 0.5}), 0.5 * o2 / g.size(), 1e-9 * o2 / g.size());
   // A masked slab z in [0.45, 0.55] cuts both z tubes in two: 6 regions.
   auto cut = valid;
   for (std::size_t p = 0; p < g.size(); ++p)
     if (std::abs(g.point(p)[2] - 0.5) < 0.05) cut[p] = 0;
-  EXPECT_EQ(count_vortices(g, q, omega, cut, 8), 6);
+  EXPECT_EQ(count_vortices(g, q, omega, cut, VortexRule{8, 0.5}), 6);
   // Pure strain u = (x, -y, 0): no vortex.
   for (std::size_t p = 0; p < g.size(); ++p) {
     auto x = g.point(p);

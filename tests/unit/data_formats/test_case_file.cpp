@@ -105,6 +105,9 @@ TEST(CaseFile, RefusesInconsistentCases) {
   EXPECT_NE(error_of(outside).find("obstacle[0].center: expected an obstacle that lies inside the domain"), std::string::npos)
       << error_of(outside);
 
+  std::string q = minimal + "[compare]\nq_threshold = 0\n";
+  EXPECT_NE(error_of(q).find("compare.q_threshold: expected a number > 0"), std::string::npos) << error_of(q);
+
   std::string syntax = minimal + "[time\n";
   EXPECT_NE(error_of(syntax).find("bad.toml:11"), std::string::npos) << error_of(syntax);
 }
