@@ -544,11 +544,12 @@ class ParticleSlabs {
     const double inv = 1.0 / (g.h * thick);
     slab_.resize(particles.size());
     start_.assign(slabs + 1, 0);
-    for (std::size_t p = 0; p < particles.size(); ++p) {
-      const int s = std::clamp(floor_to_int((particles[p].x[L] - g.origin[L]) * inv), 0, slabs - 1);
-      slab_[p] = s;
-      ++start_[s + 1];
-    }
+    // The slabs in parallel (one pass over the particles' memory), then the counting sort.
+    const auto count = static_cast<long>(particles.size());
+#pragma omp parallel for schedule(static) if (count > 32768)
+    for (long p = 0; p < count; ++p)
+      slab_[p] = std::clamp(floor_to_int((particles[p].x[L] - g.origin[L]) * inv), 0, slabs - 1);
+    for (std::size_t p = 0; p < particles.size(); ++p) ++start_[slab_[p] + 1];
     for (int s = 0; s < slabs; ++s) start_[s + 1] += start_[s];
     order_.resize(particles.size());
     fill_ = start_;

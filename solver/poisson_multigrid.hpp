@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -285,6 +286,35 @@ struct AxisTransfer {
         of_coarse[t.cell][count[t.cell]++] = Tap{f, t.weight};  // unused taps keep weight 0
       }
     }
+    // The runs of cells whose taps are the interior ones, in the order the loops above
+    // give them: there restriction and prolongation use these constants, same sums.
+    std::tie(fine_lo, fine_hi) = run_of([&](int f) {
+      const int c = f / 2, nb = f % 2 == 0 ? c - 1 : c + 1;
+      return n_coarse != n_fine && of_fine[f][0].cell == c && of_fine[f][0].weight == 0.75 &&
+             of_fine[f][1].cell == nb && of_fine[f][1].weight == 0.25;
+    }, n_fine);
+    std::tie(coarse_lo, coarse_hi) = run_of([&](int c) {
+      bool interior = n_coarse != n_fine;
+      for (int k = 0; k < 4 && interior; ++k)
+        interior = of_coarse[c][k].cell == 2 * c - 1 + k && of_coarse[c][k].weight == (k == 0 || k == 3 ? 0.25 : 0.75);
+      return interior;
+    }, n_coarse);
+  }
+  // Fine cells f in [fine_lo, fine_hi): taps (f / 2, 3/4) then (f / 2 -+ 1, 1/4), - for even f.
+  // Coarse cells C in [coarse_lo, coarse_hi): taps 2C - 1, 2C, 2C + 1, 2C + 2 with 1/4, 3/4, 3/4, 1/4.
+  int fine_lo = 0, fine_hi = 0, coarse_lo = 0, coarse_hi = 0;
+
+ private:
+  // [first, last + 1) of the cells with `interior`, if they are contiguous; else empty.
+  template <class Interior>
+  static std::pair<int, int> run_of(Interior&& interior, int n) {
+    int lo = 0;
+    while (lo < n && !interior(lo)) ++lo;
+    int hi = lo;
+    while (hi < n && interior(hi)) ++hi;
+    for (int i = hi; i < n; ++i)
+      if (interior(i)) return {0, 0};
+    return {lo, hi};
   }
 };
 
@@ -456,7 +486,34 @@ class PoissonMultigrid {
     for (int s = 0; s < sweeps_; ++s) L.smooth(b, x, false, w.r);
   }
 
-  // coarse = s P^T fine, s = 2^-(coarsened axes).
+  // The fine rows (and their y / z weight) that one coarse or fine row reads, in the order
+  // of the tap loops: y outer, z inner.
+  struct RowTap {
+    const double* row;
+    double weight;
+  };
+  // The RowTaps of the y taps `ys` (and in 3D the z taps `zs`) into `data` with row strides
+  // y and z; returns their count.
+  template <class YTaps, class ZTaps>
+  static int row_taps(const YTaps& ys, const ZTaps& zs, const double* data, std::size_t stride_y, std::size_t stride_z,
+                      RowTap* out) {
+    int count = 0;
+    for (const auto& ty : ys) {
+      if constexpr (Dim == 2) {
+        out[count++] = {data + static_cast<std::size_t>(ty.cell) * stride_y, ty.weight};
+      } else {
+        for (const auto& tz : zs)
+          out[count++] = {data + static_cast<std::size_t>(tz.cell) * stride_z + static_cast<std::size_t>(ty.cell) * stride_y,
+                          ty.weight * tz.weight};
+      }
+    }
+    (void)zs;
+    (void)stride_z;
+    return count;
+  }
+
+  // coarse = s P^T fine, s = 2^-(coarsened axes). Per coarse cell: sum over its y (z) taps
+  // of weight times the x taps' sum; interior x taps with their constant weights.
   void restrict_to(std::size_t l, const std::vector<double>& fine, std::vector<double>& coarse) const {
     const PoissonLevel<Dim>& F = levels_[l];
     const PoissonLevel<Dim>& C = levels_[l + 1];
@@ -467,33 +524,42 @@ class PoissonMultigrid {
     const std::size_t fx = static_cast<std::size_t>(F.n()[0]);
     const std::size_t fxy = fx * static_cast<std::size_t>(F.n()[1]);
     const int nx = C.n()[0], ny = C.n()[1], nz = Dim == 3 ? C.n()[Dim - 1] : 1;
+    const int lo = T[0].coarse_lo, hi = T[0].coarse_hi;
 #pragma omp parallel for collapse(2) schedule(static) if (C.cells() > PoissonLevel<Dim>::parallel_threshold / 4)
     for (int K = 0; K < nz; ++K)
       for (int J = 0; J < ny; ++J) {
         const std::size_t row = (static_cast<std::size_t>(K) * ny + J) * nx;
-        for (int I = 0; I < nx; ++I) {
+        RowTap taps[Dim == 2 ? 4 : 16];
+        const int count = row_taps(T[1].of_coarse[J], T[Dim - 1].of_coarse[K], fine.data(), fx, fxy, taps);
+        auto general = [&](int I) {
           double sum = 0;
-          for (const auto& ty : T[1].of_coarse[J]) {
-            if constexpr (Dim == 2) {
-              const double* f = fine.data() + static_cast<std::size_t>(ty.cell) * fx;
-              double sx = 0;
-              for (const auto& tx : T[0].of_coarse[I]) sx += tx.weight * f[tx.cell];
-              sum += ty.weight * sx;
-            } else {
-              for (const auto& tz : T[Dim - 1].of_coarse[K]) {
-                const double* f = fine.data() + static_cast<std::size_t>(tz.cell) * fxy + static_cast<std::size_t>(ty.cell) * fx;
-                double sx = 0;
-                for (const auto& tx : T[0].of_coarse[I]) sx += tx.weight * f[tx.cell];
-                sum += ty.weight * tz.weight * sx;
-              }
-            }
+          for (int t = 0; t < count; ++t) {
+            double sx = 0;
+            for (const auto& tx : T[0].of_coarse[I]) sx += tx.weight * taps[t].row[tx.cell];
+            sum += taps[t].weight * sx;
+          }
+          coarse[row + I] = C.active(row + I) ? scale * sum : 0.0;
+        };
+        for (int I = 0; I < lo; ++I) general(I);
+        for (int I = lo; I < hi; ++I) {
+          double sum = 0;
+          for (int t = 0; t < count; ++t) {
+            const double* f = taps[t].row + (2 * I - 1);
+            double sx = 0;
+            sx += 0.25 * f[0];
+            sx += 0.75 * f[1];
+            sx += 0.75 * f[2];
+            sx += 0.25 * f[3];
+            sum += taps[t].weight * sx;
           }
           coarse[row + I] = C.active(row + I) ? scale * sum : 0.0;
         }
+        for (int I = hi; I < nx; ++I) general(I);
       }
   }
 
-  // fine += P coarse, kept 0 on cells without unknown.
+  // fine += P coarse, kept 0 on cells without unknown. Interior x taps with their constant
+  // weights, the same sums.
   void prolong_add(std::size_t l, const std::vector<double>& coarse, std::vector<double>& fine) const {
     const PoissonLevel<Dim>& F = levels_[l];
     const PoissonLevel<Dim>& C = levels_[l + 1];
@@ -501,29 +567,30 @@ class PoissonMultigrid {
     const std::size_t cx = static_cast<std::size_t>(C.n()[0]);
     const std::size_t cxy = cx * static_cast<std::size_t>(C.n()[1]);
     const int nx = F.n()[0], ny = F.n()[1], nz = Dim == 3 ? F.n()[Dim - 1] : 1;
+    const int lo = T[0].fine_lo, hi = T[0].fine_hi;
 #pragma omp parallel for collapse(2) schedule(static) if (F.cells() > PoissonLevel<Dim>::parallel_threshold)
     for (int k = 0; k < nz; ++k)
       for (int j = 0; j < ny; ++j) {
         const std::size_t row = (static_cast<std::size_t>(k) * ny + j) * nx;
-        for (int i = 0; i < nx; ++i) {
-          if (!F.active(row + i)) continue;
+        RowTap taps[Dim == 2 ? 2 : 4];
+        const int count = row_taps(T[1].of_fine[j], T[Dim - 1].of_fine[k], coarse.data(), cx, cxy, taps);
+        auto general = [&](int i) {
+          if (!F.active(row + i)) return;
+          const auto& tx = T[0].of_fine[i];
           double sum = 0;
-          for (const auto& ty : T[1].of_fine[j]) {
-            if constexpr (Dim == 2) {
-              const double* c = coarse.data() + static_cast<std::size_t>(ty.cell) * cx;
-              sum += ty.weight * (T[0].of_fine[i][0].weight * c[T[0].of_fine[i][0].cell] +
-                                  T[0].of_fine[i][1].weight * c[T[0].of_fine[i][1].cell]);
-            } else {
-              for (const auto& tz : T[Dim - 1].of_fine[k]) {
-                const double* c = coarse.data() + static_cast<std::size_t>(tz.cell) * cxy + static_cast<std::size_t>(ty.cell) * cx;
-                sum += ty.weight * tz.weight *
-                       (T[0].of_fine[i][0].weight * c[T[0].of_fine[i][0].cell] +
-                        T[0].of_fine[i][1].weight * c[T[0].of_fine[i][1].cell]);
-              }
-            }
-          }
+          for (int t = 0; t < count; ++t)
+            sum += taps[t].weight * (tx[0].weight * taps[t].row[tx[0].cell] + tx[1].weight * taps[t].row[tx[1].cell]);
+          fine[row + i] += sum;
+        };
+        for (int i = 0; i < lo; ++i) general(i);
+        for (int i = lo; i < hi; ++i) {
+          if (!F.active(row + i)) continue;
+          const int parent = i / 2, side = i % 2 == 0 ? parent - 1 : parent + 1;
+          double sum = 0;
+          for (int t = 0; t < count; ++t) sum += taps[t].weight * (0.75 * taps[t].row[parent] + 0.25 * taps[t].row[side]);
           fine[row + i] += sum;
         }
+        for (int i = hi; i < nx; ++i) general(i);
       }
   }
 

@@ -211,6 +211,10 @@ template <int Dim>
 void PressureProjection<Dim>::remove_null_space(std::vector<double>& v) const {
   if (region_size_.empty()) return;
   const auto n = static_cast<std::ptrdiff_t>(v.size());
+  if (region_size_.size() == 1 && region_size_[0] == v.size()) {  // one region, every cell (periodic)
+    cg_vector::remove_mean(v);
+    return;
+  }
   if (region_size_.size() == 1) {
     double s = 0;
 #pragma omp parallel for reduction(+ : s) schedule(static) if (n > cg_vector::parallel_threshold)

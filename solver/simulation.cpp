@@ -571,12 +571,14 @@ void Simulation<Dim>::sort_particles() {
   auto cell_of = [&](const Particle<Dim>& p) {
     std::size_t l = 0;
     for (int a = Dim - 1; a >= 0; --a) {
-      const int c = std::clamp(static_cast<int>(std::floor((p.x[a] - grid_.origin[a]) * inv_h)), 0, grid_.n[a] - 1);
+      const int c = std::clamp(floor_to_int((p.x[a] - grid_.origin[a]) * inv_h), 0, grid_.n[a] - 1);
       l = l * static_cast<std::size_t>(grid_.n[a]) + static_cast<std::size_t>(c);
     }
     return l;
   };
-  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(cell_of(particles_[i]));
+  const auto count = static_cast<long>(n);
+#pragma omp parallel for schedule(static) if (count > 32768)
+  for (long i = 0; i < count; ++i) order[i] = static_cast<std::uint32_t>(cell_of(particles_[i]));
   for (std::size_t i = 0; i < n; ++i) ++start[order[i] + 1];
   for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
   // order[i] <- destination of particle i
