@@ -399,12 +399,8 @@ void Simulation<Dim>::particle_pass(double dt, const FaceVelocity<Dim>* carrier,
   }
   const GridChannels<Dim> ch(fields, solid);
   std::array<const StaggeredField<Dim>*, Dim> vel{};
-  std::array<ChannelLayout<Dim>, Dim> vel_layout{};
-  if (carrier)
-    for (int a = 0; a < Dim; ++a) {
-      vel[a] = &(*carrier)[a];
-      vel_layout[a] = ChannelLayout<Dim>::of((*carrier)[a]);
-    }
+  for (int a = 0; a < Dim; ++a) vel[a] = carrier ? &(*carrier)[a] : &v_[a];
+  const VelocitySampler<Dim> carried(grid_, vel);
   const bool rk3 = case_.apic.advection == Advection::rk3;
   const double inv_h = 1.0 / grid_.h;
   const auto count = static_cast<long>(particles_.size());
@@ -428,15 +424,15 @@ void Simulation<Dim>::particle_pass(double dt, const FaceVelocity<Dim>* carrier,
       }
       if (carrier) {
         auto& x = p.x;
-        const auto k1 = sample_velocity<Dim>(grid_, inv_h, vel, vel_layout, x);
+        const auto k1 = carried.at(x);
         std::array<double, Dim> y;
         for (int a = 0; a < Dim; ++a) y[a] = x[a] + 0.5 * dt * k1[a];
-        const auto k2 = sample_velocity<Dim>(grid_, inv_h, vel, vel_layout, y);
+        const auto k2 = carried.at(y);
         if (!rk3) {
           for (int a = 0; a < Dim; ++a) x[a] += dt * k2[a];
         } else {
           for (int a = 0; a < Dim; ++a) y[a] = x[a] - dt * k1[a] + 2 * dt * k2[a];
-          const auto k3 = sample_velocity<Dim>(grid_, inv_h, vel, vel_layout, y);
+          const auto k3 = carried.at(y);
           for (int a = 0; a < Dim; ++a) x[a] += dt / 6 * (k1[a] + 4 * k2[a] + k3[a]);
         }
       }
@@ -575,12 +571,14 @@ void Simulation<Dim>::sort_particles() {
   auto cell_of = [&](const Particle<Dim>& p) {
     std::size_t l = 0;
     for (int a = Dim - 1; a >= 0; --a) {
-      const int c = std::clamp(static_cast<int>(std::floor((p.x[a] - grid_.origin[a]) * inv_h)), 0, grid_.n[a] - 1);
+      const int c = std::clamp(floor_to_int((p.x[a] - grid_.origin[a]) * inv_h), 0, grid_.n[a] - 1);
       l = l * static_cast<std::size_t>(grid_.n[a]) + static_cast<std::size_t>(c);
     }
     return l;
   };
-  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(cell_of(particles_[i]));
+  const auto count = static_cast<long>(n);
+#pragma omp parallel for schedule(static) if (count > 32768)
+  for (long i = 0; i < count; ++i) order[i] = static_cast<std::uint32_t>(cell_of(particles_[i]));
   for (std::size_t i = 0; i < n; ++i) ++start[order[i] + 1];
   for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
   // order[i] <- destination of particle i
