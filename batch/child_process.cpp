@@ -6,13 +6,76 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <mutex>
 
 namespace mpapic {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// The children alive now, so that a stop signal to mpapic (kill, Ctrl-C, a batch system)
+// reaches them: a child in its own process group (OpenFOAM, mpirun) is out of reach of the
+// terminal's Ctrl-C and of a kill of mpapic, and kept running after mpapic had ended.
+// Slots hold -pgid (own group) or pid; 0 is free. Read by the handler: lock-free atomics.
+constexpr int stop_signals[] = {SIGTERM, SIGINT, SIGHUP};
+constexpr std::size_t max_live_children = 256;
+std::atomic<pid_t> live_children[max_live_children];
+struct sigaction previous_action[3];
+
+extern "C" void forward_stop_signal(int sig) {
+  for (auto& slot : live_children)
+    if (const pid_t target = slot.load()) ::kill(target, sig);
+  // Then the default action (installed only over it): mpapic ends by the same signal.
+  for (int i = 0; i < 3; ++i)
+    if (stop_signals[i] == sig) ::sigaction(sig, &previous_action[i], nullptr), ::raise(sig);
+}
+
+// Installed once, for the signals whose action is still the default (an ignored SIGHUP
+// under nohup stays ignored; `mpapic run` sets its own while it runs, and starts no children).
+void forward_stop_signals_to_children() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    for (int i = 0; i < 3; ++i) {
+      struct sigaction now {};
+      ::sigaction(stop_signals[i], nullptr, &now);
+      if (now.sa_handler != SIG_DFL) continue;
+      struct sigaction sa {};
+      sa.sa_handler = forward_stop_signal;
+      sigemptyset(&sa.sa_mask);
+      for (int s : stop_signals) sigaddset(&sa.sa_mask, s);
+      ::sigaction(stop_signals[i], &sa, &previous_action[i]);
+    }
+  });
+}
+
+void add_live_child(pid_t target) {
+  for (auto& slot : live_children) {
+    pid_t free = 0;
+    if (slot.compare_exchange_strong(free, target)) return;
+  }
+}
+
+void remove_live_child(pid_t target) {
+  for (auto& slot : live_children) {
+    pid_t was = target;
+    if (slot.compare_exchange_strong(was, 0)) return;
+  }
+}
+
+sigset_t block_stop_signals() {
+  sigset_t block, old;
+  sigemptyset(&block);
+  for (int s : stop_signals) sigaddset(&block, s);
+  ::pthread_sigmask(SIG_BLOCK, &block, &old);
+  return old;
+}
+
+}  // namespace
 
 std::string ChildResult::describe() const {
   if (signal) return "killed by signal " + std::to_string(signal) + " (" + strsignal(signal) + ")";
@@ -62,13 +125,26 @@ ChildProcess::ChildProcess(ChildSpec spec) : spec_(std::move(spec)), start_(std:
     fail_now(cannot + "no command");
     return;
   }
+  // Stop signals wait until the child is in the list (and, in the child, until the
+  // default actions are back), so none slips between fork and exec.
+  forward_stop_signals_to_children();
+  const sigset_t unblocked = block_stop_signals();
   pid_ = ::fork();
+  if (pid_ != 0) {
+    if (pid_ > 0) {
+      if (spec_.own_process_group) ::setpgid(pid_, pid_);  // both sides: no race with terminate()
+      add_live_child(spec_.own_process_group ? -pid_ : pid_);
+    }
+    ::pthread_sigmask(SIG_SETMASK, &unblocked, nullptr);
+  }
   if (pid_ < 0) {
     if (fds[0] >= 0) ::close(fds[0]), ::close(fds[1]);
     fail_now(std::string("cannot fork: ") + std::strerror(errno));
     return;
   }
   if (pid_ == 0) {
+    for (int sig : stop_signals) ::signal(sig, SIG_DFL);
+    ::pthread_sigmask(SIG_SETMASK, &unblocked, nullptr);
     if (spec_.own_process_group) ::setpgid(0, 0);
     const int null = ::open("/dev/null", O_RDWR);
     if (null >= 0) ::dup2(null, STDIN_FILENO);
@@ -89,7 +165,6 @@ ChildProcess::ChildProcess(ChildSpec spec) : spec_(std::move(spec)), start_(std:
     [[maybe_unused]] auto n = ::write(STDERR_FILENO, msg.data(), msg.size());
     ::_exit(127);
   }
-  if (spec_.own_process_group) ::setpgid(pid_, pid_);  // both sides: no race with terminate()
   if (spec_.on_line) {
     ::close(fds[1]);
     pipe_ = fds[0];
@@ -102,6 +177,7 @@ ChildProcess::~ChildProcess() {
     int status = 0;
     while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
     }
+    remove_live_child(spec_.own_process_group ? -pid_ : pid_);
   }
   if (pipe_ >= 0) ::close(pipe_);
   if (log_fd_ >= 0) ::close(log_fd_);
@@ -172,6 +248,7 @@ std::optional<ChildResult> ChildProcess::poll(std::chrono::milliseconds timeout)
     res.exit_code = 128 + res.signal;
   }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  remove_live_child(spec_.own_process_group ? -pid_ : pid_);
   result_ = res;
   return result_;
 }

@@ -3,6 +3,8 @@
 // its log file, in its own process group so a stop reaches mpirun's ranks) and by the
 // batch (`mpapic STEP ...` children whose output is logged and passed on line by line,
 // several at a time with --jobs). A crash or blow-up of a child ends only that child.
+// A stop signal to mpapic (SIGTERM, SIGINT, SIGHUP, where their action is the default) is
+// passed on to every child still running, to its process group when it has one.
 
 #include <sys/types.h>
 

@@ -3,6 +3,8 @@
 
 #include <cctype>
 #include <charconv>
+#include <cstring>
+#include <iomanip>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -293,14 +295,72 @@ struct FieldParser {
   }
 };
 
+// A field written with `writeFormat binary` keeps its header and keywords as text but
+// holds each `List<scalar>` / `List<vector>` as raw little-endian doubles between the
+// parentheses (header arch "LSB;label=32;scalar=64"). Those lists are rewritten as the
+// ascii lists the tokenizer reads; other binary lists are refused.
+std::string binary_lists_as_text(const std::string& text, const std::string& file) {
+  const auto header = text.find("FoamFile");
+  const auto header_end = header == std::string::npos ? header : text.find('}', header);
+  if (header_end == std::string::npos) return text;
+  const std::string head = text.substr(header, header_end - header);
+  const auto format = head.find("format");
+  if (format == std::string::npos || head.find("binary", format) > head.find(';', format)) return text;
+  auto fail = [&](const std::string& what) -> std::runtime_error {
+    return std::runtime_error(file + ": cannot read the binary field: " + what);
+  };
+  if (const auto arch = head.find("arch"); arch != std::string::npos) {
+    const auto open = head.find('"', arch), close = open == std::string::npos ? open : head.find('"', open + 1);
+    const std::string a = close == std::string::npos ? "" : head.substr(open + 1, close - open - 1);
+    if (a.find("LSB") == std::string::npos || a.find("scalar=64") == std::string::npos)
+      throw fail("arch: expected \"LSB;label=32;scalar=64\" (little-endian doubles)");
+  }
+  std::string out = text.substr(0, header_end);
+  std::ostringstream values;
+  values << std::setprecision(17);
+  std::size_t at = header_end;
+  for (std::size_t list; (list = text.find("List<", at)) != std::string::npos;) {
+    const auto close = text.find('>', list);
+    if (close == std::string::npos) throw fail("List< without >");
+    const std::string type = text.substr(list + 5, close - list - 5);
+    const int components = type == "scalar" ? 1 : type == "vector" ? 3 : 0;
+    if (components == 0) throw fail("List<" + type + ">: expected List<scalar> or List<vector>");
+    std::size_t i = close + 1;
+    while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+    std::size_t count = 0, digits = 0;
+    for (; i < text.size() && std::isdigit(static_cast<unsigned char>(text[i])); ++i, ++digits) {
+      count = count * 10 + std::size_t(text[i] - '0');
+      if (count > text.size()) throw fail("a list longer than the file");
+    }
+    while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+    if (digits == 0 || i >= text.size() || text[i] != '(') throw fail("List<" + type + "> without its count and '('");
+    const std::size_t bytes = count * components * sizeof(double);
+    if (text.size() - i - 1 < bytes + 1 || text[i + 1 + bytes] != ')')
+      throw fail("List<" + type + "> of " + std::to_string(count) + " values: the data do not end in ')'");
+    values.str("");
+    values << type << "> " << count << " (";
+    for (std::size_t k = 0; k < count; ++k) {
+      double v[3];
+      std::memcpy(v, text.data() + i + 1 + k * components * sizeof(double), components * sizeof(double));
+      if (components == 1) values << ' ' << v[0];
+      else values << " (" << v[0] << ' ' << v[1] << ' ' << v[2] << ')';
+    }
+    values << " )";
+    out.append(text, at, list + 5 - at);
+    out += values.str();
+    at = i + 2 + bytes;
+  }
+  return out + text.substr(at);
+}
+
 }  // namespace
 
 FoamFieldValues read_foam_field(const std::filesystem::path& file) {
-  std::ifstream in(file);
+  std::ifstream in(file, std::ios::binary);
   if (!in) throw std::runtime_error(file.string() + ": cannot open");
   std::stringstream buf;
   buf << in.rdbuf();
-  auto tokens = tokenize(buf.str());
+  auto tokens = tokenize(binary_lists_as_text(buf.str(), file.string()));
   FieldParser f{tokens, 0, file.string()};
   FoamFieldValues out;
   bool have_internal = false;

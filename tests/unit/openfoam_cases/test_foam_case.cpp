@@ -212,6 +212,10 @@ void expect_matched_mesh_is_fluid_cells(const Case& c, const std::string& name) 
 
 TEST(FoamOpenFoam, MatchedMeshHoldsExactlyTheFluidCellsDisc) {
   expect_matched_mesh_is_fluid_cells(shipped("vortex_sheet_2d", {"domain.cells=[48, 24]"}), "matched_disc");
+  // With writeFormat binary OpenFOAM writes the centres (0/C) as raw doubles; `mpapic
+  // foam` could not read them back and stopped.
+  expect_matched_mesh_is_fluid_cells(shipped("vortex_sheet_2d", {"domain.cells=[48, 24]", "openfoam.write_format=\"binary\""}),
+                                     "matched_disc_binary");
 }
 
 TEST(FoamOpenFoam, MatchedMeshHoldsExactlyTheFluidCellsTwoObstacles2D) {

@@ -55,6 +55,36 @@ TEST(FoamDictionary, ReadsOpenFoamCompactListsAndComments) {
   EXPECT_EQ(r.patches["top"][3][0], 0.25);
 }
 
+// writeFormat binary: header and keywords stay text, each List<scalar> / List<vector>
+// holds raw little-endian doubles between its parentheses (0/C of writeCellCentres).
+TEST(FoamDictionary, ReadsBinaryListsBitForBit) {
+  auto dir = scratch("binary");
+  const std::vector<double> v{0.1, -2.0 / 3.0, 1e-300, 4.0, 5.5, -0.0};
+  const std::vector<double> p{1.0 / 7.0, 2.0};
+  auto raw = [](const std::vector<double>& x) { return std::string(reinterpret_cast<const char*>(x.data()), x.size() * 8); };
+  std::ofstream(dir / "C", std::ios::binary)
+      << "FoamFile\n{\n    version 2.0;\n    format      binary;\n    arch        \"LSB;label=32;scalar=64\";\n"
+         "    class volVectorField;\n    object C;\n}\ndimensions [0 1 0 0 0 0 0];\n\n"
+      << "internalField   nonuniform List<vector> 2(" << raw(v) << ");\n"
+      << "boundaryField\n{\n    top\n    {\n        type calculated;\n        value nonuniform List<scalar> 2(" << raw(p)
+      << ");\n    }\n}\n";
+  FoamFieldValues r = read_foam_field(dir / "C");
+  ASSERT_EQ(r.internal.size(), 2u);
+  EXPECT_EQ(r.internal[0], (std::array<double, 3>{v[0], v[1], v[2]}));
+  EXPECT_EQ(r.internal[1], (std::array<double, 3>{v[3], v[4], v[5]}));
+  ASSERT_EQ(r.patches["top"].size(), 2u);
+  EXPECT_EQ(r.patches["top"][0][0], p[0]);
+  // A list cut short is an error naming the file, not a read past the end.
+  std::ofstream(dir / "cut", std::ios::binary)
+      << "FoamFile { format binary; }\ninternalField nonuniform List<vector> 3(" << raw(v) << ");\n";
+  try {
+    read_foam_field(dir / "cut");
+    ADD_FAILURE() << "a short binary list was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("cut: cannot read the binary field"), std::string::npos) << e.what();
+  }
+}
+
 TEST(FoamDictionary, ReaderRejectsAShortList) {
   auto dir = scratch("short");
   std::ofstream(dir / "U") << "internalField nonuniform List<vector> 3((0 0 0) (1 1 1));\n";
