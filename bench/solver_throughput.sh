@@ -11,7 +11,8 @@
 # Usage: bench/solver_throughput.sh [OUT] (default build/throughput). Environment:
 #   MPAPIC, BENCH (binaries; default build/...), OMP_NUM_THREADS, SKIP_CHANNEL=1,
 #   SKIP_3D=1 (128^3 needs ~5 GiB), BENCH_FILTER (a --benchmark_filter regex).
-# Run it on an idle machine: the load average is printed first and last.
+# Run it on an idle machine: the load average is printed first and last. On a loaded one,
+# compare instruction counts instead: bench/solver_instructions.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-build/throughput}
