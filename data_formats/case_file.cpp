@@ -407,6 +407,7 @@ void read_sections(TableReader& root, Case& c) {
     a.seed = static_cast<std::uint64_t>(r.integer("seed", 1, "an integer >= 0", [](auto v) { return v >= 0; }));
     a.advection = r.choice<Advection>("advection", a.advection, {{"rk2", Advection::rk2}, {"rk3", Advection::rk3}});
     a.splitting = r.choice<Splitting>("splitting", a.splitting, {{"chorin", Splitting::chorin}, {"reflection", Splitting::reflection}});
+    a.force = r.choice<ForceMeasure>("force", a.force, {{"surface", ForceMeasure::surface}, {"control-volume", ForceMeasure::control_volume}});
     r.finish();
   }
   if (const toml::table* t = root.table("pressure")) {
@@ -601,6 +602,7 @@ void read_tools(TableReader& root, Case& c) {
       r.fail("window", "an array of " + std::to_string(2 * c.domain.dim) + " numbers [lo, hi] per axis");
     cm.wall_band = static_cast<int>(r.integer("wall_band", cm.wall_band, "an integer >= 0 (cells)", [](auto v) { return v >= 0; }));
     cm.mask_taper = r.number("mask_taper", cm.mask_taper, "a number of cells in [0, 32]", [](double x) { return x >= 0 && x <= 32; });
+    cm.q_threshold = r.number("q_threshold", cm.q_threshold, "a number > 0", [](double x) { return x > 0; });
     r.finish();
   }
   if (const toml::table* t = root.table("benchmark")) {

@@ -85,6 +85,11 @@ enum class Advection { rk2, rk3 };
 // projection loss at CFL 1 on the vortex sheet (solver/validation.md). Default Chorin until
 // the CI references are regenerated under reflection (solver/validation.md).
 enum class Splitting { chorin, reflection };
+// Which measurement of the force on an obstacle forces.csv's shared columns (<o>_fx ..
+// <o>_cl, what compare reads) carry: the momentum the grid phases exchange with the cut
+// cells (surface), or the momentum balance of a box around the body (control volume,
+// solver/control_volume_force.md). Both are always written under their own names too.
+enum class ForceMeasure { surface, control_volume };
 
 struct ApicSpec {
   Kernel kernel = Kernel::quadratic;
@@ -92,6 +97,7 @@ struct ApicSpec {
   std::uint64_t seed = 1;
   Advection advection = Advection::rk2;
   Splitting splitting = Splitting::chorin;
+  ForceMeasure force = ForceMeasure::surface;
 };
 
 enum class SolidMethod { fractions, voxels };
@@ -179,6 +185,7 @@ struct CompareSpec {
   std::vector<double> window;      // [x0, x1, y0, y1(, z0, z1)] for windowed spectra; empty: none
   int wall_band = 3;               // cells from walls and solids reported apart from the bulk (0: none)
   double mask_taper = 8.0;         // cells over which spectra ramp the weight up from masked points (0: sharp cut)
+  double q_threshold = 0.5;        // 3D vortex count: Q > q_threshold <|Omega|^2> (compare/vortex_statistics.md)
 };
 
 struct LimitsSpec {
