@@ -36,6 +36,9 @@ void stop_signal_reaches_child(int sig, bool own_group) {
   ASSERT_GE(middle, 0);
   if (middle == 0) {
     ::close(fds[0]);
+    // mpapic as a terminal starts it: default actions. (A CI shell may start this test with
+    // SIGINT ignored; mpapic rightly keeps an ignored signal ignored.)
+    for (int s : {SIGTERM, SIGINT, SIGHUP}) std::signal(s, SIG_DFL);
     ChildSpec spec;
     spec.argv = {"sleep", "60"};
     spec.own_process_group = own_group;
