@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# channel_2d's lift noise floor (issue "fidelity"): APIC at the shipped D/20 (440 x 82,
+# Chorin, control-volume force) and OpenFOAM on the case's body-fitted O-grid, nu_t = 0,
+# t = 0..END, one after the other (the machine is shared); then scripts/force_summary.py
+# of both over t = FROM..END: St, c_D, c_L and the c_L power spectral density above the
+# third shedding harmonic (Kaiser-windowed periodogram of the raw c_L). Writes OUT/psd.md.
+# Cost: APIC ~470 s CPU to t = 6, OpenFOAM ~80 s CPU per simulated second.
+# Usage: bench/channel_lift_psd.sh OUT [--set k=v ...]   (extra sets go to APIC only)
+#   MPAPIC=build/apps/mpapic END=6 FROM=3
+set -euo pipefail
+cd "$(dirname "$0")/.."
+OUT=${1:?usage: bench/channel_lift_psd.sh OUT [--set k=v ...]}
+shift
+MPAPIC=$(realpath "${MPAPIC:-build/apps/mpapic}")
+END=${END:-6}
+FROM=${FROM:-3}
+CASE=cases/channel_2d.toml
+export WM_PROJECT_DIR=${WM_PROJECT_DIR:-/usr/share/openfoam}
+mkdir -p "$OUT"
+OUT=$(cd "$OUT" && pwd)
+common=(--set micropolar.nu_t=0 --set "time.end=$END")
+
+if [ ! -f "$OUT/apic/forces.csv" ] || ! grep -q '"completed"' "$OUT/apic/run.json"; then
+  echo "== APIC $(date -u +%H:%M:%S) $(uptime)"
+  /usr/bin/time -v "$MPAPIC" run "$CASE" --out "$OUT/apic" --quiet "${common[@]}" "$@" 2> "$OUT/apic.time"
+fi
+if [ ! -f "$OUT/openfoam/forces.csv" ]; then
+  echo "== OpenFOAM (body-fitted) $(date -u +%H:%M:%S) $(uptime)"
+  /usr/bin/time -v "$MPAPIC" foam "$CASE" --out "$OUT" --quiet "${common[@]}" 2> "$OUT/openfoam.time"
+fi
+{
+  for r in apic openfoam; do
+    echo "## $r (t = $FROM..$END)"
+    echo
+    echo '```'
+    /usr/bin/python3 scripts/force_summary.py "$OUT/$r/forces.csv" --from "$FROM" --to "$END"
+    echo '```'
+    echo
+  done
+} > "$OUT/psd.md"
+cat "$OUT/psd.md"
