@@ -543,17 +543,14 @@ class ParticleSlabs {
     const int slabs = std::max(1, n / thick);
     const double inv = 1.0 / (g.h * thick);
     slab_.resize(particles.size());
-    start_.assign(slabs + 1, 0);
     // The slabs in parallel (one pass over the particles' memory), then the counting sort.
     const auto count = static_cast<long>(particles.size());
 #pragma omp parallel for schedule(static) if (count > 32768)
     for (long p = 0; p < count; ++p)
-      slab_[p] = std::clamp(floor_to_int((particles[p].x[L] - g.origin[L]) * inv), 0, slabs - 1);
-    for (std::size_t p = 0; p < particles.size(); ++p) ++start_[slab_[p] + 1];
-    for (int s = 0; s < slabs; ++s) start_[s + 1] += start_[s];
+      slab_[p] = static_cast<std::uint32_t>(std::clamp(floor_to_int((particles[p].x[L] - g.origin[L]) * inv), 0, slabs - 1));
     order_.resize(particles.size());
-    fill_ = start_;
-    for (std::size_t p = 0; p < particles.size(); ++p) order_[fill_[slab_[p]]++] = static_cast<std::uint32_t>(p);
+    stable_counting_sort(particles.size(), slab_.data(), static_cast<std::size_t>(slabs), start_, counts_,
+                         [&](std::size_t p, std::size_t position) { order_[position] = static_cast<std::uint32_t>(p); });
     // Colours: even / odd slabs; on a periodic axis with an odd count the last slab
     // touches slab 0 and gets a colour of its own.
     colours_.assign(slabs > 1 ? 2 : 1, {});
@@ -584,8 +581,8 @@ class ParticleSlabs {
   }
 
  private:
-  std::vector<int> slab_;
-  std::vector<std::size_t> start_, fill_;
+  std::vector<std::uint32_t> slab_;
+  std::vector<std::size_t> start_, counts_;
   std::vector<std::uint32_t> order_;
   std::vector<std::vector<int>> colours_;
 };

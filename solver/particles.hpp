@@ -5,7 +5,10 @@
 // microrotation components: 1 in 2D, 3 in 3D) and per channel an affine vector c (the
 // APIC C rows for velocity, G for microrotation): q(x) ~ q_p + c_p . (x - x_p).
 
+#include <omp.h>
+
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -38,6 +41,42 @@ class UniformStream {
  private:
   std::mt19937_64 engine_;
 };
+
+// Stable counting sort by key (key[i] < buckets, i < n): start[b] (buckets + 1 entries) is
+// the first position of bucket b, and place(i, position) is called once per element, in
+// parallel. Each thread counts and places a contiguous range, a bucket's ranges in thread
+// order, so the positions are the serial sort's for any thread count. place(i, .) may
+// overwrite key[i] (read just before). `counts`: scratch.
+template <class Key, class Place>
+void stable_counting_sort(std::size_t n, const Key* key, std::size_t buckets, std::vector<std::size_t>& start,
+                          std::vector<std::size_t>& counts, Place&& place) {
+  start.assign(buckets + 1, 0);
+#pragma omp parallel if (n > 32768)
+  {
+    const auto threads = static_cast<std::size_t>(omp_get_num_threads());
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+#pragma omp single
+    counts.assign(threads * buckets, 0);
+    std::size_t* mine = counts.data() + t * buckets;
+    const std::size_t begin = n * t / threads, end = n * (t + 1) / threads;
+    for (std::size_t i = begin; i < end; ++i) ++mine[key[i]];
+#pragma omp barrier
+#pragma omp single
+    {
+      std::size_t position = 0;
+      for (std::size_t b = 0; b < buckets; ++b) {
+        start[b] = position;
+        for (std::size_t u = 0; u < threads; ++u) {
+          const std::size_t c = counts[u * buckets + b];
+          counts[u * buckets + b] = position;
+          position += c;
+        }
+      }
+      start[buckets] = position;
+    }
+    for (std::size_t i = begin; i < end; ++i) place(i, mine[key[i]]++);
+  }
+}
 
 // Positions of `per_cell` jittered particles in the unit cell: stratified on a k^Dim
 // lattice when per_cell = k^Dim, uniform otherwise.

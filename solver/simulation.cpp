@@ -384,6 +384,78 @@ void Simulation<Dim>::move_particles(double dt, const FaceVelocity<Dim>* carrier
   else particle_pass<QuadraticKernel>(dt, carrier, true, true);
 }
 
+// Periodic wrap, walls (back onto the wall), inflow / outflow (false: removed; the first
+// cell layer of an inflow side is reseeded), solids (pushed out along the distance gradient).
+template <int Dim>
+bool Simulation<Dim>::fix_particle(Particle<Dim>& p) const {
+  const double h = grid_.h;
+  for (int a = 0; a < Dim; ++a) {
+    const double lo = grid_.origin[a], hi = lo + grid_.n[a] * h;
+    double& x = p.x[a];
+    if (grid_.periodic[a]) {
+      const double len = hi - lo;
+      if (x < lo) x += len;
+      else if (x >= hi) x -= len;
+      if (x < lo || x >= hi) {  // more than one period away (a blow-up in the making)
+        x = lo + std::fmod(x - lo, len);
+        if (x < lo) x += len;
+      }
+      if (x >= hi) x = lo;
+      continue;
+    }
+    for (int s = 0; s < 2; ++s) {
+      const int side = 2 * a + s;
+      const SideType t = constraints_.sides.type[side];
+      if (t == SideType::inflow && (s == 0 ? x < lo + h : x > hi - h)) return false;  // reseeded
+      const bool out = s == 0 ? x < lo : x > hi;
+      if (!out) continue;
+      if (t == SideType::outflow) return false;
+      x = s == 0 ? lo + 1e-6 * h : hi - 1e-6 * h;  // walls: back onto the wall
+    }
+  }
+  if (!cell_near_solid_.empty()) push_out_of_solid(p);
+  return true;
+}
+
+template <int Dim>
+bool Simulation<Dim>::may_remove() const {
+  for (int side = 0; side < 2 * Dim; ++side) {
+    const SideType t = constraints_.sides.type[side];
+    if (!grid_.periodic[side / 2] && (t == SideType::inflow || t == SideType::outflow)) return true;
+  }
+  return false;
+}
+
+// Solids: a particle inside one is pushed out along the distance gradient.
+template <int Dim>
+void Simulation<Dim>::push_out_of_solid(Particle<Dim>& p) const {
+  const double h = grid_.h;
+  // Only particles in cells within reach of a solid can be inside one (the distance is
+  // 1-Lipschitz and cell_near_solid_ marks cells whose centre lies within a cell diagonal).
+  std::size_t l = 0;
+  for (int a = Dim - 1; a >= 0; --a) {
+    const int c = std::clamp(static_cast<int>(std::floor((p.x[a] - grid_.origin[a]) / h)), 0, grid_.n[a] - 1);
+    l = l * static_cast<std::size_t>(grid_.n[a]) + static_cast<std::size_t>(c);
+  }
+  if (!cell_near_solid_[l]) return;
+  const Vec3d x = to_vec3<Dim>(p.x);
+  const double d = solid_distance(case_, x);
+  if (d < 0) {  // pushed back out along the distance gradient
+    std::array<double, Dim> n{};
+    double norm = 0;
+    for (int a = 0; a < Dim; ++a) {
+      Vec3d xp = x, xm = x;
+      xp[a] += 1e-3 * h;
+      xm[a] -= 1e-3 * h;
+      n[a] = solid_distance(case_, xp) - solid_distance(case_, xm);
+      norm += n[a] * n[a];
+    }
+    norm = std::sqrt(norm);
+    if (norm > 0)
+      for (int a = 0; a < Dim; ++a) p.x[a] += (-d + 0.05 * h) * n[a] / norm;
+  }
+}
+
 // The per-particle work of G2P (kernel K), advection in `carrier` (RK2 / RK3 in its
 // linear interpolation) and the boundary fix-up, each optional, in one parallel pass:
 // a particle's steps only read the grid and its own state, so fusing them changes no bit.
@@ -404,7 +476,8 @@ void Simulation<Dim>::particle_pass(double dt, const FaceVelocity<Dim>* carrier,
   const bool rk3 = case_.apic.advection == Advection::rk3;
   const double inv_h = 1.0 / grid_.h;
   const auto count = static_cast<long>(particles_.size());
-  if (boundary) keep_.assign(particles_.size(), 1);
+  const bool removal = boundary && may_remove();
+  if (removal) keep_.assign(particles_.size(), 1);
   double speed2 = 0;
   // Blocks of particles, each through for_each_in (kernels.hpp: AVX2 where the CPU has it).
   constexpr long block = 4096;
@@ -436,7 +509,7 @@ void Simulation<Dim>::particle_pass(double dt, const FaceVelocity<Dim>* carrier,
           for (int a = 0; a < Dim; ++a) x[a] += dt / 6 * (k1[a] + 4 * k2[a] + k3[a]);
         }
       }
-      if (boundary && !fix_particle(p)) {
+      if (boundary && !fix_particle(p)) {  // false only where `removal`
         keep_[pi] = 0;
         return;
       }
@@ -446,66 +519,9 @@ void Simulation<Dim>::particle_pass(double dt, const FaceVelocity<Dim>* carrier,
     };
     for_each_in(static_cast<std::size_t>(bi * block), static_cast<std::size_t>(std::min(count, (bi + 1) * block)), particle);
   }
-  if (boundary) remove_flagged();
+  if (removal) remove_flagged();
   // The maximum holds for the particles as they are now only after G2P and removal.
   speed2_max_ = g2p && boundary ? speed2 : -1;
-}
-
-// Periodic wrap, walls (back onto the wall), inflow / outflow (false: removed; the first
-// cell layer of an inflow side is reseeded), solids (pushed out along the distance gradient).
-template <int Dim>
-bool Simulation<Dim>::fix_particle(Particle<Dim>& p) const {
-  const double h = grid_.h;
-  for (int a = 0; a < Dim; ++a) {
-    const double lo = grid_.origin[a], hi = lo + grid_.n[a] * h;
-    double& x = p.x[a];
-    if (grid_.periodic[a]) {
-      const double len = hi - lo;
-      if (x < lo) x += len;
-      else if (x >= hi) x -= len;
-      if (x < lo || x >= hi) {  // more than one period away (a blow-up in the making)
-        x = lo + std::fmod(x - lo, len);
-        if (x < lo) x += len;
-      }
-      if (x >= hi) x = lo;
-      continue;
-    }
-    for (int s = 0; s < 2; ++s) {
-      const int side = 2 * a + s;
-      const SideType t = constraints_.sides.type[side];
-      if (t == SideType::inflow && (s == 0 ? x < lo + h : x > hi - h)) return false;  // reseeded
-      const bool out = s == 0 ? x < lo : x > hi;
-      if (!out) continue;
-      if (t == SideType::outflow) return false;
-      x = s == 0 ? lo + 1e-6 * h : hi - 1e-6 * h;  // walls: back onto the wall
-    }
-  }
-  if (cell_near_solid_.empty()) return true;
-  // Only particles in cells within reach of a solid can be inside one (the distance is
-  // 1-Lipschitz and cell_near_solid_ marks cells whose centre lies within a cell diagonal).
-  std::size_t l = 0;
-  for (int a = Dim - 1; a >= 0; --a) {
-    const int c = std::clamp(static_cast<int>(std::floor((p.x[a] - grid_.origin[a]) / h)), 0, grid_.n[a] - 1);
-    l = l * static_cast<std::size_t>(grid_.n[a]) + static_cast<std::size_t>(c);
-  }
-  if (!cell_near_solid_[l]) return true;
-  const Vec3d x = to_vec3<Dim>(p.x);
-  const double d = solid_distance(case_, x);
-  if (d < 0) {  // pushed back out along the distance gradient
-    std::array<double, Dim> n{};
-    double norm = 0;
-    for (int a = 0; a < Dim; ++a) {
-      Vec3d xp = x, xm = x;
-      xp[a] += 1e-3 * h;
-      xm[a] -= 1e-3 * h;
-      n[a] = solid_distance(case_, xp) - solid_distance(case_, xm);
-      norm += n[a] * n[a];
-    }
-    norm = std::sqrt(norm);
-    if (norm > 0)
-      for (int a = 0; a < Dim; ++a) p.x[a] += (-d + 0.05 * h) * n[a] / norm;
-  }
-  return true;
 }
 
 // Removes the particles keep_ flags 0: each is replaced by the last kept one (O(removed);
@@ -567,7 +583,6 @@ void Simulation<Dim>::sort_particles() {
   const double inv_h = 1.0 / grid_.h;
   std::vector<std::uint32_t>& order = sort_order_;
   order.resize(n);
-  std::vector<std::size_t> start(cells + 1, 0);
   auto cell_of = [&](const Particle<Dim>& p) {
     std::size_t l = 0;
     for (int a = Dim - 1; a >= 0; --a) {
@@ -579,10 +594,9 @@ void Simulation<Dim>::sort_particles() {
   const auto count = static_cast<long>(n);
 #pragma omp parallel for schedule(static) if (count > 32768)
   for (long i = 0; i < count; ++i) order[i] = static_cast<std::uint32_t>(cell_of(particles_[i]));
-  for (std::size_t i = 0; i < n; ++i) ++start[order[i] + 1];
-  for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
-  // order[i] <- destination of particle i
-  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(start[order[i]]++);
+  // order[i] <- destination of particle i (its cell read before it is overwritten)
+  stable_counting_sort(n, order.data(), cells, sort_start_, sort_counts_,
+                       [&](std::size_t i, std::size_t position) { order[i] = static_cast<std::uint32_t>(position); });
   for (std::size_t i = 0; i < n; ++i) {
     while (order[i] != i) {
       const std::uint32_t j = order[i];

@@ -142,7 +142,11 @@ class Simulation {
   void extrapolate_empty_faces(const std::vector<StaggeredField<Dim>>& mass);
   template <class K>
   void particle_pass(double dt, const FaceVelocity<Dim>* carrier, bool g2p, bool boundary);
-  bool fix_particle(Particle<Dim>& p) const;  // false: remove it
+  // Inlined into the particle pass's AVX2 loop (kernels.hpp); the rare push out of a
+  // solid is a call. false: remove it.
+  MPAPIC_INLINE bool fix_particle(Particle<Dim>& p) const;
+  void push_out_of_solid(Particle<Dim>& p) const;
+  bool may_remove() const;  // some side's fix-up removes particles (inflow, outflow)
   void remove_flagged();
   void sort_particles();
   void build_transfer_tables();
@@ -166,7 +170,8 @@ class Simulation {
   ParticleSlabs slabs_;
   SolidReach<Dim> solid_reach_;
   std::vector<std::uint8_t> cell_near_solid_, keep_;
-  std::vector<std::uint32_t> sort_order_;
+  std::vector<std::uint32_t> sort_order_;  // sort_particles scratch
+  std::vector<std::size_t> sort_start_, sort_counts_;
   mutable double speed2_max_ = -1;  // max |v_p|^2, < 0: unknown
   long p2g_calls_ = 0;               // particles are sorted by cell every sort_interval P2Gs
   // Energy weights per sample: 0 inside solids, 1/2 per wall the sample sits on.
