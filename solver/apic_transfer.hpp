@@ -286,10 +286,12 @@ MPAPIC_INLINE inline Lanes4 stencil_positions(const GridShape<Dim>& g, double in
 }
 
 // The kernel of a particle far enough from every side that no stencil (both kernels,
-// both shifts, every axis) wraps or loses a node, and that the four samples from each
-// stencil's first node on lie inside the array (`inside`: 1 <= c and c + 4 <= n on every
-// axis, c the particle's cell). A stencil row along x is then one 4-lane operation on
-// the array, the lane past the stencil weighted 0 (apic_transfer.md "Window rows").
+// both shifts, every axis) loses a node, and that the four samples from each stencil's
+// first node on lie inside the array (`inside`: 1 <= c and c + 4 <= n along x and every
+// other axis that is not periodic, c the particle's cell). A stencil row along x is then
+// one 4-lane operation on the array, the lane past the stencil weighted 0. On a periodic
+// y or z axis the rows of a particle on the seam (`wrapped`) have their indices wrapped
+// (apic_transfer.md "Window rows").
 // The 2 Dim stencils (axis a, shift s: k = 2a + s) are built side by side in lanes of
 // four; the values are KernelWeights' to the bit.
 template <int Dim, class K, bool Affine = true>
@@ -303,8 +305,10 @@ struct WindowWeights {
   alignas(32) double t[W][4 * groups];
   alignas(32) double wx[2][4], tx[2][4];  // the x stencils as rows: nodes 0 .. W-1, then 0
   int first[4 * groups];                  // first node of stencil k
+  int node[W][4 * groups];                // `wrapped`: sample index of node o of stencil k (axes >= 1)
   int cell[Dim];
   bool inside = true;
+  bool wrapped = false;                   // some row index wraps on a periodic y or z axis
 
   WindowWeights(const GridShape<Dim>& grid, double inv_h, const std::array<double, Dim>& x) {
     alignas(32) double cells[4 * groups], firsts[4 * groups];
@@ -335,7 +339,17 @@ struct WindowWeights {
     for (int k = 0; k < 4 * groups; ++k) first[k] = static_cast<int>(firsts[k]);
     for (int a = 0; a < Dim; ++a) {
       cell[a] = static_cast<int>(cells[2 * a]);
-      inside &= cell[a] >= 1 && cell[a] + 4 <= grid.n[a];
+      if (cell[a] >= 1 && cell[a] + 4 <= grid.n[a]) continue;
+      if (a > 0 && grid.periodic[a] && grid.n[a] >= 4) wrapped = true;  // nodes -1 .. n + 1: one wrap
+      else inside = false;
+    }
+    if (!inside || !wrapped) return;
+    for (int k = 2; k < 2 * Dim; ++k) {
+      const int n = grid.n[k / 2];
+      for (int o = 0; o < W; ++o) {
+        const int i = first[k] + o;
+        node[o][k] = i < 0 ? i + n : (i >= n ? i - n : i);
+      }
     }
   }
 
@@ -344,36 +358,43 @@ struct WindowWeights {
     return Lanes4{v[0][s], v[1][s], W > 2 ? v[W - 1][s] : 0.0, 0.0};
   }
 
-  // Index of the stencil's first node (every axis) in the array of `ch`.
+  // Index of the stencil's first node in the array of `ch` (Wrapped: along x only), and the
+  // offset of node o along axis a >= 1 from there.
+  template <bool Wrapped>
   std::size_t origin(const ChannelLayout<Dim>& ch) const {
+    if constexpr (Wrapped) return static_cast<std::size_t>(first[ch.shift[0]]);
     std::size_t l = 0;
     for (int a = 0; a < Dim; ++a) l += static_cast<std::size_t>(first[2 * a + ch.shift[a]]) * ch.stride[a];
     return l;
   }
+  template <bool Wrapped>
+  std::size_t row(const ChannelLayout<Dim>& ch, int a, int o) const {
+    return static_cast<std::size_t>(Wrapped ? node[o][2 * a + ch.shift[a]] : o) * ch.stride[a];
+  }
 
   // P2G of one channel, as KernelWeights::scatter<false> (the same operations on every
   // node, in the same order; the lane past the stencil adds exactly 0 to m and f).
+  template <bool Wrapped>
   void scatter(const ChannelLayout<Dim>& ch, double qp, const std::array<double, Dim>& cp, double* f,
                double* m) const {
     static_assert(!Affine, "scatter reads the offsets");
     const int k1 = 2 + ch.shift[1];
     const Lanes4 wxl = load_lanes(wx[ch.shift[0]]);
     const Lanes4 c0dx = cp[0] * load_lanes(tx[ch.shift[0]]);
-    const std::size_t o = origin(ch);
+    const std::size_t o = origin<Wrapped>(ch);
     auto row_of = [&](std::size_t r, double wyz, double a) {
       const Lanes4 wt = wxl * wyz;
       store_lanes(m + r, load_lanes(m + r) + wt);
       store_lanes(f + r, load_lanes(f + r) + wt * (a + c0dx));
     };
     if constexpr (Dim == 2) {
-      for (int oy = 0; oy < W; ++oy) row_of(o + static_cast<std::size_t>(oy) * ch.stride[1], w[oy][k1], qp + cp[1] * t[oy][k1]);
+      for (int oy = 0; oy < W; ++oy) row_of(o + row<Wrapped>(ch, 1, oy), w[oy][k1], qp + cp[1] * t[oy][k1]);
     } else {
       const int k2 = 4 + ch.shift[2];
       for (int oz = 0; oz < W; ++oz) {
-        const std::size_t plane = o + static_cast<std::size_t>(oz) * ch.stride[2];
+        const std::size_t plane = o + row<Wrapped>(ch, 2, oz);
         const double az = qp + cp[2] * t[oz][k2], wz = w[oz][k2];
-        for (int oy = 0; oy < W; ++oy)
-          row_of(plane + static_cast<std::size_t>(oy) * ch.stride[1], w[oy][k1] * wz, az + cp[1] * t[oy][k1]);
+        for (int oy = 0; oy < W; ++oy) row_of(plane + row<Wrapped>(ch, 1, oy), w[oy][k1] * wz, az + cp[1] * t[oy][k1]);
       }
     }
   }
@@ -382,17 +403,18 @@ struct WindowWeights {
   // lane by lane with their y (and z) weights, then each lane sum is weighted along x and
   // the four lanes added. The formula of KernelWeights::gather_whole with the sums
   // regrouped (results move at round-off).
+  template <bool Wrapped>
   void gather(const ChannelLayout<Dim>& ch, const double* q, double& value, std::array<double, Dim>& c) const {
     static_assert(Affine, "gather reads the affine factors");
     const int k1 = 2 + ch.shift[1];
-    const double* window = q + origin(ch);
+    const double* window = q + origin<Wrapped>(ch);
     // Per lane: sw = sum_y w_y q, sg = sum_y g_y q over the stencil's rows of one x-y plane.
     auto plane_sums = [&](const double* plane, Lanes4& sw, Lanes4& sg) {
-      const Lanes4 r0 = load_lanes(plane);
+      const Lanes4 r0 = load_lanes(plane + row<Wrapped>(ch, 1, 0));
       sw = w[0][k1] * r0;
       sg = t[0][k1] * r0;
       for (int oy = 1; oy < W; ++oy) {
-        const Lanes4 r = load_lanes(plane + static_cast<std::size_t>(oy) * ch.stride[1]);
+        const Lanes4 r = load_lanes(plane + row<Wrapped>(ch, 1, oy));
         sw += w[oy][k1] * r;
         sg += t[oy][k1] * r;
       }
@@ -407,7 +429,7 @@ struct WindowWeights {
       const int k2 = 4 + ch.shift[2];
       Lanes4 tw{}, ty{}, tz{};
       for (int oz = 0; oz < W; ++oz) {
-        plane_sums(window + static_cast<std::size_t>(oz) * ch.stride[2], sw, sg);
+        plane_sums(window + row<Wrapped>(ch, 2, oz), sw, sg);
         tw += w[oz][k2] * sw;
         ty += w[oz][k2] * sg;
         tz += t[oz][k2] * sw;
@@ -619,7 +641,10 @@ void particles_to_grid(const GridShape<Dim>& g, const std::vector<Particle<Dim>>
     const Particle<Dim>& p = particles[pi];
     const WindowWeights<Dim, K, false> window(g, inv_h, p.x);
     if (window.inside) {
-      for (int ch = 0; ch < nch; ++ch) window.scatter(layout[ch], p.q[ch], p.c[ch], f[ch], m[ch]);
+      if (window.wrapped)
+        for (int ch = 0; ch < nch; ++ch) window.template scatter<true>(layout[ch], p.q[ch], p.c[ch], f[ch], m[ch]);
+      else
+        for (int ch = 0; ch < nch; ++ch) window.template scatter<false>(layout[ch], p.q[ch], p.c[ch], f[ch], m[ch]);
       return;
     }
     const KernelWeights<Dim, K, false> k(g, inv_h, p.x);
@@ -675,8 +700,14 @@ class VelocitySampler {
     for (int k = 0; k < 4 * groups; ++k) {
       const int a = k / 2 < Dim ? k / 2 : 0;  // spare lanes: axis 0
       const int s = k % 2;
-      // Both nodes of the stencil inside the array, without a wrap: 0 <= first <= dims - 2.
-      last_[k] = g.n[a] + (s == 0 && !g.periodic[a] ? 1 : 0) - 2;
+      // Both nodes of the stencil inside the array, without a wrap: 0 <= first <= dims - 2;
+      // on a periodic y or z axis (the seam path) -1 <= first <= n - 1, each node wrapped once.
+      const int dims = g.n[a] + (s == 0 && !g.periodic[a] ? 1 : 0);
+      const bool wraps = a > 0 && g.periodic[a] && g.n[a] >= 2;
+      last_[k] = dims - 2;
+      seam_first_[k] = wraps ? -1 : 0;
+      seam_last_[k] = wraps ? dims - 1 : dims - 2;
+      period_[k] = dims;
     }
     for (int c = 0; c < Dim; ++c) {
       data_[c] = v[c]->data.data();
@@ -701,12 +732,30 @@ class VelocitySampler {
       const IntLanes4 bi = __builtin_convertvector(b, IntLanes4);
       std::memcpy(first + 4 * gi, &bi, sizeof bi);
     }
-    if (!inside) return at_general(x);
+    if (!inside) return at_seam(x);
+    return sum<false>(first, first, frac);
+  }
+
+ private:
+  static constexpr int groups = (2 * Dim + 3) / 4;
+
+  // The linear stencils' sums of each component from the nodes' indices (node0: first,
+  // node1: second node of stencil k; !Wrapped: node1 is node0 + 1 and node0 = first).
+  template <bool Wrapped>
+  MPAPIC_INLINE std::array<double, Dim> sum(const int* node0, const int* node1, const double* frac) const {
     std::array<double, Dim> u;
     for (int c = 0; c < Dim; ++c) {
       const ChannelLayout<Dim>& l = layout_[c];
       const double* q = data_[c];
-      for (int a = 0; a < Dim; ++a) q += static_cast<std::size_t>(first[2 * a + l.shift[a]]) * l.stride[a];
+      if constexpr (Wrapped) q += node0[l.shift[0]];
+      else
+        for (int a = 0; a < Dim; ++a) q += static_cast<std::size_t>(node0[2 * a + l.shift[a]]) * l.stride[a];
+      // Offsets of the two nodes along axis a >= 1 from q.
+      auto nodes = [&](int a, std::size_t& n0, std::size_t& n1) {
+        const int k = 2 * a + l.shift[a];
+        n0 = Wrapped ? static_cast<std::size_t>(node0[k]) * l.stride[a] : 0;
+        n1 = Wrapped ? static_cast<std::size_t>(node1[k]) * l.stride[a] : l.stride[a];
+      };
       const double fx = frac[l.shift[0]], gx = 1.0 - fx;
       auto row_sum = [&](const double* row) {
         double sw = 0;
@@ -715,30 +764,51 @@ class VelocitySampler {
         return sw;
       };
       const double fy = frac[2 + l.shift[1]], gy = 1.0 - fy;
-      const std::size_t sy = l.stride[1];
+      std::size_t y0, y1;
+      nodes(1, y0, y1);
       auto plane_sum = [&](const double* plane) {
         double t = 0;
-        t += gy * row_sum(plane);
-        t += fy * row_sum(plane + sy);
+        t += gy * row_sum(plane + y0);
+        t += fy * row_sum(plane + y1);
         return t;
       };
       if constexpr (Dim == 2) {
         u[c] = plane_sum(q);
       } else {
         const double fz = frac[4 + l.shift[2]];
+        std::size_t z0, z1;
+        nodes(2, z0, z1);
         double t = 0;
-        t += (1.0 - fz) * plane_sum(q);
-        t += fz * plane_sum(q + l.stride[2]);
+        t += (1.0 - fz) * plane_sum(q + z0);
+        t += fz * plane_sum(q + z1);
         u[c] = t;
       }
     }
     return u;
   }
 
- private:
-  static constexpr int groups = (2 * Dim + 3) / 4;
+  // On a periodic y or z seam (x inside): the nodes wrapped, the same sums; else the general path.
+  std::array<double, Dim> at_seam(const std::array<double, Dim>& x) const {
+    alignas(32) double frac[4 * groups];
+    int node0[4 * groups], node1[4 * groups];
+    bool seam = true;
+    for (int gi = 0; gi < groups; ++gi) {
+      const Lanes4 u = stencil_positions<Dim>(g_, inv_h_, x, gi);
+      const Lanes4 b = floor_lanes(u);
+      store_lanes(frac + 4 * gi, u - b);
+      const auto ok = (b >= load_lanes(seam_first_ + 4 * gi)) & (b <= load_lanes(seam_last_ + 4 * gi));
+      seam &= (ok[0] & ok[1] & ok[2] & ok[3]) != 0;
+      const Lanes4 period = load_lanes(period_ + 4 * gi), b1 = b + 1.0;
+      const IntLanes4 i0 = __builtin_convertvector(b + (Lanes4)((b < 0.0) & (MaskLanes4)period), IntLanes4);
+      const IntLanes4 i1 = __builtin_convertvector(b1 - (Lanes4)((b1 >= period) & (MaskLanes4)period), IntLanes4);
+      std::memcpy(node0 + 4 * gi, &i0, sizeof i0);
+      std::memcpy(node1 + 4 * gi, &i1, sizeof i1);
+    }
+    if (!seam) return at_general(x);
+    return sum<true>(node0, node1, frac);
+  }
 
-  // Near a side (walls: the kept nodes renormalised) or on a periodic seam (wrapped indices).
+  // Near a side (walls: the kept nodes renormalised) or on a periodic x seam (wrapped indices).
   std::array<double, Dim> at_general(const std::array<double, Dim>& x) const {
     const KernelWeights<Dim, LinearKernel, false> k(g_, inv_h_, x);
     std::array<double, Dim> u;
@@ -760,7 +830,7 @@ class VelocitySampler {
 
   GridShape<Dim> g_;
   double inv_h_;
-  alignas(32) double last_[4 * groups];
+  alignas(32) double last_[4 * groups], seam_first_[4 * groups], seam_last_[4 * groups], period_[4 * groups];
   std::array<const double*, Dim> data_{};
   std::array<ChannelLayout<Dim>, Dim> layout_{};
 };

@@ -389,9 +389,10 @@ void Simulation<Dim>::move_particles(double dt, const FaceVelocity<Dim>* carrier
 template <int Dim>
 bool Simulation<Dim>::fix_particle(Particle<Dim>& p) const {
   const double h = grid_.h;
+  std::array<double, Dim> position = p.x;  // a local: its stores do not alias grid_ (no reloads)
   for (int a = 0; a < Dim; ++a) {
     const double lo = grid_.origin[a], hi = lo + grid_.n[a] * h;
-    double& x = p.x[a];
+    double& x = position[a];
     if (grid_.periodic[a]) {
       const double len = hi - lo;
       if (x < lo) x += len;
@@ -413,6 +414,7 @@ bool Simulation<Dim>::fix_particle(Particle<Dim>& p) const {
       x = s == 0 ? lo + 1e-6 * h : hi - 1e-6 * h;  // walls: back onto the wall
     }
   }
+  p.x = position;
   if (!cell_near_solid_.empty()) push_out_of_solid(p);
   return true;
 }
@@ -489,7 +491,10 @@ void Simulation<Dim>::particle_pass(double dt, const FaceVelocity<Dim>* carrier,
       if (g2p) {
         const WindowWeights<Dim, K> window(grid_, inv_h, p.x);
         if (window.inside && !solid_reach_.at(window.cell)) {
-          for (int c = 0; c < ch.size(); ++c) window.gather(ch.layout[c], ch.data[c], p.q[c], p.c[c]);
+          if (window.wrapped)
+            for (int c = 0; c < ch.size(); ++c) window.template gather<true>(ch.layout[c], ch.data[c], p.q[c], p.c[c]);
+          else
+            for (int c = 0; c < ch.size(); ++c) window.template gather<false>(ch.layout[c], ch.data[c], p.q[c], p.c[c]);
         } else {
           const KernelWeights<Dim, K> k(grid_, inv_h, p.x);
           grid_to_particle<Dim, K>(grid_, k, !k.cut && !solid_reach_.at(k.cell), ch, p);

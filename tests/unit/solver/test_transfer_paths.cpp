@@ -1,0 +1,171 @@
+// The transfers' fast paths against the per-node formulas they regroup
+// (solver/apic_transfer.md "Window rows"): P2G through WindowWeights adds the same bits as
+// KernelWeights, G2P agrees to round-off, and the advection's VelocitySampler gives the
+// bits of KernelWeights::value_whole, also for particles on a periodic seam (rows wrapped
+// along y and z) and next to a wall.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "solver/apic_transfer.hpp"
+#include "solver/mimetic_curl.hpp"
+
+namespace mpapic {
+namespace {
+
+// x bounded by walls, y (and z) periodic: both kinds of side, and the seams of y and z.
+template <int Dim>
+GridShape<Dim> mixed_box(int n) {
+  GridShape<Dim> g;
+  g.n.fill(n);
+  g.h = 1.0 / n;
+  g.origin.fill(-0.25);
+  g.periodic.fill(true);
+  g.periodic[0] = false;
+  return g;
+}
+
+// Particles in every cell, several of them on each seam cell (0, n - 2, n - 1).
+template <int Dim>
+std::vector<std::array<double, Dim>> positions(const GridShape<Dim>& g) {
+  UniformStream rng(7);
+  std::vector<std::array<double, Dim>> xs;
+  for (std::size_t l = 0; l < g.cell_count(); ++l) {
+    const auto c = GridShape<Dim>::unlinear(g.n, l);
+    for (int k = 0; k < 3; ++k) {
+      std::array<double, Dim> x;
+      for (int a = 0; a < Dim; ++a) x[a] = g.origin[a] + (c[a] + rng.next()) * g.h;
+      xs.push_back(x);
+    }
+  }
+  return xs;
+}
+
+// A smooth periodic field with no symmetry a wrong row could hide behind.
+template <int Dim>
+void fill(StaggeredField<Dim>& f, double phase) {
+  for (std::size_t l = 0; l < f.size(); ++l) {
+    const auto i = GridShape<Dim>::unlinear(f.dims, l);
+    double s = phase;
+    for (int a = 0; a < Dim; ++a) s += (0.37 + 0.11 * a) * i[a] * (a + 1);
+    f.data[l] = std::sin(s) + 0.01 * static_cast<double>(l % 7);
+  }
+}
+
+template <int Dim>
+std::vector<StaggeredField<Dim>> channel_fields(const GridShape<Dim>& g) {
+  std::vector<StaggeredField<Dim>> fs;
+  for (const auto& f : make_face_velocity<Dim>(g)) fs.push_back(f);
+  for (const auto& f : make_microrotation<Dim>(g)) fs.push_back(f);
+  for (std::size_t c = 0; c < fs.size(); ++c) fill(fs[c], 0.3 * c);
+  return fs;
+}
+
+template <int Dim>
+int seam_cell(const GridShape<Dim>& g, const int* cell) {
+  int seams = 0;
+  for (int a = 1; a < Dim; ++a) seams += cell[a] == 0 || cell[a] >= g.n[a] - 2;
+  return seams;
+}
+
+// P2G: the window rows (wrapped on y, z) add, node by node, what KernelWeights adds.
+// Fails if a wrapped row lands on the wrong sample or a weight differs in a bit.
+template <int Dim>
+void check_scatter_bits() {
+  const auto g = mixed_box<Dim>(Dim == 2 ? 12 : 8);
+  auto fields = channel_fields<Dim>(g);
+  const double inv_h = 1.0 / g.h;
+  std::vector<StaggeredField<Dim>> f_fast, m_fast, f_node, m_node;
+  for (const auto& f : fields) {
+    f_fast.emplace_back(g, f.stagger, 0.0);
+    m_fast.emplace_back(g, f.stagger, 0.0);
+  }
+  f_node = f_fast;
+  m_node = m_fast;
+  int seam_windows = 0;
+  for (const auto& x : positions<Dim>(g)) {
+    const WindowWeights<Dim, QuadraticKernel, false> window(g, inv_h, x);
+    const KernelWeights<Dim, QuadraticKernel, false> k(g, inv_h, x);
+    if (window.inside) seam_windows += window.wrapped;
+    for (std::size_t c = 0; c < fields.size(); ++c) {
+      const auto layout = ChannelLayout<Dim>::of(fields[c]);
+      const double q = 0.5 + 0.1 * c;
+      std::array<double, Dim> cp;
+      for (int a = 0; a < Dim; ++a) cp[a] = 0.3 - 0.2 * a + 0.05 * c;
+      if (window.inside && window.wrapped) window.template scatter<true>(layout, q, cp, f_fast[c].data.data(), m_fast[c].data.data());
+      else if (window.inside) window.template scatter<false>(layout, q, cp, f_fast[c].data.data(), m_fast[c].data.data());
+      else if (k.cut) k.template scatter<true>(layout, q, cp, f_fast[c].data.data(), m_fast[c].data.data());
+      else k.template scatter<false>(layout, q, cp, f_fast[c].data.data(), m_fast[c].data.data());
+      if (k.cut) k.template scatter<true>(layout, q, cp, f_node[c].data.data(), m_node[c].data.data());
+      else k.template scatter<false>(layout, q, cp, f_node[c].data.data(), m_node[c].data.data());
+    }
+  }
+  EXPECT_GT(seam_windows, 0) << "no particle on a periodic seam took the window path";
+  for (std::size_t c = 0; c < fields.size(); ++c)
+    for (std::size_t l = 0; l < fields[c].size(); ++l) {
+      ASSERT_EQ(m_fast[c].data[l], m_node[c].data[l]) << "channel " << c << " sample " << l;
+      ASSERT_EQ(f_fast[c].data[l], f_node[c].data[l]) << "channel " << c << " sample " << l;
+    }
+}
+
+// G2P: the window's regrouped sums agree with gather_whole to round-off, seams included.
+// A wrong row moves the value by O(1) on this field.
+template <int Dim, class K>
+void check_gather_round_off() {
+  const auto g = mixed_box<Dim>(Dim == 2 ? 12 : 8);
+  const auto fields = channel_fields<Dim>(g);
+  const double inv_h = 1.0 / g.h;
+  int seam_windows = 0;
+  for (const auto& x : positions<Dim>(g)) {
+    const WindowWeights<Dim, K> window(g, inv_h, x);
+    if (!window.inside) continue;
+    seam_windows += window.wrapped;
+    const KernelWeights<Dim, K> k(g, inv_h, x);
+    ASSERT_FALSE(k.cut);
+    for (const auto& f : fields) {
+      const auto layout = ChannelLayout<Dim>::of(f);
+      double v_fast, v_node;
+      std::array<double, Dim> c_fast, c_node;
+      if (window.wrapped) window.template gather<true>(layout, f.data.data(), v_fast, c_fast);
+      else window.template gather<false>(layout, f.data.data(), v_fast, c_fast);
+      k.gather_whole(layout, f.data.data(), v_node, c_node);
+      EXPECT_NEAR(v_fast, v_node, 1e-13);
+      for (int a = 0; a < Dim; ++a) EXPECT_NEAR(c_fast[a], c_node[a], 1e-12 * inv_h);
+    }
+  }
+  EXPECT_GT(seam_windows, 0);
+}
+
+// Advection's linear samples: the bits of value_whole, seams included (wrapped rows).
+template <int Dim>
+void check_velocity_sampler_bits() {
+  const auto g = mixed_box<Dim>(Dim == 2 ? 12 : 8);
+  auto v = make_face_velocity<Dim>(g);
+  std::array<const StaggeredField<Dim>*, Dim> vp;
+  for (int a = 0; a < Dim; ++a) {
+    fill(v[a], 1.1 * a);
+    vp[a] = &v[a];
+  }
+  const VelocitySampler<Dim> sampler(g, vp);
+  int seam_samples = 0;
+  for (const auto& x : positions<Dim>(g)) {
+    const KernelWeights<Dim, LinearKernel, false> k(g, 1.0 / g.h, x);
+    if (k.cut) continue;  // next to a wall: at() is the general path itself
+    seam_samples += seam_cell(g, k.cell) > 0;
+    const auto u = sampler.at(x);
+    for (int a = 0; a < Dim; ++a)
+      ASSERT_EQ(u[a], k.value_whole(ChannelLayout<Dim>::of(v[a]), v[a].data.data())) << "component " << a;
+  }
+  EXPECT_GT(seam_samples, 0);
+}
+
+TEST(TransferPaths, WindowScatterAddsTheBitsOfKernelWeights2D) { check_scatter_bits<2>(); }
+TEST(TransferPaths, WindowScatterAddsTheBitsOfKernelWeights3D) { check_scatter_bits<3>(); }
+TEST(TransferPaths, WindowGatherMatchesGatherWholeQuadratic2D) { check_gather_round_off<2, QuadraticKernel>(); }
+TEST(TransferPaths, WindowGatherMatchesGatherWholeLinear3D) { check_gather_round_off<3, LinearKernel>(); }
+TEST(TransferPaths, WindowGatherMatchesGatherWholeQuadratic3D) { check_gather_round_off<3, QuadraticKernel>(); }
+TEST(TransferPaths, VelocitySamplerGivesTheBitsOfTheLinearStencil2D) { check_velocity_sampler_bits<2>(); }
+TEST(TransferPaths, VelocitySamplerGivesTheBitsOfTheLinearStencil3D) { check_velocity_sampler_bits<3>(); }
+
+}  // namespace
+}  // namespace mpapic
