@@ -529,8 +529,9 @@ class PoissonMultigrid {
     for (int K = 0; K < nz; ++K)
       for (int J = 0; J < ny; ++J) {
         const std::size_t row = (static_cast<std::size_t>(K) * ny + J) * nx;
-        RowTap taps[Dim == 2 ? 4 : 16];
-        const int count = row_taps(T[1].of_coarse[J], T[Dim - 1].of_coarse[K], fine.data(), fx, fxy, taps);
+        constexpr int count = Dim == 2 ? 4 : 16;  // 4 taps per coarsened axis (unused ones weigh 0)
+        RowTap taps[count];
+        row_taps(T[1].of_coarse[J], T[Dim - 1].of_coarse[K], fine.data(), fx, fxy, taps);
         auto general = [&](int I) {
           double sum = 0;
           for (int t = 0; t < count; ++t) {
@@ -572,8 +573,9 @@ class PoissonMultigrid {
     for (int k = 0; k < nz; ++k)
       for (int j = 0; j < ny; ++j) {
         const std::size_t row = (static_cast<std::size_t>(k) * ny + j) * nx;
-        RowTap taps[Dim == 2 ? 2 : 4];
-        const int count = row_taps(T[1].of_fine[j], T[Dim - 1].of_fine[k], coarse.data(), cx, cxy, taps);
+        constexpr int count = Dim == 2 ? 2 : 4;  // 2 taps per axis (an unused one weighs 0)
+        RowTap taps[count];
+        row_taps(T[1].of_fine[j], T[Dim - 1].of_fine[k], coarse.data(), cx, cxy, taps);
         auto general = [&](int i) {
           if (!F.active(row + i)) return;
           const auto& tx = T[0].of_fine[i];
@@ -585,7 +587,7 @@ class PoissonMultigrid {
         for (int i = 0; i < lo; ++i) general(i);
         for (int i = lo; i < hi; ++i) {
           if (!F.active(row + i)) continue;
-          const int parent = i / 2, side = i % 2 == 0 ? parent - 1 : parent + 1;
+          const int parent = i >> 1, side = parent - 1 + ((i & 1) << 1);  // i >= 0
           double sum = 0;
           for (int t = 0; t < count; ++t) sum += taps[t].weight * (0.75 * taps[t].row[parent] + 0.25 * taps[t].row[side]);
           fine[row + i] += sum;
