@@ -26,10 +26,16 @@ class ControlVolumeForce {
 
   // One box per obstacle: its bounding box grown on every side by margin_scale times
   // max(L / 2, 3 h) (L the reference length: the radius for a disc), rounded out to whole
-  // cells and kept one cell clear of non-periodic domain sides; along a periodic axis it
-  // reaches over, the box spans the whole period (no planes there: their fluxes cancel).
+  // cells. Along a periodic axis it reaches over, the box spans the whole period (no planes
+  // there: their fluxes cancel). Where it comes within a cell of a wall side (no-slip or
+  // free-slip) it reaches the wall, whose stress on the fluid joins the balance (a cylinder
+  // spanning a walled channel, a body near a wall); other sides keep it a cell clear.
   // The box holds whatever lies inside it: another obstacle in it adds its force.
   ControlVolumeForce(const Case& c, const GridShape<Dim>& g, double margin_scale = 1.0) : g_(g) {
+    for (int s = 0; s < 2 * Dim; ++s) {
+      side_[s] = c.domain.boundary[s];
+      for (int a = 0; a < Dim; ++a) wall_velocity_[s][a] = c.domain.wall_velocity[s][a];
+    }
     for (const auto& o : c.obstacles) {
       const double margin = margin_scale * std::max(0.5 * o.reference_length, 3 * g.h);
       Box b;
@@ -39,8 +45,8 @@ class ControlVolumeForce {
           lo = o.center[a] - 0.5 * o.size[a];
           hi = o.center[a] + 0.5 * o.size[a];
         } else if (o.shape == ObstacleShape::cylinder && std::abs(o.axis[a]) > 1e-12) {
-          lo = -1e300;  // a cylinder spans the domain along its axis
-          hi = 1e300;
+          lo = g.origin[a];  // a cylinder spans the domain along its axis
+          hi = g.origin[a] + g.n[a] * g.h;
         }
         // (a bound on a face plane stays there despite rounding)
         const int clo = static_cast<int>(std::floor((lo - margin - g.origin[a]) / g.h + 1e-9));
@@ -48,12 +54,13 @@ class ControlVolumeForce {
         if (g.periodic[a] && (clo < 0 || chi > g.n[a])) {
           b.lo[a] = 0;
           b.hi[a] = g.n[a];
-          b.planes[a] = false;
-        } else {
-          b.lo[a] = std::clamp(clo, 1, g.n[a] - 1);
-          b.hi[a] = std::clamp(chi, b.lo[a] + 1, g.n[a] - 1);
-          b.planes[a] = true;
+          continue;  // no planes, no walls
         }
+        b.wall[a][0] = clo < 1 && is_wall(side_[2 * a]);
+        b.wall[a][1] = chi > g.n[a] - 1 && is_wall(side_[2 * a + 1]);
+        b.lo[a] = b.wall[a][0] ? 0 : std::clamp(clo, 1, g.n[a] - 1);
+        b.hi[a] = b.wall[a][1] ? g.n[a] : std::clamp(chi, b.lo[a] + 1, g.n[a] - 1);
+        b.plane[a] = {!b.wall[a][0], !b.wall[a][1]};
       }
       // Cells of the box with fluid in them and their fluid fraction: the momentum
       // integral and |V_fluid|.
@@ -92,11 +99,11 @@ class ControlVolumeForce {
     for (std::size_t k = 0; k < boxes_.size(); ++k) {
       const Box& bx = boxes_[k];
       for (int b = 0; b < Dim; ++b) {
-        if (!bx.planes[b]) continue;
         Index<Dim> d;
         for (int a = 0; a < Dim; ++a) d[a] = bx.hi[a] - bx.lo[a];
         d[b] = 1;
         for (int side = 0; side < 2; ++side) {
+          if (!bx.plane[b][side] && !bx.wall[b][side]) continue;
           const double normal = side == 0 ? -1.0 : 1.0;
           for (std::size_t l = 0; l < GridShape<Dim>::count(d); ++l) {
             Index<Dim> i = GridShape<Dim>::unlinear(d, l);
@@ -105,6 +112,10 @@ class ControlVolumeForce {
             auto st = GridShape<Dim>::cell_staggering();
             st[b] = false;
             const auto x = g_.position(st, i);  // centre of a b-face on the plane
+            if (bx.wall[b][side]) {
+              add_wall_flux(f[k], v, w, p, x, b, 2 * b + side, normal, pressure, stress, area);
+              continue;
+            }
             std::array<double, Dim> u;
             for (int a = 0; a < Dim; ++a) u[a] = sample_linear<Dim>(g_, v[a], x);
             // grad[a][c] = d u_a / d x_c over one cell centred on x: on the MAC grid the
@@ -152,13 +163,38 @@ class ControlVolumeForce {
   }
 
  private:
+  static bool is_wall(SideType t) { return t == SideType::no_slip || t == SideType::free_slip; }
+
+  // Pi n on a wall face at x (normal axis b, outward `normal`): no flow through it, so no
+  // convective flux; the pressure of the cell next to it (its zero-gradient condition); the
+  // shear nu (u_a - u_wall) / (h / 2) of a no-slip wall, the link the viscous solve uses
+  // (solver/implicit_viscosity.hpp), so the balance takes out what the step took out.
+  void add_wall_flux(Vec3d& f, const FaceVelocity<Dim>& v, const Microrotation<Dim>& w, const StaggeredField<Dim>& p,
+                     const std::array<double, Dim>& x, int b, int side, double normal, bool pressure, bool stress,
+                     double area) const {
+    auto inside = x;
+    inside[b] -= normal * 0.5 * g_.h;  // the centre of the cell next to the wall
+    if (pressure) f[b] += normal * sample_linear<Dim>(g_, p, inside) * area;
+    if (!stress) return;
+    if (side_[side] == SideType::no_slip)
+      for (int a = 0; a < Dim; ++a)
+        if (a != b) f[a] += nu_v_ * (sample_linear<Dim>(g_, v[a], inside) - wall_velocity_[side][a]) / (0.5 * g_.h) * area;
+    if (nu_t_ > 0) {
+      std::array<double, 3> wx{0, 0, 0};
+      for (int r = 0; r < NW; ++r) wx[rotation_axis<Dim>(r)] = sample_linear<Dim>(g_, w[r], x);
+      for (int a = 0; a < Dim; ++a)
+        for (int c = 0; c < 3; ++c) f[a] -= normal * nu_t_ * levi_civita(a, b, c) * wx[c] * area;
+    }
+  }
+
   struct FluidCell {
     std::array<double, Dim> centre;
     double fraction;  // of the cell's volume outside every solid
   };
   struct Box {
-    Index<Dim> lo{}, hi{};           // cells [lo, hi)
-    std::array<bool, Dim> planes{};  // false: the box spans a periodic axis
+    Index<Dim> lo{}, hi{};                       // cells [lo, hi)
+    std::array<std::array<bool, 2>, Dim> plane{};  // a flux plane on the low / high side
+    std::array<std::array<bool, 2>, Dim> wall{};   // the side is a domain wall
     std::vector<FluidCell> fluid_cells;
   };
 
@@ -182,6 +218,8 @@ class ControlVolumeForce {
   }
 
   GridShape<Dim> g_;
+  std::array<SideType, 2 * Dim> side_{};
+  std::array<std::array<double, Dim>, 2 * Dim> wall_velocity_{};
   std::vector<Box> boxes_;
   double nu_v_ = 0, nu_t_ = 0;
   std::array<double, Dim> gravity_{};

@@ -115,7 +115,9 @@ TEST(Check, MissingAndNullMetricsAreBadInputNotPass) {
   EXPECT_EQ(status_of(rows, "openfoam.enstrophy"), CheckStatus::not_a_number);
   EXPECT_EQ(status_of(rows, "openfoam.strouhal"), CheckStatus::missing);
   for (const auto& r : rows)
-    if (r.metric != "apic_nut0.01.ratio_enstrophy") EXPECT_TRUE(r.bad_input()) << r.metric;
+    if (r.metric != "apic_nut0.01.ratio_enstrophy") {
+      EXPECT_TRUE(r.bad_input()) << r.metric;
+    }
 }
 
 // A template entry (value null, from a hand-written reference) cannot pass before --update.

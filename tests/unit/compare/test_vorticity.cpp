@@ -36,7 +36,9 @@ TEST(Vorticity, LinearFlowExactEverywhere) {
     for (int i = 8; i < 12; ++i) valid[g.index(i, j, 0)] = 0, v[3 * g.index(i, j, 0)] = 99;  // a masked block
   auto w = vorticity(velocity_gradient(g, v, valid));
   for (std::size_t p = 0; p < g.size(); ++p)
-    if (valid[p]) EXPECT_NEAR(w[3 * p + 2], -3.0, 1e-12) << p;
+    if (valid[p]) {
+      EXPECT_NEAR(w[3 * p + 2], -3.0, 1e-12) << p;
+    }
 }
 
 // Physics: N well-separated Lamb-Oseen vortices (Q > 0.2 sigma_Q, the Okubo-Weiss rule

@@ -32,7 +32,7 @@ Case shipped(const std::string& name, const std::vector<std::string>& sets = {})
 }
 
 // Runs the mesh steps and reads back the final mesh's cell and face centres.
-FoamFieldValues build_mesh(const Case& c, FoamCase& fc) {
+FoamFieldValues build_mesh(FoamCase& fc) {
   require_openfoam(fc.mesh_steps, false);
   for (auto& st : fc.mesh_steps) run_step(fc, st, 0, 1, nullptr);
   return mesh_centres(fc);
@@ -186,7 +186,7 @@ std::array<int, 3> grid_index(const DomainSpec& d, const Vec3d& x) {
 // cell centre: the same solids as the APIC solver (one rule), 2D and 3D, round and box.
 void expect_matched_mesh_is_fluid_cells(const Case& c, const std::string& name) {
   FoamCase fc = write_foam_case(c, {FoamMesh::matched, 1}, scratch(name));
-  FoamFieldValues C = build_mesh(c, fc);
+  FoamFieldValues C = build_mesh(fc);
   const auto& d = c.domain;
   std::set<std::array<int, 3>> mesh_cells;
   for (auto& x : C.internal) {
@@ -257,7 +257,7 @@ TEST(FoamOpenFoam, MatchedMeshHoldsExactlyTheFluidCellsSphere3D) {
 // solver (Taylor-Green here; the shear layer with its perturbation below).
 void expect_initial_field_is_analytic(const Case& c, FoamMesh mesh, const std::string& name) {
   FoamCase fc = write_foam_case(c, {mesh, 1}, scratch(name));
-  FoamFieldValues C = build_mesh(c, fc);
+  FoamFieldValues C = build_mesh(fc);
   write_initial_fields(c, fc, C);
   FoamFieldValues U = read_foam_field(fc.dir / "0/U");
   FoamFieldValues U0 = read_foam_field(fc.dir / "0.orig/U");
@@ -299,7 +299,7 @@ TEST(FoamOpenFoam, InflowPatchIsTheParabolicProfileAtFaceCentres) {
     // A short channel keeps the test quick; the profile only depends on the inflow side.
     Case c = shipped("channel_2d", {"domain.size=[0.82, 0.41]", "domain.cells=[40, 20]", "openfoam.obstacle_faces=32"});
     FoamCase fc = write_foam_case(c, {mesh, 1}, scratch(mesh == FoamMesh::matched ? "inflow_m" : "inflow_b"));
-    FoamFieldValues C = build_mesh(c, fc);
+    FoamFieldValues C = build_mesh(fc);
     write_initial_fields(c, fc, C);
     FoamFieldValues U = read_foam_field(fc.dir / "0/U");
     const auto& faces = C.patches.at("x_min");
@@ -321,7 +321,7 @@ TEST(FoamOpenFoam, InflowPatchIsTheParabolicProfileAtFaceCentres) {
 TEST(FoamOpenFoam, ExtrudedOgridPassesCheckMeshWithTheCylinderOnItsFaces) {
   Case c = shipped("channel_3d", {"domain.cells=[48, 8, 8]", "openfoam.obstacle_faces=16"});
   FoamCase fc = write_foam_case(c, {FoamMesh::bodyfitted, 1}, scratch("ogrid3d"));
-  FoamFieldValues C = build_mesh(c, fc);  // throws if checkMesh reports a failed check
+  FoamFieldValues C = build_mesh(fc);  // throws if checkMesh reports a failed check
   EXPECT_EQ(C.internal.size(), fc.mesh.cells);
   const double R = 0.05, N = 16;
   const auto& wall = C.patches.at("cylinder");
@@ -352,7 +352,7 @@ TEST(FoamOpenFoam, ExtrudedOgridPassesCheckMeshWithTheCylinderOnItsFaces) {
 TEST(FoamOpenFoam, SnappySpherePassesCheckMeshWithLayers) {
   Case c = shipped("vortex_sheet_3d", {"domain.cells=[32, 16, 16]", "openfoam.obstacle_faces=32"});
   FoamCase fc = write_foam_case(c, {FoamMesh::bodyfitted, 1}, scratch("snappy_sphere"));
-  FoamFieldValues C = build_mesh(c, fc);
+  FoamFieldValues C = build_mesh(fc);
   const Vec3d centre{1.0, 0.5, 0.5};
   const double R = 0.15;
   auto distance = [&](const Vec3d& x) { return std::hypot(x[0] - centre[0], x[1] - centre[1], x[2] - centre[2]); };

@@ -118,6 +118,67 @@ TEST(ControlVolumeForce, ArchimedesBuoyancyBothWays) {
   EXPECT_NEAR(r.force_control_volume[0][0], 0.0, 1e-3 * buoyancy);
 }
 
+// A 3D case on [0, 1]^3, no-slip walls at z = 0 and 1, with a cylinder along z through
+// (0.5, 0.5) that spans the walls (Schaefer-Turek 3D-1Z's kind of body); `xy` the x and y
+// sides.
+Case wall_cylinder_3d(int n, const std::string& xy, double nu) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "[case]\nname = \"cv_test_3d\"\n[domain]\ndim = 3\nsize = [1.0, 1.0, 1.0]\ncells = [" << n << ", " << n << ", "
+    << n << "]\nboundary = { " << xy << ", z_min = \"no-slip\", z_max = \"no-slip\" }\n[fluid]\nnu = " << nu
+    << "\n[micropolar]\nnu_t = 0.0\n[time]\nend = 1.0\noutput_interval = 1.0\n"
+    << "[[obstacle]]\nname = \"cylinder\"\nshape = \"cylinder\"\ncenter = [0.5, 0.5, 0.5]\nradius = 0.1\n"
+    << "axis = [0.0, 0.0, 1.0]\nreference = { velocity = 1.0, length = 0.2 }\n";
+  return parse_case(s.str(), "cv_test_3d");
+}
+
+// Plane Poiseuille flow between the z walls, u = G/(2 nu) z (1 - z), p = -G x, past a
+// cylinder that spans them: the box reaches the walls, so their shear on the fluid,
+// nu u'(wall) = G/2 on each, balances the pressure drop G L_x L_y L_z. The walls' term is
+// the viscous solve's link nu u(h/2) / (h/2), first order: the sum is G L_x L_y h/2. A box
+// kept a cell clear of the walls (and crossing the body there) misses the shear entirely.
+TEST(ControlVolumeForce, WallShearJoinsTheBalanceWhereTheBoxReachesAWall) {
+  const double nu = 0.01, G = 0.3;
+  const int n = 20;
+  const Case c = wall_cylinder_3d(n, "x_min = \"periodic\", x_max = \"periodic\", y_min = \"free-slip\", y_max = \"free-slip\"", nu);
+  const GridShape<3> g = case_grid<3>(c);
+  ControlVolumeForce<3> cv(c, g);
+  FaceVelocity<3> v = make_face_velocity<3>(g);
+  Microrotation<3> w = make_microrotation<3>(g);
+  StaggeredField<3> p(g, GridShape<3>::cell_staggering());
+  for (std::size_t l = 0; l < v[0].size(); ++l) {
+    const auto x = g.position(v[0].stagger, GridShape<3>::unlinear(v[0].dims, l));
+    v[0].data[l] = G / (2 * nu) * x[2] * (1 - x[2]);
+  }
+  for (std::size_t l = 0; l < p.size(); ++l) p.data[l] = -G * g.position(p.stagger, GridShape<3>::unlinear(p.dims, l))[0];
+  const Vec3d pressure = cv.flux(v, w, p, false, true, false)[0];
+  const Vec3d shear = cv.flux(v, w, p, false, false, true)[0];
+  const Vec3d all = cv.flux(v, w, p, true, true, true)[0];
+  // The cylinder [0.4, 0.6] in x and y grown by max(L/2, 3h) = 0.15: L_x = L_y = 0.5.
+  const double footprint = 0.5 * 0.5, h = 1.0 / n;
+  EXPECT_NEAR(pressure[0], -G * footprint, 1e-12);
+  EXPECT_NEAR(shear[0], G * footprint * (1 - h / 2), 1e-12);
+  EXPECT_NEAR(all[0], -G * footprint * h / 2, 1e-12);
+  EXPECT_NEAR(all[1], 0.0, 1e-12);
+}
+
+// Fluid at rest under gravity around a cylinder that spans a closed 3D box wall to wall:
+// the buoyancy on it is -rho g pi R^2 L_z. The box reaches the z walls, so the whole
+// cylinder is inside it; a box kept a cell clear of them would hold (n - 2) / n of it (and
+// the old rounding of the unbounded axis held one cell layer: 1/24 of the buoyancy).
+TEST(ControlVolumeForce, ArchimedesOnACylinderSpanningTheWalls3D) {
+  const double gy = -2.0;
+  Case c = wall_cylinder_3d(24, "x_min = \"no-slip\", x_max = \"no-slip\", y_min = \"no-slip\", y_max = \"no-slip\"", 0.0);
+  c.fluid.gravity = {0.0, gy, 0.0};
+  Simulation<3> s(c);
+  StepReport r;
+  for (int k = 0; k < 3; ++k) r = s.advance(0.01);
+  const double buoyancy = -gy * std::numbers::pi * 0.1 * 0.1;
+  ASSERT_EQ(r.force_control_volume.size(), 1u);
+  EXPECT_NEAR(r.force_control_volume[0][1], buoyancy, 0.01 * buoyancy);
+  EXPECT_NEAR(r.force_control_volume[0][0], 0.0, 1e-3 * buoyancy);
+}
+
 // Steady flow past a cylinder (Schaefer-Turek 2D-1's Re 20, U_max 0.3, D = 0.1 at 10 cells,
 // in a channel shortened to 0.8): once steady, dM/dt vanishes and the momentum the wall
 // takes out of the flow (surface force) must equal the momentum deficit through the box
