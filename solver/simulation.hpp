@@ -144,7 +144,7 @@ class Simulation {
   void particle_pass(double dt, const FaceVelocity<Dim>* carrier, bool g2p, bool boundary);
   // Inlined into the particle pass's AVX2 loop (kernels.hpp); the rare push out of a
   // solid is a call. false: remove it.
-  MPAPIC_INLINE bool fix_particle(Particle<Dim>& p) const;
+  MPAPIC_INLINE inline bool fix_particle(Particle<Dim>& p) const;
   void push_out_of_solid(Particle<Dim>& p) const;
   bool may_remove() const;  // some side's fix-up removes particles (inflow, outflow)
   void remove_flagged();

@@ -5,18 +5,15 @@
 
 #include "solver/apic_transfer.hpp"
 #include "solver/mimetic_curl.hpp"
+#include "tests/support/unit_grid.hpp"
 
 namespace mpapic {
 namespace {
 
+// Walls on every side.
 template <int Dim>
 GridShape<Dim> wall_box(int n) {
-  GridShape<Dim> g;
-  g.n.fill(n);
-  g.h = 1.0 / n;
-  g.origin.fill(0.0);
-  g.periodic.fill(false);
-  return g;
+  return test_support::unit_grid<Dim>(n, 0.0, {});
 }
 
 template <int Dim>

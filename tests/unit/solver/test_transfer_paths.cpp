@@ -9,6 +9,7 @@
 
 #include "solver/apic_transfer.hpp"
 #include "solver/mimetic_curl.hpp"
+#include "tests/support/unit_grid.hpp"
 
 namespace mpapic {
 namespace {
@@ -16,13 +17,10 @@ namespace {
 // x bounded by walls, y (and z) periodic: both kinds of side, and the seams of y and z.
 template <int Dim>
 GridShape<Dim> mixed_box(int n) {
-  GridShape<Dim> g;
-  g.n.fill(n);
-  g.h = 1.0 / n;
-  g.origin.fill(-0.25);
-  g.periodic.fill(true);
-  g.periodic[0] = false;
-  return g;
+  std::array<bool, Dim> periodic;
+  periodic.fill(true);
+  periodic[0] = false;
+  return test_support::unit_grid<Dim>(n, -0.25, periodic);
 }
 
 // Particles in every cell, several of them on each seam cell (0, n - 2, n - 1).
