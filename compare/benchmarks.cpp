@@ -228,9 +228,22 @@ std::string unlike_the_dns(const Case& c) {
     std::snprintf(buf, sizeof buf, "Re = velocity / nu = %.6g, the DNS is at 1600", re);
     return buf;
   }
+  // The periodic cube, or its symmetry cell [0, pi]^3 with free-slip (mirror) planes, which
+  // holds the same flow per unit volume (cases/taylor_green_3d_re1600_octant.toml).
+  auto cube = [&](int a) {
+    return std::abs(c.domain.size[a] / (2 * std::numbers::pi) - 1) <= 1e-9 && c.domain.boundary[2 * a] == SideType::periodic;
+  };
+  auto mirror_cell = [&](int a) {
+    const double k = c.domain.origin[a] / std::numbers::pi;  // mirror planes at multiples of pi
+    return std::abs(c.domain.size[a] / std::numbers::pi - 1) <= 1e-9 && std::abs(k - std::round(k)) <= 1e-9 &&
+           c.domain.boundary[2 * a] == SideType::free_slip && c.domain.boundary[2 * a + 1] == SideType::free_slip;
+  };
   for (int a = 0; a < 3; ++a)
-    if (std::abs(c.domain.size[a] / (2 * std::numbers::pi) - 1) > 1e-9 || c.domain.boundary[2 * a] != SideType::periodic) {
-      std::snprintf(buf, sizeof buf, "the DNS is on the periodic cube [0, 2 pi]^3; axis %d has size %.6g", a, c.domain.size[a]);
+    if (!cube(a) && !mirror_cell(a)) {
+      std::snprintf(buf, sizeof buf,
+                    "the DNS is on the periodic cube [0, 2 pi]^3 (or its free-slip symmetry cell [0, pi]^3); axis %d has "
+                    "size %.6g",
+                    a, c.domain.size[a]);
       return buf;
     }
   return "";

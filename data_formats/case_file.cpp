@@ -406,7 +406,10 @@ void read_sections(TableReader& root, Case& c) {
     a.particles_per_cell = r.bounded("particles_per_cell", a.particles_per_cell, 1, 64);
     a.seed = static_cast<std::uint64_t>(r.integer("seed", 1, "an integer >= 0", [](auto v) { return v >= 0; }));
     a.advection = r.choice<Advection>("advection", a.advection, {{"rk2", Advection::rk2}, {"rk3", Advection::rk3}});
-    a.splitting = r.choice<Splitting>("splitting", a.splitting, {{"chorin", Splitting::chorin}, {"reflection", Splitting::reflection}});
+    a.splitting = r.choice<Splitting>("splitting", a.splitting, {{"chorin", Splitting::chorin},
+                                                                  {"reflection", Splitting::reflection},
+                                                                  {"incremental", Splitting::incremental},
+                                                                  {"rotational", Splitting::rotational}});
     a.force = r.choice<ForceMeasure>("force", a.force, {{"surface", ForceMeasure::surface}, {"control-volume", ForceMeasure::control_volume}});
     r.finish();
   }

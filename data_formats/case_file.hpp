@@ -83,8 +83,12 @@ enum class Advection { rk2, rk3 };
 // removes energy in proportion to dt, or advection-reflection (Zehnder, Narain &
 // Thomaszewski 2018: advect dt/2, project and reflect, advect dt/2, project): 8x less
 // projection loss at CFL 1 on the vortex sheet (solver/validation.md). Default Chorin until
-// the CI references are regenerated under reflection (solver/validation.md).
-enum class Splitting { chorin, reflection };
+// the CI references are regenerated under reflection (solver/validation.md). `incremental`
+// and `rotational` are Chorin's step with the previous pressure gradient in the predictor
+// (Goda 1979; rotational: p += -nu div u*, Timmermans, Minev & van de Vosse 1996): the
+// projection solves for the increment, so the viscous solve's no-slip survives it
+// (solver/pressure_projection.md "Incremental splitting").
+enum class Splitting { chorin, reflection, incremental, rotational };
 // Which measurement of the force on an obstacle forces.csv's shared columns (<o>_fx ..
 // <o>_cl, what compare reads) carry: the momentum the grid phases exchange with the cut
 // cells (surface), or the momentum balance of a box around the body (control volume,

@@ -76,6 +76,13 @@ class PressureProjection {
     return div;
   }
 
+  // u <- u - grad(potential) on faces with frac > 0 and u <- u_solid on closed ones: the
+  // velocity update of `project`, for any cell potential (the incremental splitting's
+  // predictor applies dt grad p of the previous step with it).
+  void subtract_gradient(std::array<StaggeredField<Dim>, Dim>& velocity,
+                         const std::array<StaggeredField<Dim>, Dim>& solid_velocity,
+                         const std::vector<double>& potential) const;
+
   // The Poisson operator A and the preconditioner M^-1 on cell vectors (tests, benchmarks).
   void apply_operator(const std::vector<double>& x, std::vector<double>& out) const { level0().apply(x, out); }
   void apply_preconditioner(const std::vector<double>& r, std::vector<double>& z) const;
@@ -294,49 +301,11 @@ void PressureProjection<Dim>::divergence_into(const std::array<StaggeredField<Di
 }
 
 template <int Dim>
-ProjectionStats PressureProjection<Dim>::project(std::array<StaggeredField<Dim>, Dim>& velocity,
-                                                 const std::array<StaggeredField<Dim>, Dim>& solid_velocity,
-                                                 double relative_tolerance, int max_iterations) {
-  ProjectionStats stats;
-  const PoissonLevel<Dim>& A = level0();
-  std::vector<double>& b = b_;
-  divergence_into(velocity, solid_velocity, b);
-  for (std::size_t c = 0; c < b.size(); ++c) {
-    stats.max_divergence_before = std::max(stats.max_divergence_before, std::abs(b[c]));
-    b[c] = A.active(c) ? -b[c] : 0.0;  // A phi = -div; no unknown: nothing a pressure can do
-  }
-  if (!region_size_.empty()) {
-    std::vector<double> mean(region_size_.size(), 0.0);
-    for (std::size_t c = 0; c < b.size(); ++c)
-      if (region_[c] >= 0) mean[region_[c]] += b[c];
-    for (std::size_t r = 0; r < mean.size(); ++r)
-      stats.incompatible_divergence = std::max(stats.incompatible_divergence,
-                                               std::abs(mean[r] / static_cast<double>(region_size_[r])));
-  }
-
-  // Warm start from the previous solution (consecutive steps have similar pressures),
-  // unless zero is the better guess (a field that is already nearly divergence-free).
-  std::vector<double>& x = phi_.data;
-  auto x_phi = [&x](std::size_t c) { return x[c]; };
-  {
-    std::vector<double>& ax = ax_;
-    A.apply(x, ax);
-    double warm = 0, cold = 0;
-    for (std::size_t c = 0; c < b.size(); ++c) {
-      warm += (b[c] - ax[c]) * (b[c] - ax[c]);
-      cold += b[c] * b[c];
-    }
-    if (!(warm < cold)) std::fill(x.begin(), x.end(), 0.0);
-  }
-  auto apply_a = [&](const std::vector<double>& in, std::vector<double>& out) { A.apply(in, out); };
-  auto apply_m = [&](const std::vector<double>& in, std::vector<double>& out) { apply_preconditioner(in, out); };
-  auto project_null = [&](std::vector<double>& v) { remove_null_space(v); };
-  const CgResult cg = conjugate_gradient_projected(apply_a, apply_m, project_null, b, x,
-                                                   relative_tolerance, max_iterations, cg_work_);
-  stats.iterations = cg.iterations;
-  stats.relative_residual = cg.relative_residual;
-  stats.converged = cg.converged;
-
+void PressureProjection<Dim>::subtract_gradient(std::array<StaggeredField<Dim>, Dim>& velocity,
+                                                const std::array<StaggeredField<Dim>, Dim>& solid_velocity,
+                                                const std::vector<double>& potential) const {
+  const double* pot = potential.data();
+  auto x_phi = [pot](std::size_t c) { return pot[c]; };
   // u <- u - grad phi on open faces, u <- u_solid on closed ones. Boundary faces of a
   // non-periodic axis see the p = 0 ghost on Dirichlet sides and no gradient otherwise.
   const double inv_h = 1.0 / grid_.h;
@@ -389,6 +358,52 @@ ProjectionStats PressureProjection<Dim>::project(std::array<StaggeredField<Dim>,
       }
     }
   }
+}
+
+template <int Dim>
+ProjectionStats PressureProjection<Dim>::project(std::array<StaggeredField<Dim>, Dim>& velocity,
+                                                 const std::array<StaggeredField<Dim>, Dim>& solid_velocity,
+                                                 double relative_tolerance, int max_iterations) {
+  ProjectionStats stats;
+  const PoissonLevel<Dim>& A = level0();
+  std::vector<double>& b = b_;
+  divergence_into(velocity, solid_velocity, b);
+  for (std::size_t c = 0; c < b.size(); ++c) {
+    stats.max_divergence_before = std::max(stats.max_divergence_before, std::abs(b[c]));
+    b[c] = A.active(c) ? -b[c] : 0.0;  // A phi = -div; no unknown: nothing a pressure can do
+  }
+  if (!region_size_.empty()) {
+    std::vector<double> mean(region_size_.size(), 0.0);
+    for (std::size_t c = 0; c < b.size(); ++c)
+      if (region_[c] >= 0) mean[region_[c]] += b[c];
+    for (std::size_t r = 0; r < mean.size(); ++r)
+      stats.incompatible_divergence = std::max(stats.incompatible_divergence,
+                                               std::abs(mean[r] / static_cast<double>(region_size_[r])));
+  }
+
+  // Warm start from the previous solution (consecutive steps have similar pressures),
+  // unless zero is the better guess (a field that is already nearly divergence-free).
+  std::vector<double>& x = phi_.data;
+  {
+    std::vector<double>& ax = ax_;
+    A.apply(x, ax);
+    double warm = 0, cold = 0;
+    for (std::size_t c = 0; c < b.size(); ++c) {
+      warm += (b[c] - ax[c]) * (b[c] - ax[c]);
+      cold += b[c] * b[c];
+    }
+    if (!(warm < cold)) std::fill(x.begin(), x.end(), 0.0);
+  }
+  auto apply_a = [&](const std::vector<double>& in, std::vector<double>& out) { A.apply(in, out); };
+  auto apply_m = [&](const std::vector<double>& in, std::vector<double>& out) { apply_preconditioner(in, out); };
+  auto project_null = [&](std::vector<double>& v) { remove_null_space(v); };
+  const CgResult cg = conjugate_gradient_projected(apply_a, apply_m, project_null, b, x,
+                                                   relative_tolerance, max_iterations, cg_work_);
+  stats.iterations = cg.iterations;
+  stats.relative_residual = cg.relative_residual;
+  stats.converged = cg.converged;
+
+  subtract_gradient(velocity, solid_velocity, x);
   divergence_into(velocity, solid_velocity, ax_);
   for (double d : ax_) stats.max_divergence_after = std::max(stats.max_divergence_after, std::abs(d));
   return stats;

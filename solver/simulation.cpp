@@ -105,6 +105,14 @@ void Simulation<Dim>::substep(double h_t, bool reflect, double dt, StepReport& r
   record(Phase::body_force, energy);
   if (exchange && !on_particles) exchange_grid(h_t);
   record(Phase::exchange, energy);
+  if (incremental_splitting()) {
+    // The predictor carries the last step's pressure, so the viscous solve's no-slip is
+    // not undone by a projection that would otherwise apply all of it afterwards.
+    std::vector<double> impulse(pressure_.data.size());
+    for (std::size_t l = 0; l < impulse.size(); ++l) impulse[l] = h_t * pressure_.data[l];
+    projection_->subtract_gradient(v_, constraints_.closing_velocity, impulse);
+    record(Phase::projection, energy);
+  }
   apply_viscosity(h_t, part);
   record(Phase::viscosity, energy);
   const std::vector<Vec3d> viscous = part.force;
@@ -320,11 +328,23 @@ void Simulation<Dim>::apply_viscosity(double dt, StepReport& r) {
 
 template <int Dim>
 void Simulation<Dim>::project(double dt, StepReport& r) {
+  // Rotational form: p^{n+1} = p^n + phi / dt - nu div u*, which keeps the pressure's wall
+  // trace consistent with the viscous stress (Guermond, Minev & Shen 2006).
+  std::vector<double> rotational;
+  if (case_.apic.splitting == Splitting::rotational) {
+    rotational = projection_->divergence(v_, constraints_.closing_velocity).data;
+    const double nu_v = viscosity_phase_nu(case_.micropolar, case_.fluid.nu);
+    for (double& d : rotational) d *= -nu_v;
+  }
   const ProjectionStats st = projection_->project(v_, constraints_.closing_velocity, case_.pressure.tolerance,
                                                   case_.pressure.max_iterations);
   r.pressure_iterations = st.iterations;
   const auto& phi = projection_->phi();
-  for (std::size_t l = 0; l < pressure_.size(); ++l) pressure_.data[l] = phi.data[l] / dt;
+  if (incremental_splitting())  // pressure_ holds the previous step's, which the predictor applied
+    for (std::size_t l = 0; l < pressure_.size(); ++l)
+      pressure_.data[l] += phi.data[l] / dt + (rotational.empty() ? 0.0 : rotational[l]);
+  else
+    for (std::size_t l = 0; l < pressure_.size(); ++l) pressure_.data[l] = phi.data[l] / dt;
   double vmax = 0;
   for (int a = 0; a < Dim; ++a)
     for (double u : v_[a].data) vmax = std::max(vmax, std::abs(u));

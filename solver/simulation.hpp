@@ -146,6 +146,9 @@ class Simulation {
   // solid is a call. false: remove it.
   MPAPIC_INLINE inline bool fix_particle(Particle<Dim>& p) const;
   void push_out_of_solid(Particle<Dim>& p) const;
+  bool incremental_splitting() const {
+    return case_.apic.splitting == Splitting::incremental || case_.apic.splitting == Splitting::rotational;
+  }
   bool may_remove() const;  // some side's fix-up removes particles (inflow, outflow)
   void remove_flagged();
   void sort_particles();

@@ -189,3 +189,27 @@ TEST(TaylorGreenDecay, ErrorsAgainstTheDns) {
   mpapic::Case not_tgv = mpapic::parse_case(c.resolved_toml, "tgv.toml", {"initial.type=abc"});
   EXPECT_TRUE(mpapic::compare::dissipation_of(t, E, Z, not_tgv).is_null());
 }
+
+// The free-slip symmetry cell [0, pi]^3 holds the cube's flow per unit volume: it is
+// measured against the DNS. A box of that size with its faces off the mirror planes, or
+// with other walls, holds another flow and is not.
+TEST(TaylorGreenDecay, TheSymmetryCellIsMeasuredAgainstTheDns) {
+  const auto& dns = mpapic::compare::taylor_green_re1600_dns();
+  std::vector<double> t, E, Z;
+  for (double x = 0; x <= 12; x += 0.25) {
+    t.push_back(x);
+    E.push_back(mpapic::compare::interpolate(dns.time, dns.kinetic_energy, x));
+    Z.push_back(mpapic::compare::interpolate(dns.time, dns.enstrophy, x));
+  }
+  const std::string file = std::string(MPAPIC_SOURCE_DIR) + "/cases/taylor_green_3d_re1600_octant.toml";
+  const mpapic::Case octant = mpapic::load_case(file);
+  const nlohmann::json d = mpapic::compare::dissipation_of(t, E, Z, octant);
+  ASSERT_TRUE(d["reference"].is_object()) << d.dump();
+  EXPECT_NEAR(d["reference"]["peak_ratio"].get<double>(), 1.0, 0.01);
+  const mpapic::Case shifted = mpapic::load_case(file, {"domain.origin=[1.5707963267948966, 0.0, 0.0]"});
+  EXPECT_TRUE(mpapic::compare::dissipation_of(t, E, Z, shifted)["reference"].is_null());
+  const mpapic::Case walled = mpapic::load_case(file, {"domain.boundary.z_max=no-slip"});
+  const nlohmann::json w = mpapic::compare::dissipation_of(t, E, Z, walled);
+  EXPECT_TRUE(w["reference"].is_null());
+  EXPECT_NE(w["reference_note"].get<std::string>().find("axis 2"), std::string::npos) << w.dump();
+}

@@ -99,6 +99,11 @@ TEST(Restart, AChannelRestoredFromItsCheckpointContinuesBitForBit) {
   check_restart<2>(small_channel(), 9, 11, "channel");  // 9: not a multiple of the sorting cadence
 }
 
+// The incremental splitting's predictor reads the last step's pressure: the checkpoint's.
+TEST(Restart, AnIncrementalSplittingRunContinuesBitForBit) {
+  check_restart<2>(small_channel({"apic.splitting=rotational"}), 9, 11, "channel_rotational");
+}
+
 TEST(Restart, A3DMicropolarRunRestoredFromItsCheckpointContinuesBitForBit) {
   check_restart<3>(test_cases::taylor_green(3, 8, "graphics", 0.01, 0.02, 0.5, 0.2, 1.0), 5, 4, "tg3d");
 }
