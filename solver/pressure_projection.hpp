@@ -69,6 +69,8 @@ class PressureProjection {
   // The next solve's warm start, restored from a checkpoint (solver/simulation_checkpoint.cpp).
   std::vector<double>& warm_start() { return phi_.data; }
   // Discrete divergence as defined above, on cells; cells with no open face get 0.
+  void divergence_into(const std::array<StaggeredField<Dim>, Dim>& velocity,
+                       const std::array<StaggeredField<Dim>, Dim>& solid_velocity, std::vector<double>& div) const;
   StaggeredField<Dim> divergence(const std::array<StaggeredField<Dim>, Dim>& velocity,
                                  const std::array<StaggeredField<Dim>, Dim>& solid_velocity) const {
     StaggeredField<Dim> div(grid_, GridShape<Dim>::cell_staggering());
@@ -76,12 +78,12 @@ class PressureProjection {
     return div;
   }
 
-  // u <- u - grad(potential) on faces with frac > 0 and u <- u_solid on closed ones: the
-  // velocity update of `project`, for any cell potential (the incremental splitting's
-  // predictor applies dt grad p of the previous step with it).
+  // u <- u - grad(scale * potential) on faces with frac > 0 and u <- u_solid on closed ones:
+  // the velocity update of `project`, for any cell potential (the incremental splitting's
+  // predictor applies dt grad p of the previous step with it: scale dt, potential p).
   void subtract_gradient(std::array<StaggeredField<Dim>, Dim>& velocity,
                          const std::array<StaggeredField<Dim>, Dim>& solid_velocity,
-                         const std::vector<double>& potential) const;
+                         const std::vector<double>& potential, double scale = 1.0) const;
 
   // The Poisson operator A and the preconditioner M^-1 on cell vectors (tests, benchmarks).
   void apply_operator(const std::vector<double>& x, std::vector<double>& out) const { level0().apply(x, out); }
@@ -92,8 +94,6 @@ class PressureProjection {
 
  private:
   const PoissonLevel<Dim>& level0() const { return multigrid_ ? multigrid_->finest() : *level_; }
-  void divergence_into(const std::array<StaggeredField<Dim>, Dim>& velocity,
-                       const std::array<StaggeredField<Dim>, Dim>& solid_velocity, std::vector<double>& div) const;
   void check_velocity(const std::array<StaggeredField<Dim>, Dim>& v, const char* what) const;
   void find_floating_regions();
   // Face index of the face on the max side of cell i along axis a (wraps on periodic axes).
@@ -303,9 +303,9 @@ void PressureProjection<Dim>::divergence_into(const std::array<StaggeredField<Di
 template <int Dim>
 void PressureProjection<Dim>::subtract_gradient(std::array<StaggeredField<Dim>, Dim>& velocity,
                                                 const std::array<StaggeredField<Dim>, Dim>& solid_velocity,
-                                                const std::vector<double>& potential) const {
+                                                const std::vector<double>& potential, double scale) const {
   const double* pot = potential.data();
-  auto x_phi = [pot](std::size_t c) { return pot[c]; };
+  auto x_phi = [pot, scale](std::size_t c) { return scale * pot[c]; };
   // u <- u - grad phi on open faces, u <- u_solid on closed ones. Boundary faces of a
   // non-periodic axis see the p = 0 ghost on Dirichlet sides and no gradient otherwise.
   const double inv_h = 1.0 / grid_.h;

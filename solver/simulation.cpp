@@ -108,9 +108,7 @@ void Simulation<Dim>::substep(double h_t, bool reflect, double dt, StepReport& r
   if (incremental_splitting()) {
     // The predictor carries the last step's pressure, so the viscous solve's no-slip is
     // not undone by a projection that would otherwise apply all of it afterwards.
-    std::vector<double> impulse(pressure_.data.size());
-    for (std::size_t l = 0; l < impulse.size(); ++l) impulse[l] = h_t * pressure_.data[l];
-    projection_->subtract_gradient(v_, constraints_.closing_velocity, impulse);
+    projection_->subtract_gradient(v_, constraints_.closing_velocity, pressure_.data, h_t);
     record(Phase::projection, energy);
   }
   apply_viscosity(h_t, part);
@@ -330,11 +328,11 @@ template <int Dim>
 void Simulation<Dim>::project(double dt, StepReport& r) {
   // Rotational form: p^{n+1} = p^n + phi / dt - nu div u*, which keeps the pressure's wall
   // trace consistent with the viscous stress (Guermond, Minev & Shen 2006).
-  std::vector<double> rotational;
-  if (case_.apic.splitting == Splitting::rotational) {
-    rotational = projection_->divergence(v_, constraints_.closing_velocity).data;
+  const bool rotational = case_.apic.splitting == Splitting::rotational;
+  if (rotational) {
+    projection_->divergence_into(v_, constraints_.closing_velocity, rotational_);
     const double nu_v = viscosity_phase_nu(case_.micropolar, case_.fluid.nu);
-    for (double& d : rotational) d *= -nu_v;
+    for (double& d : rotational_) d *= -nu_v;
   }
   const ProjectionStats st = projection_->project(v_, constraints_.closing_velocity, case_.pressure.tolerance,
                                                   case_.pressure.max_iterations);
@@ -342,7 +340,7 @@ void Simulation<Dim>::project(double dt, StepReport& r) {
   const auto& phi = projection_->phi();
   if (incremental_splitting())  // pressure_ holds the previous step's, which the predictor applied
     for (std::size_t l = 0; l < pressure_.size(); ++l)
-      pressure_.data[l] += phi.data[l] / dt + (rotational.empty() ? 0.0 : rotational[l]);
+      pressure_.data[l] += phi.data[l] / dt + (rotational ? rotational_[l] : 0.0);
   else
     for (std::size_t l = 0; l < pressure_.size(); ++l) pressure_.data[l] = phi.data[l] / dt;
   double vmax = 0;

@@ -165,6 +165,7 @@ class Simulation {
   Microrotation<Dim> w_;
   StaggeredField<Dim> pressure_;
   StaggeredField<Dim> pressure_sum_;  // the step's pressure impulse / dt, summed over its projections
+  std::vector<double> rotational_;     // splitting "rotational": -nu div v* before the projection (reused)
   FaceVelocity<Dim> fraction_, solid_velocity_;
   std::vector<Particle<Dim>> particles_;
   // Transfer state kept across steps: P2G masses, slab bins, the cells near solids
