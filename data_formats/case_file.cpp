@@ -575,6 +575,12 @@ void read_tools(TableReader& root, Case& c) {
     f.solver = r.choice<std::string>("solver", f.solver, {{"pimpleFoam", "pimpleFoam"}, {"icoFoam", "icoFoam"}});
     f.max_courant = r.number("max_courant", f.max_courant, "a number in (0, 5]", [](double x) { return x > 0 && x <= 5; });
     f.np = r.bounded("np", 1, 1, 65536);
+    f.far_field_at_grid = r.choice<bool>("far_field", f.far_field_at_grid, {{"graded", false}, {"grid", true}});
+    // far_field = "grid" sets the O-grid's face count and far cell from h: one source for each.
+    for (const char* key : {"obstacle_faces", "far_cell"})
+      if (f.far_field_at_grid && r.has(key))
+        r.fail(key, std::string("no ") + key + " with far_field = \"grid\" (that sizes the O-grid from domain.cells; "
+                        "remove the key or set far_field = \"graded\")");
     f.obstacle_faces = r.bounded("obstacle_faces", f.obstacle_faces, 16, 1 << 20, [](auto v) { return v % 4 == 0; },
                                  "a multiple of 4 from 16 to 1048576");
     f.wall_cell = r.non_negative("wall_cell", f.wall_cell);

@@ -175,6 +175,10 @@ struct OpenFoamSpec {
   int obstacle_faces = 128;       // bodyfitted: faces around the obstacle (multiple of 4)
   double wall_cell = 0.0;         // bodyfitted: first cell height at the obstacle; 0: a quarter of the tangential spacing
   double far_cell = 0.0;          // bodyfitted: largest cell away from the obstacle; 0: 5x the cell size next to it
+  // bodyfitted O-grid: false grows the cells away from the obstacle to far_cell; true
+  // ("far_field = grid") sizes the ring's box and everything beyond it at the case's h, so
+  // the reference has the APIC grid's resolution away from the body at any domain.cells.
+  bool far_field_at_grid = false;
   std::string convection = "linear";  // div(phi,U): "linear" (Gauss linear) | "linearUpwind"
   std::string time_scheme = "backward";  // ddtSchemes default: "backward" (2nd order) | "Euler"
   // decomposeParDict method for np > 1: "auto" (scotch when OpenFOAM's scotch library is

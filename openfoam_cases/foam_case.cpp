@@ -46,7 +46,7 @@ FoamDictionary control_dict(const Case& c, const FoamCase& fc) {
   if (c.time.max_dt > 0) dt = std::min(dt, c.time.max_dt);
   if (fc.options.mesh == FoamMesh::bodyfitted) {
     // The O-grid's smallest cells sit on the obstacle; start an order of magnitude below.
-    double wall = c.openfoam.wall_cell > 0 ? c.openfoam.wall_cell : 0.25 * 2 * std::numbers::pi * c.obstacles[0].radius / c.openfoam.obstacle_faces;
+    const double wall = ogrid_sizes(c).wall;
     dt = std::min(dt, c.openfoam.max_courant * wall / u);
   }
   // A fixed step must land on every output time.

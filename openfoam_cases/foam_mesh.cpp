@@ -159,20 +159,35 @@ double ogrid_half_width(const Case& c, const ObstacleSpec& o) {
   return std::min(2 * o.radius, o.radius + 0.5 * (gap - o.radius));
 }
 
+}  // namespace
+
+OgridSizes ogrid_sizes(const Case& c) {
+  const auto& f = c.openfoam;
+  const ObstacleSpec& o = c.obstacles.front();
+  const double a = ogrid_half_width(c, o);
+  OgridSizes s;
+  // far_field = "grid": the fewest arc cells that keep the box's cells at most h (4 at least:
+  // obstacle_faces' floor of 16).
+  s.faces = f.far_field_at_grid ? 4 * std::max(4, static_cast<int>(std::ceil(2 * a / c.domain.h() - 1e-9))) : f.obstacle_faces;
+  s.box = 2 * a / (s.faces / 4);
+  s.wall = f.wall_cell > 0 ? f.wall_cell : 0.25 * 2 * std::numbers::pi * o.radius / s.faces;
+  s.far = f.far_field_at_grid ? c.domain.h() : f.far_cell > 0 ? f.far_cell : 5 * s.box;
+  return s;
+}
+
+namespace {
+
 MeshPlan bodyfitted_plan(const Case& c) {
   const auto& d = c.domain;
-  const auto& f = c.openfoam;
   const ObstacleSpec& o = c.obstacles.front();
   MeshPlan plan;
   plan.thickness = thickness_of(c);
   auto [z0, z1] = z_range(c);
   const double R = o.radius, a = ogrid_half_width(c, o);
   const double cx = o.center[0], cy = o.center[1];
-  const int nq = f.obstacle_faces / 4;          // cells along each ring block's arc
-  const double ds = 2 * a / nq;                   // cell size on the O-grid box
-  const double tangential = 2 * std::numbers::pi * R / f.obstacle_faces;
-  const double wall = f.wall_cell > 0 ? f.wall_cell : 0.25 * tangential;
-  const double far = f.far_cell > 0 ? f.far_cell : 5 * ds;
+  const OgridSizes sizes = ogrid_sizes(c);
+  const int nq = sizes.faces / 4;  // cells along each ring block's arc
+  const double ds = sizes.box, wall = sizes.wall, far = sizes.far;
 
   // 4 x 4 lattice of box and domain corners per z layer, then 4 points on the circle.
   const std::array<double, 4> xs{d.origin[0], cx - a, cx + a, d.origin[0] + d.size[0]};
@@ -386,6 +401,9 @@ void check_mesh_mode(const Case& c, FoamMesh mesh) {
                       "along z), or openfoam.mesh = \"matched\"");
   }
   const auto& o = c.obstacles[0];
+  if (shape == ObstacleShape::sphere && c.openfoam.far_field_at_grid)
+    throw CaseError(c.source.string() + ": openfoam.far_field: expected \"graded\" for the sphere (\"grid\" sizes the "
+                    "O-grid of a disc or cylinder; snappyHexMesh's background is the case grid already)");
   if (shape == ObstacleShape::sphere) {
     // snappy needs background cells between the sphere and every side to refine and snap in.
     for (int a = 0; a < 3; ++a) {

@@ -42,6 +42,16 @@ int sphere_refinement_level(const Case& c, const ObstacleSpec& o);
 // Name of the empty front/back patch pair of a 2D mesh.
 inline const std::string front_and_back = "frontAndBack";
 
+// The body-fitted mesh's sizes: from openfoam.obstacle_faces, wall_cell and far_cell, or
+// with openfoam.far_field = "grid" (O-grid only) the box's cells at most h and the far field h.
+struct OgridSizes {
+  int faces = 0;    // cell faces around the obstacle, a quarter per ring block
+  double box = 0;   // cell size along the O-grid's box
+  double wall = 0;  // height of the first cell on the obstacle
+  double far = 0;   // largest cell away from the box
+};
+OgridSizes ogrid_sizes(const Case& c);
+
 // Throws CaseError naming the key when the mesh mode cannot be built for this case.
 void check_mesh_mode(const Case& c, FoamMesh mesh);
 

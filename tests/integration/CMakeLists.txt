@@ -69,7 +69,7 @@ foam_case_test(channel_2d_bodyfitted channel_2d bodyfitted "time,cylinder_fx,cyl
 foam_case_test(vortex_sheet_2d_matched vortex_sheet_2d matched "time,disc_fx,disc_fy,disc_cd,disc_cl"
   "time,downstream_ux,downstream_uy,downstream_p" --set domain.cells=[64,32] ${SHORT})
 foam_case_test(vortex_sheet_2d_bodyfitted vortex_sheet_2d bodyfitted "time,disc_fx,disc_fy,disc_cd,disc_cl"
-  "time,downstream_ux,downstream_uy,downstream_p" --set domain.cells=[64,32] --set openfoam.obstacle_faces=32 ${SHORT})
+  "time,downstream_ux,downstream_uy,downstream_p" --set domain.cells=[64,32] ${SHORT})
 # 3D body-fitted meshes (openfoam_cases/foam_mesh.md): the O-grid extruded along the
 # channel_3d cylinder, and snappyHexMesh's sphere with layers turning as a rotatingWallVelocity.
 foam_case_test(channel_3d_bodyfitted channel_3d bodyfitted "time,cylinder_fx,cylinder_fy,cylinder_fz,cylinder_cd,cylinder_cl"
@@ -104,7 +104,7 @@ set_tests_properties(foam_refused_openfoam_missing PROPERTIES ENVIRONMENT "FOAM_
 # A run that blows up (Courant 5, no viscosity) stops with "diverged", the log's tail, exit 1.
 add_test(NAME foam_diverged
   COMMAND bash ${FOAM_REFUSED} 1 "diverged" $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR}/cases/vortex_sheet_2d.toml ${FOAM_OUT}/diverged
-    --set domain.cells=[64,32] --set time.end=1 --set time.output_interval=0.5 --set openfoam.max_courant=5 --set fluid.nu=0)
+    --mesh matched --set domain.cells=[64,32] --set time.end=1 --set time.output_interval=0.5 --set openfoam.max_courant=5 --set fluid.nu=0)
 set_tests_properties(foam_diverged PROPERTIES ENVIRONMENT "FOAM_TEST_STARTED=1" TIMEOUT 300)
 
 # [compare] mpapic compare on real OpenFOAM output (matched vs body-fitted mesh) and its

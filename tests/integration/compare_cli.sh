@@ -9,8 +9,8 @@ rm -rf "$out" && mkdir -p "$out"
 export WM_PROJECT_DIR=${WM_PROJECT_DIR:-/usr/share/openfoam}
 fail() { echo "FAIL: $*"; exit 1; }
 S=(--set domain.cells=[64,32] --set time.end=0.3 --set time.output_interval=0.1)
-"$mpapic" foam "$src/cases/vortex_sheet_2d.toml" --out "$out/a" "${S[@]}" --quiet || fail "mpapic foam (matched)"
-"$mpapic" foam "$src/cases/vortex_sheet_2d.toml" --out "$out/b" "${S[@]}" --mesh bodyfitted --set openfoam.obstacle_faces=32 --quiet ||
+"$mpapic" foam "$src/cases/vortex_sheet_2d.toml" --out "$out/a" "${S[@]}" --mesh matched --quiet || fail "mpapic foam (matched)"
+"$mpapic" foam "$src/cases/vortex_sheet_2d.toml" --out "$out/b" "${S[@]}" --mesh bodyfitted --quiet ||
   fail "mpapic foam (bodyfitted)"
 mkdir -p "$out/runs" && mv "$out/a/openfoam" "$out/runs/openfoam" && mv "$out/b/openfoam" "$out/runs/bodyfitted"
 "$mpapic" compare --ref "$out/runs/openfoam" --test "$out/runs/bodyfitted" --out "$out/compare" \

@@ -42,7 +42,7 @@ grep -q "openfoam\] reused" "$dir/out2" || fail "reference not reused"
 # A key OpenFOAM reads changed: re-run.
 "$mpapic" pair "$case_file" --nu-t 0.01 --set fluid.nu=5e-4 --out "$dir/run" >"$dir/out3" 2>&1 || fail "third pair: exit $?"
 [ "$(grep -c '^foam ' "$dir/calls")" -eq 2 ] || fail "foam not re-run after fluid.nu changed"
-grep -q "^foam $case_file --out $dir/run --mesh matched --set fluid.nu=5e-4" "$dir/calls" || fail "foam args"
+grep -q "^foam $case_file --out $dir/run --mesh bodyfitted --set fluid.nu=5e-4" "$dir/calls" || fail "foam args"
 
 # Bad input: nothing runs, exit 2.
 n=$(wc -l <"$dir/calls")

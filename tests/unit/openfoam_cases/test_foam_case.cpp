@@ -151,6 +151,40 @@ TEST(FoamMesh, BodyfittedChannel3DIsThe2DOgridExtrudedInZ) {
   for (const char* side : {"z_min", "z_max"}) EXPECT_EQ(std::count(m3.patches.begin(), m3.patches.end(), side), 1) << side;
 }
 
+// far_field = "grid" (vortex_sheet_2d ships it): away from the disc the reference has the
+// case grid's cells at any resolution, so a resolution study refines both solvers alike.
+TEST(FoamMesh, FarFieldAtTheGridFollowsDomainCells) {
+  std::size_t previous = 0;
+  for (int n : {64, 128, 256}) {
+    const Case c = shipped("vortex_sheet_2d", {"domain.cells=[" + std::to_string(2 * n) + ", " + std::to_string(n) + "]"});
+    ASSERT_TRUE(c.openfoam.far_field_at_grid);
+    const double h = c.domain.h();
+    const OgridSizes s = ogrid_sizes(c);
+    // O-grid box half-width 2R = 0.2: the fewest arc cells with box cells <= h.
+    EXPECT_EQ(s.faces, 4 * static_cast<int>(std::ceil(0.4 / h))) << n;
+    EXPECT_LE(s.box, h * (1 + 1e-12)) << n;
+    EXPECT_GT(s.box, h * (1 - 4.0 / s.faces)) << n;
+    EXPECT_DOUBLE_EQ(s.far, h) << n;
+    const MeshPlan m = plan_mesh(c, FoamMesh::bodyfitted);
+    // The box of 2 x 1 in cells of h, plus the ring's radial grading: 1-1.3 x the grid's cells.
+    const double grid_cells = 2.0 / h * (1.0 / h);
+    EXPECT_GT(m.cells, 1.0 * grid_cells) << n;
+    EXPECT_LT(m.cells, 1.3 * grid_cells) << n;
+    if (previous) EXPECT_NEAR(static_cast<double>(m.cells) / previous, 4.0, 0.4) << n;
+    previous = m.cells;
+  }
+  // One source for each size: an explicit face count or far cell is refused, naming the key.
+  std::string m = message_of([] { shipped("vortex_sheet_2d", {"openfoam.obstacle_faces=64"}); });
+  EXPECT_NE(m.find("openfoam.obstacle_faces"), std::string::npos) << m;
+  EXPECT_NE(m.find("far_field"), std::string::npos) << m;
+  m = message_of([] { shipped("vortex_sheet_2d", {"openfoam.far_cell=0.01"}); });
+  EXPECT_NE(m.find("openfoam.far_cell"), std::string::npos) << m;
+  EXPECT_NO_THROW(shipped("vortex_sheet_2d", {"openfoam.far_field=\"graded\"", "openfoam.obstacle_faces=64"}));
+  // The sphere's snappy background is the case grid already.
+  m = message_of([] { check_foam_case(shipped("vortex_sheet_3d", {"openfoam.far_field=\"grid\""}), {FoamMesh::bodyfitted, 1}); });
+  EXPECT_NE(m.find("openfoam.far_field"), std::string::npos) << m;
+}
+
 TEST(FoamMesh, SnappySphereRefinesToPutObstacleFacesAroundTheEquator) {
   // R = 0.15, h = 1/32: 30.2 cells around at level 0; 100 asked -> level 2 (121).
   Case c = shipped("vortex_sheet_3d", {"openfoam.mesh=\"bodyfitted\"", "openfoam.obstacle_faces=100"});
@@ -288,7 +322,7 @@ TEST(FoamOpenFoam, InitialFieldIsTheTaylorGreenVortexIn3D) {
 TEST(FoamOpenFoam, InitialFieldIsTheShearLayerOnBothMeshes) {
   Case c = shipped("vortex_sheet_2d", {"domain.cells=[32, 16]", "initial.perturbation=0.1"});
   expect_initial_field_is_analytic(c, FoamMesh::matched, "sheet_matched");
-  Case b = shipped("vortex_sheet_2d", {"domain.cells=[32, 16]", "initial.perturbation=0.1", "openfoam.obstacle_faces=32"});
+  Case b = shipped("vortex_sheet_2d", {"domain.cells=[32, 16]", "initial.perturbation=0.1"});
   expect_initial_field_is_analytic(b, FoamMesh::bodyfitted, "sheet_bodyfitted");
 }
 
