@@ -20,6 +20,7 @@ SampleGrid sample_grid(const DomainSpec& d) {
     g.origin[a] = a < d.dim ? d.origin[a] + 0.5 * g.h : d.origin[a];
     g.periodic[a] = d.periodic(a);
   }
+  g.side = d.boundary;
   return g;
 }
 

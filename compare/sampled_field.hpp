@@ -17,6 +17,12 @@ struct SampleGrid {
   std::array<double, 3> origin{0, 0, 0};   // first cell centre
   double h = 1.0;
   std::array<bool, 3> periodic{false, false, false};
+  // The case's side types (index 2 axis + max, data_formats/case_file.hpp's order): a
+  // free-slip side lies h/2 beyond the last point and velocity_gradient differentiates
+  // through its mirror ghost. Hand-built grids default to outflow (no condition assumed:
+  // one-sided differences); a grid_window copies them, so differentiate only full grids.
+  std::array<SideType, 6> side{SideType::outflow, SideType::outflow, SideType::outflow,
+                               SideType::outflow, SideType::outflow, SideType::outflow};
 
   std::size_t size() const { return std::size_t(n[0]) * n[1] * n[2]; }
   std::size_t index(int i, int j, int k) const { return (std::size_t(k) * n[1] + j) * n[0] + i; }

@@ -34,11 +34,28 @@ std::vector<double> velocity_gradient(const SampleGrid& g, const std::vector<dou
             return valid[idx] ? long(idx) : -1;
           };
           long pp = at(1), pm = at(-1);
+          // The neighbour at offset d lies beyond a free-slip side of the domain (the
+          // wall h/2 beyond this point): its ghost is this point's mirror image.
+          auto mirror = [&](int d) {
+            const int s = ijk[a] + d;
+            return !g.periodic[a] && (s < 0 || s >= g.n[a]) && g.side[2 * a + (d > 0 ? 1 : 0)] == SideType::free_slip;
+          };
+          const bool gm = pm < 0 && pp >= 0 && mirror(-1), gp = pp < 0 && pm >= 0 && mirror(1);
           for (int c = 0; c < 3; ++c) {
             double d = 0;
             auto f = [&](long idx) { return v[3 * idx + c]; };
+            // Free-slip ghost: tangential components even (ghost = f(p)), the normal one odd
+            // (ghost = -f(p)); central differences through it. No-slip, inflow and outflow
+            // sides and solids keep the one-sided stencil (at a no-slip wall it is exact for
+            // a parabolic profile, where the odd ghost 2 u_wall - f(p) is only first order:
+            // compare/vortex_statistics.md, test NoSlipWallKeepsTheOneSidedStencil).
+            const double ghost_sign = c == a ? -1.0 : 1.0;
             if (pp >= 0 && pm >= 0) {
               d = (f(pp) - f(pm)) / (2 * g.h);
+            } else if (gm) {
+              d = (f(pp) - ghost_sign * f(p)) / (2 * g.h);
+            } else if (gp) {
+              d = (ghost_sign * f(p) - f(pm)) / (2 * g.h);
             } else if (pp >= 0) {
               long p2 = at(2);
               d = p2 >= 0 ? (-3 * f(p) + 4 * f(pp) - f(p2)) / (2 * g.h) : (f(pp) - f(p)) / g.h;

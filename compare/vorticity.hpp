@@ -14,8 +14,11 @@
 namespace mpapic::compare {
 
 // du_i/dx_j at every point, 9 per point (row-major i, j). Second-order central differences
-// (periodic wrap on periodic axes); next to a masked point or an edge, second-order
-// one-sided, else first order; 0 along an axis with no valid neighbour.
+// (periodic wrap on periodic axes); next to a free-slip side (g.side) central through the
+// mirror ghost half a cell beyond the wall (tangential components even, the normal one
+// odd), so a symmetry plane is differentiated like the periodic seam it mirrors; next to a
+// masked point or another edge (no-slip, inflow, outflow), second-order one-sided, else
+// first order; 0 along an axis with no valid neighbour.
 std::vector<double> velocity_gradient(const SampleGrid& g, const std::vector<double>& velocity,
                                       const std::vector<std::uint8_t>& valid);
 // curl v, 3 per point (2D: only z non-zero).
