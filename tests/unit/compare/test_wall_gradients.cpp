@@ -130,9 +130,10 @@ TEST(WallGradients, FreeSlipChannelShearThroughMirrorGhosts) {
 }
 
 // Physics: at a no-slip wall the velocity is the wall's (a moving lid here), not mirrored.
-// The odd ghost 2 u_wall - u_1 half a cell beyond the wall makes the central difference at
-// the wall row (u_2 - u_1 - 2 u_wall ... ) / 2h = u' + 5h/8 u'' against u'(h/2) = u' + h/2 u'':
-// an error h/8 u'', first order for a curved profile. The one-sided second-order stencil
+// With u_0, u_1 the samples at h/2 and 3h/2, the odd ghost 2 u_wall - u_0 half a cell beyond
+// the wall makes the central difference at the wall row (u_1 + u_0 - 2 u_wall) / 2h =
+// u' + 5h/8 u'' (derivatives at the wall) against u'(h/2) = u' + h/2 u'': an error h/8 u'',
+// first order for a curved profile. The one-sided second-order stencil
 // kept at no-slip sides is exact for Couette + Poiseuille (u quadratic) and second order
 // (-h^2/3 u''') for a curved one: measured here, with the odd ghost's first order beside it.
 TEST(WallGradients, NoSlipWallKeepsTheOneSidedStencil) {
