@@ -20,7 +20,7 @@ struct SampleGrid {
   // The case's side types (index 2 axis + max, data_formats/case_file.hpp's order): a
   // free-slip side lies h/2 beyond the last point and velocity_gradient differentiates
   // through its mirror ghost. Hand-built grids default to outflow (no condition assumed:
-  // one-sided differences); a grid_window copies them, so differentiate only full grids.
+  // one-sided differences); a grid_window keeps them only on the sides it reaches.
   std::array<SideType, 6> side{SideType::outflow, SideType::outflow, SideType::outflow,
                                SideType::outflow, SideType::outflow, SideType::outflow};
 

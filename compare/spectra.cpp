@@ -258,6 +258,9 @@ GridWindow grid_window(const SampleGrid& grid, const std::vector<double>& box) {
     w.grid.n[a] = hi - lo + 1;
     w.grid.origin[a] = grid.origin[a] + lo * grid.h;
     w.grid.periodic[a] = false;
+    // An edge the window cuts is no wall: only a side it reaches keeps the case's type.
+    if (lo > 0) w.grid.side[2 * a] = SideType::outflow;
+    if (hi < grid.n[a] - 1) w.grid.side[2 * a + 1] = SideType::outflow;
   }
   return w;
 }

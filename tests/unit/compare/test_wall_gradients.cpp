@@ -6,6 +6,7 @@
 #include <functional>
 #include <numbers>
 
+#include "compare/spectra.hpp"
 #include "compare/vorticity.hpp"
 
 using namespace mpapic;
@@ -174,4 +175,25 @@ TEST(WallGradients, NoSlipWallKeepsTheOneSidedStencil) {
   EXPECT_NEAR(std::log2(k16 / k32), 2.0, 0.1);
   EXPECT_NEAR(std::log2(o16 / o32), 1.0, 0.1);
   EXPECT_LT(std::abs(k16), 0.2 * std::abs(o16));
+}
+
+// A window's cut edge is interior flow, not a wall: a shear u(y) differentiated inside a
+// window that ends mid-channel must not be mirrored there (an even ghost at the cut halves
+// du/dy there: error ~1.5 against the one-sided stencil's ~0.04), while a side the window
+// reaches keeps its free-slip ghost.
+TEST(WallGradients, AWindowKeepsOnlyTheWallsItReaches) {
+  const SampleGrid g = case_grid(2, {1, 1, 1}, {16, 16, 1}, {P, P, F, F, P, P});
+  const GridWindow w = grid_window(g, {0.0, 1.0, 0.0, 0.5});
+  EXPECT_EQ(w.grid.side[2], SideType::free_slip);  // y_min reached
+  EXPECT_EQ(w.grid.side[3], SideType::outflow);    // y = 0.5: a cut
+  // u = cos(pi y): even about y = 0 (its free-slip mirror), du/dy = -pi sin(pi y).
+  std::vector<double> v(3 * w.grid.size(), 0.0);
+  std::vector<std::uint8_t> valid(w.grid.size(), 1);
+  for (int j = 0; j < w.grid.n[1]; ++j)
+    for (int i = 0; i < w.grid.n[0]; ++i) v[3 * w.grid.index(i, j, 0)] = std::cos(pi * w.grid.point(w.grid.index(i, j, 0))[1]);
+  const auto grad = velocity_gradient(w.grid, v, valid);
+  for (int j : {0, w.grid.n[1] - 1}) {
+    const double y = w.grid.point(w.grid.index(0, j, 0))[1];
+    EXPECT_NEAR(grad[9 * w.grid.index(3, j, 0) + 1], -pi * std::sin(pi * y), 0.1) << "row " << j;
+  }
 }
