@@ -11,7 +11,18 @@ linear trend removed, a Kaiser window with beta 14 (side lobes below 1e-13 of th
 the shedding line's leakage stays under OpenFOAM's floor), one periodogram,
 sum PSD df = variance), summarised above the third harmonic: the median and the mean PSD
 over 3.5 f_L <= f <= --psd-fmax (f_L = 1 / the zero-crossing period), and the median in
-octave bands from there (`lift_psd`).
+octave bands from there (`lift_psd`), and the median over the top half of the band below the
+Nyquist frequency (a per-step white noise stays flat to it; a noise correlated over several
+steps falls off).
+
+Whether the noise is per-step, an odd-even (period-2) mode or correlated over several steps:
+the lag-1 autocorrelation of the raw c_L high-passed above f_c = 3.5 f_L + 5 df (df = 1 / the
+window; the 5 bins clear the Kaiser main lobe of the third harmonic), per step, not per time
+(`lag1_autocorrelation`): the spectrum of the samples as a sequence (mean and trend removed,
+the same Kaiser window) with the bins below f_c dropped, sum P_k cos(2 pi k / n) / sum P_k.
+White noise gives the band's own value (printed beside it, near -f_c / f_Nyquist), a
+period-2 mode -1, a differenced white measurement noise (dM / dt of a noisy M) -0.5, a noise
+correlated over several steps a positive value.
 
 usage: force_summary.py RUN/forces.csv [--obstacle cylinder] [--from 4] [--to T] [--window 0.02]
        [--length 0.1] [--velocity 1.0] [--force shared|surface|cv] [--psd-fmax 100]
@@ -65,6 +76,26 @@ def lift_psd(t, y):
     return np.fft.rfftfreq(n, dt), psd
 
 
+def lag1_autocorrelation(y, k_cut):
+    """(rho_1, rho_1 of white noise in the same band) of the sequence y (index = step) keeping
+    only the Fourier bins k >= k_cut of the n-point sequence (mean and linear trend removed,
+    Kaiser window beta 14): the one-sided power P_k weighs cos(2 pi k / n)."""
+    n = len(y)
+    i = np.arange(n)
+    yd = y - np.polyval(np.polyfit(i, y, 1), i)
+    p = np.abs(np.fft.rfft(yd * np.kaiser(n, KAISER_BETA))) ** 2
+    k = np.arange(len(p))
+    wt = np.where((k == 0) | (2 * k == n), 1.0, 2.0) * (k >= k_cut)
+    c = np.cos(2 * np.pi * k / n)
+    return np.sum(wt * p * c) / np.sum(wt * p), np.sum(wt * c) / np.sum(wt)
+
+
+def lag1_cut(n, t0, t1, f_lift):
+    """The first bin the autocorrelation keeps: 3.5 f_L + 5 df, df = 1 / (t1 - t0), as an index of
+    the n-point sequence."""
+    return int(np.ceil((3.5 * f_lift + 5.0 / (t1 - t0)) * (t1 - t0) * n / (n - 1)))
+
+
 def psd_summary(f, psd, f_lift, f_max):
     """Lines: the PSD above the third harmonic, 3.5 f_L <= f <= f_max, and by octave bands."""
     lo = 3.5 * f_lift
@@ -81,6 +112,8 @@ def psd_summary(f, psd, f_lift, f_max):
         if m.any():
             lines.append("c_L PSD band  f %8.4g..%-8.4g (%5.3g..%-5.3g f_L): median %.3e" % (a, b, a / f_lift, b / f_lift, np.median(psd[m])))
         a = b
+    top = f >= f[-1] / 2
+    lines.append("c_L PSD top half f %.4g..%.4g (to Nyquist), %d bins: median %.3e" % (f[-1] / 2, f[-1], top.sum(), np.median(psd[top])))
     return lines
 
 
@@ -108,6 +141,31 @@ def self_test():
     ok = abs(ratio - 1) < 0.1 and leak < 1e-13
     print("white noise: band mean PSD / (2 s^2 dt) = %.3f (want 1 +- 0.1)" % ratio)
     print("clean shedding: band median PSD %.2e (want < 1e-13)" % leak)
+    # The lag-1 autocorrelation of the high-passed noise under a shedding signal 100 times its
+    # amplitude (with a third harmonic), one time unit at APIC's rate: white noise must give the
+    # band's white value, a period-2 mode (+-s every other step) -1, an AR(1) noise with
+    # phi = 0.6 its spectrum's value sum S_k cos / sum S_k, S_k = 1 / |1 - phi e^(-i w_k)|^2, and
+    # a differenced white noise -0.5 (each within 0.05).
+    t3 = np.arange(3, 4, 0.00227)
+    n3 = len(t3)
+    shed = np.sin(2 * np.pi * f_l * t3 + 0.3) + 0.03 * np.sin(2 * np.pi * 3 * f_l * t3 + 1.0)
+    kc = lag1_cut(n3, t3[0], t3[-1], f_l)
+    e = sigma * rng.standard_normal(n3 + 1)
+    ar = np.zeros(n3)
+    for i in range(1, n3):
+        ar[i] = 0.6 * ar[i - 1] + e[i]
+    k = np.arange(n3 // 2 + 1)
+    wk = np.where((k == 0) | (2 * k == n3), 1.0, 2.0) * (k >= kc)
+    s_ar = 1.0 / np.abs(1 - 0.6 * np.exp(-2j * np.pi * k / n3)) ** 2
+    want_ar = np.sum(wk * s_ar * np.cos(2 * np.pi * k / n3)) / np.sum(wk * s_ar)
+    cases = [("white", e[1:], None), ("period-2", sigma * (-1.0) ** np.arange(n3), -1.0),
+             ("AR(1) 0.6", ar, want_ar), ("differenced white", np.diff(e), -0.5)]
+    for name, noise, want in cases:
+        r1, white = lag1_autocorrelation(shed + noise, kc)
+        want = white if want is None else want
+        good = abs(r1 - want) < 0.05
+        ok = ok and good
+        print("lag-1 autocorrelation, %s noise: %.3f (want %.3f +- 0.05)%s" % (name, r1, want, "" if good else "  FAILED"))
     print("self-test", "passed" if ok else "FAILED")
     return 0 if ok else 1
 
@@ -141,7 +199,7 @@ def main():
     # Strouhal: mean period between upward zero crossings of the filtered lift (minus its mean).
     s = clm - clm.mean()
     up = [tm[i] + (tm[i + 1] - tm[i]) * (-s[i]) / (s[i + 1] - s[i]) for i in range(len(s) - 1) if s[i] < 0 <= s[i + 1]]
-    period = np.diff(up).mean() if len(up) > 2 else float("nan")
+    period = np.diff(up).mean() if len(up) >= 2 else float("nan")  # one period is enough for f_L
     st = a.length / (a.velocity * period)
     print("samples %d, t in [%.3f, %.3f], %d lift periods" % (m.sum(), tm[0], tm[-1], max(len(up) - 1, 0)))
     print("St            %.4f" % st)
@@ -154,6 +212,10 @@ def main():
           % (m.sum(), (tm[-1] - tm[0]) / (m.sum() - 1), f[1] - f[0], f[-1], KAISER_BETA))
     if np.isfinite(period):
         print("\n".join(psd_summary(f, psd, 1.0 / period, a.psd_fmax)))
+        kc = lag1_cut(m.sum(), tm[0], tm[-1], 1.0 / period)
+        r1, white = lag1_autocorrelation(cl[m], kc)
+        print("c_L lag-1 autocorrelation (per step, above %.4g): %.3f   (white noise in that band: %.3f)"
+              % (kc / (tm[-1] - tm[0]) * (m.sum() - 1) / m.sum(), r1, white))
 
 
 if __name__ == "__main__":
