@@ -85,10 +85,13 @@ StepReport Simulation<Dim>::advance(double dt) {
   return report;
 }
 
-// One transport-projection pass of length h_t: P2G, body force, exchange, viscosity,
-// projection (and with `reflect` the reflection 2 P u* - u* the particles then carry),
-// G2P, advection, boundary fix-up. Forces and pressure are added to `report` as impulses
-// over the full step dt.
+// One transport-projection pass of length h_t: G2P, advection and boundary fix-up over
+// h_t (the transport the last pass left pending), P2G, body force, exchange, viscosity,
+// projection (and with `reflect` the reflection 2 P u* - u* the particles carry next).
+// The transport opens the pass rather than closing the previous one, so every increment
+// the projection removes was made over this pass's h_t: the pressure phi / h_t and the
+// control volume's momentum change are rates of one interval even when dt changes.
+// Forces and pressure are added to `report` as impulses over the full step dt.
 template <int Dim>
 void Simulation<Dim>::substep(double h_t, bool reflect, double dt, StepReport& report) {
   const bool exchange = case_.micropolar.nu_t > 0;  // nu_t = 0: plain APIC, bit for bit
@@ -98,6 +101,16 @@ void Simulation<Dim>::substep(double h_t, bool reflect, double dt, StepReport& r
   StepReport part;
   part.force.assign(case_.obstacles.size(), Vec3d{0, 0, 0});
 
+  if (transport_pending_) {
+    // After a reflection the reflected field is carried (G2P of v_), the projected one carries.
+    move_particles(h_t, reflected_ ? &divergence_free_ : nullptr);
+    if (reflected_) v_ = divergence_free_;  // P2G extrapolates unreached faces from v_
+    reflected_ = false;
+    transport_pending_ = false;
+    record(Phase::advection, energy);
+    seed_inflow();
+    record(Phase::boundary, energy);
+  }
   if (exchange && on_particles) exchange_particles(h_t);  // the seed's form, before P2G
   transfer_to_grid();
   record(Phase::transfer, energy);
@@ -119,9 +132,9 @@ void Simulation<Dim>::substep(double h_t, bool reflect, double dt, StepReport& r
   project(h_t, part);
   // The projection's impulse phi, applied once more by the reflection.
   const double weight = (reflect ? 2.0 : 1.0) * h_t / dt;
-  FaceVelocity<Dim> divergence_free;
   if (reflect) {
-    divergence_free = v_;
+    divergence_free_ = v_;
+    reflected_ = true;
     for (int a = 0; a < Dim; ++a)
       for (std::size_t l = 0; l < v_[a].size(); ++l) v_[a].data[l] = 2 * v_[a].data[l] - before_projection[a].data[l];
   }
@@ -141,13 +154,7 @@ void Simulation<Dim>::substep(double h_t, bool reflect, double dt, StepReport& r
     budget_.microrotation = microrotation_energy();
   }
 
-  // G2P, advection and the boundary fix-up in one pass over the particles; after a
-  // reflection the reflected field is carried (G2P of v_) and the projected one carries.
-  move_particles(h_t, reflect ? &divergence_free : nullptr);
-  if (reflect) v_ = divergence_free;
-  record(Phase::advection, energy);
-  seed_inflow();
-  record(Phase::boundary, energy);
+  transport_pending_ = true;  // the next pass opens with it, over its own h_t
   time_ += h_t;
   if (last) ++step_;
 }

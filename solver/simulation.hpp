@@ -66,9 +66,11 @@ class Simulation {
 
   // dt from CFL and max_dt, shortened to land exactly on `next_output`.
   double choose_dt(double next_output) const;
-  // One full step: P2G, body force, exchange, viscosity, projection, G2P, advection,
-  // boundary fix-up; with apic.splitting = reflection twice over dt/2, the first
-  // projection followed by a reflection. Throws BlowUp.
+  // One full step: G2P, advection and boundary fix-up over dt (the transport the last
+  // step left pending; none on the first), P2G, body force, exchange, viscosity,
+  // projection; with apic.splitting = reflection twice over dt/2, the first projection
+  // followed by a reflection. After it the grid holds the step's end and the particles
+  // wait to be moved by the next step's dt. Throws BlowUp.
   StepReport advance(double dt);
 
   // The phases, public so tests can run a step with one of them left out.
@@ -194,6 +196,11 @@ class Simulation {
   double time_ = 0;
   long step_ = 0;
   double energy_end_ = 0;  // grid energy at the end of the previous step (after projection)
+  // The particles' G2P + advection of the last pass waits for the next pass's h_t
+  // (substep); after a reflection they carry v_ (reflected) in divergence_free_.
+  bool transport_pending_ = false;
+  bool reflected_ = false;
+  FaceVelocity<Dim> divergence_free_;
   StepReport* current_ = nullptr;
   SourceField velocity_source_, rotation_source_;  // set_body_force
   std::chrono::steady_clock::time_point mark_;

@@ -3,7 +3,8 @@
 // from the case: the particles in their order (sums run in particle order), the grid
 // fields (P2G leaves unreached faces to extrapolation from them), the pressure and the
 // projection's warm start (the CG stops at a tolerance, so its start point shows in the
-// bits), the RNG (inflow reseeding), the P2G count (sorting cadence), the energy budget.
+// bits), the RNG (inflow reseeding), the P2G count (sorting cadence), the energy budget,
+// and whether the particles' transport is still to come (it opens the next step).
 #include <algorithm>
 #include <random>
 #include <sstream>
@@ -60,6 +61,7 @@ void Simulation<Dim>::save_state(Checkpoint& c) const {
   c.arrays["scalars"] = {time_, energy_end_, speed2_max_};
   c.integers["step"] = {step_};
   c.integers["p2g_calls"] = {p2g_calls_};
+  c.integers["transport_pending"] = {transport_pending_ ? 1 : 0};
   c.integers["dimension"] = {Dim};
   std::ostringstream rng;
   rng << rng_.engine();
@@ -112,6 +114,10 @@ void Simulation<Dim>::restore_state(const Checkpoint& c) {
   speed2_max_ = s[2];
   step_ = integer_of(c, "step");
   p2g_calls_ = integer_of(c, "p2g_calls");
+  // Checkpoints from before the transport opened the pass hold particles already moved.
+  const auto pending = c.integers.find("transport_pending");
+  transport_pending_ = pending != c.integers.end() && !pending->second.empty() && pending->second[0] != 0;
+  reflected_ = false;
   rng_.engine() = engine;
 }
 

@@ -438,6 +438,7 @@ TEST(CoupledEnergy, SimulationExchangePhaseMatchesPrediction) {
     const double h2 = s.grid().h * s.grid().h;
     for (int n = 0; n < 6; ++n) {
       s.advance(0.01);
+      s.transfer_to_particles();  // the G2P the next step would open with, without moving them
       s.transfer_to_grid();
       const Microrotation<2> before = s.microrotation();
       const double e0 = s.kinetic_energy() + s.microrotation_energy();

@@ -116,13 +116,15 @@ TEST(PlainApic, NuTZeroIsBitwisePlainApic) {
       a.advance(dt);
       StepReport r;
       r.force.resize(0);
+      if (n > 0) {  // the transport the last step left, over this step's dt
+        b.transfer_to_particles();
+        b.advect(dt);
+        b.fix_boundaries();
+      }
       b.transfer_to_grid();
       b.apply_body_force(dt);
       b.apply_viscosity(dt, r);
       b.project(dt, r);
-      b.transfer_to_particles();
-      b.advect(dt);
-      b.fix_boundaries();
     }
     ASSERT_EQ(a.particles().size(), b.particles().size());
     EXPECT_EQ(0, std::memcmp(a.particles().data(), b.particles().data(), a.particles().size() * sizeof(Particle<2>)));
@@ -131,10 +133,11 @@ TEST(PlainApic, NuTZeroIsBitwisePlainApic) {
     const Case c2 = test_cases::taylor_green(2, 32, "eringen", 0.001, 1e-6, 1.0, 0.7, 0.5,
                                              {"micropolar.theta=3.0", std::string("micropolar.exchange_on=") + where,
                                               "apic.splitting=chorin"});
-    Simulation<2> d(c2);
-    d.advance(a.choose_dt(c.time.end));
-    Simulation<2> e(c);
-    e.advance(a.choose_dt(c.time.end));
+    Simulation<2> d(c2), e(c);
+    for (int n = 0; n < 2; ++n) {  // the second step's G2P hands the first's exchange to the particles
+      d.advance(a.choose_dt(c.time.end));
+      e.advance(a.choose_dt(c.time.end));
+    }
     EXPECT_NE(0, std::memcmp(d.particles().data(), e.particles().data(), d.particles().size() * sizeof(Particle<2>)));
   }
 }

@@ -6,6 +6,7 @@
 // tolerance from its start point).
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -133,6 +134,42 @@ TEST(Restart, TheCheckpointIntervalIsANonNegativeNumber) {
     } catch (const CaseError& e) {
       EXPECT_NE(std::string(e.what()).find("time.checkpoint_interval: expected a number >= 0"), std::string::npos)
           << e.what();
+    }
+  }
+}
+
+// The transport opens each step, so a step's projection removes only increments made over
+// its own dt and its pressure phi / dt is a rate of that dt. Halving dt mid-run must then
+// leave the drag alone. When the transport closed the previous step instead, the first
+// short step's projection divided the divergence of the previous full step's advection by
+// the short dt and its pressure force doubled (channel_2d: c_D 7.63 at the step halved to
+// land on t = 3.1, against 3.4 around it).
+TEST(StepTransport, AHalvedStepKeepsTheDrag) {
+  for (const char* splitting : {"chorin", "reflection"}) {
+    const Case c = small_channel({"micropolar.nu_t=0", std::string("apic.splitting=") + splitting});
+    Simulation<2> a(c), b(c);
+    double dt = 0;
+    while (a.time() < 0.5) {
+      dt = a.choose_dt(1.0);
+      a.advance(dt);
+      b.advance(dt);
+    }
+    const StepReport full = a.advance(dt);
+    const StepReport half_1 = b.advance(0.5 * dt);
+    const StepReport half_2 = b.advance(0.5 * dt);
+    const StepReport next = a.advance(dt);
+    for (int measure = 0; measure < 2; ++measure) {
+      auto drag = [&](const StepReport& r) { return (measure == 0 ? r.force : r.force_control_volume)[0][0]; };
+      const double f = drag(full), step_change = std::abs(drag(next) - f);
+      std::printf("%s %s: full step %.4f (next %.4f), halves %.4f %.4f\n", splitting, measure == 0 ? "surface" : "cv", f,
+                  drag(next), drag(half_1), drag(half_2));
+      // The surface force: within the step-to-step change plus 5 % (measured +5 %; +62 %
+      // chorin, +37 % reflection with the transport closing the step). The control volume
+      // also divides the transfers' per-step momentum jitter in the box by dt: +24 % / +16 %
+      // (before: +133 % / +77 %), so it gets 30 %.
+      const double allowed = measure == 0 ? step_change + 0.05 * std::abs(f) : 0.3 * std::abs(f);
+      for (const StepReport* r : {&half_1, &half_2})
+        EXPECT_NEAR(drag(*r), f, allowed) << splitting << (measure == 0 ? " surface" : " cv");
     }
   }
 }
