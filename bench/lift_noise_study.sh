@@ -8,7 +8,8 @@
 # the raw c_D std and the lag-1 autocorrelation of the raw c_L high-passed above 3.5 f_L
 # (scripts/force_summary.py: white noise gives the band's own value, printed beside it,
 # -0.02..-0.08; a period-2 odd-even mode -1; a differenced measurement noise -0.5; a noise
-# correlated over several steps > 0). Writes OUT/table.md.
+# correlated over several steps > 0), and the other force's PSD median and lag-1.
+# Writes OUT/table.md.
 # Cost (t = 0..4, 1 thread): ~110 s CPU x ppc / 4 x 1 / cfl; reflection twice Chorin's;
 # fine (880 x 164) ~8 times the base.
 # Usage: bench/lift_noise_study.sh OUT [VARIANT ...]   (default: all, in the order below)
@@ -21,6 +22,7 @@ MPAPIC=$(realpath -m "${MPAPIC:-build/apps/mpapic}")
 END=${END:-4}
 FROM=${FROM:-3}
 FORCE=${FORCE:-cv}
+OTHER=$([ "$FORCE" = cv ] && echo surface || echo cv)
 CASE=cases/channel_2d.toml
 export OMP_NUM_THREADS=1
 mkdir -p "$OUT"
@@ -36,12 +38,14 @@ VARIANTS=(
   "incremental|apic.splitting=incremental"
   "reflection|apic.splitting=reflection"
   "base|"
-  "tol1e-12|pressure.tolerance=1e-12"
-  "voxels|pressure.solids=voxels"
   "seed2|apic.seed=2"
+  "out1|time.output_interval=1"
+  "ppc16out1|apic.particles_per_cell=16 time.output_interval=1"
+  "voxels|pressure.solids=voxels"
+  "tol1e-12|pressure.tolerance=1e-12"
   "fine|domain.cells=[880,164]"
   "rk3|apic.advection=rk3"
-  "out1|time.output_interval=1"
+  "cfl2|time.cfl=2"
 )
 want=("$@")
 selected() {
@@ -70,8 +74,8 @@ fi
 {
   echo "channel_2d, nu_t = 0, t = 0..$END, $FORCE force, c_L over t = $FROM..$END"
   echo
-  echo "| variant | overrides | steps | CPU s | load at end | c_L PSD median 3.5 f_L..100 | raw c_D std | lag-1 autocorr (c_L > 3.5 f_L) |"
-  echo "|---|---|---|---|---|---|---|---|"
+  echo "| variant | overrides | steps | CPU s | load at end | c_L PSD median 3.5 f_L..100 | raw c_D std | lag-1 autocorr (c_L > 3.5 f_L) | $OTHER force: PSD median, lag-1 |"
+  echo "|---|---|---|---|---|---|---|---|---|"
   for v in "${VARIANTS[@]}"; do
     name=${v%%|*}
     sets=${v#*|}
@@ -84,7 +88,10 @@ fi
     psd=$(echo "$s" | sed -n 's/^c_L PSD >3.5fL.*median \([^ ]*\) .*/\1/p')
     cdstd=$(echo "$s" | sed -n 's/^c_D mean.*raw std \([^,]*\),.*/\1/p')
     lag=$(echo "$s" | sed -n 's/^c_L lag-1 autocorrelation[^:]*: \([^ ]*\) .*band: \([^)]*\)).*/\1 (white \2)/p')
-    echo "| $name | ${sets:-shipped} | $steps | $cpu | ${load:-} | $psd | $cdstd | $lag |"
+    o=$(/usr/bin/python3 scripts/force_summary.py "$dir/forces.csv" --from "$FROM" --to "$END" --force "$OTHER")
+    opsd=$(echo "$o" | sed -n 's/^c_L PSD >3.5fL.*median \([^ ]*\) .*/\1/p')
+    olag=$(echo "$o" | sed -n 's/^c_L lag-1 autocorrelation[^:]*: \([^ ]*\) .*/\1/p')
+    echo "| $name | ${sets:-shipped} | $steps | $cpu | ${load:-} | $psd | $cdstd | $lag | $opsd, $olag |"
   done
 } > "$OUT/table.md"
 cat "$OUT/table.md"
