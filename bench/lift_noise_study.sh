@@ -46,6 +46,7 @@ VARIANTS=(
   "fine|domain.cells=[880,164]"
   "rk3|apic.advection=rk3"
   "cfl2|time.cfl=2"
+  "maxdt|time.max_dt=0.002"
 )
 want=("$@")
 selected() {
