@@ -440,6 +440,95 @@ struct WindowWeights {
   }
 };
 
+// Four particles side by side, lane l holding particle l (apic_transfer.md "Four particles
+// in lanes"): the kernel's 1-D tables of every axis and shift, each lane the bits of
+// KernelWeights for its particle. `inside`: every particle's cell has 1 <= c and c + 4 <= n
+// on every axis (WindowWeights' interior without its seam rows): no stencil node is
+// dropped or wrapped, so G2P is gather_whole's sums, lane by lane.
+template <int Dim, class K>
+struct FourWeights {
+  static constexpr int W = K::width;
+  Lanes4 w[Dim][2][W];  // N(u - first - o)
+  Lanes4 g[Dim][2][W];  // affine factor along the axis
+  Lanes4 first[Dim][2];  // first stencil node (an exact integer)
+  int cell[4][Dim];
+  bool inside = true;
+
+  FourWeights(const GridShape<Dim>& grid, double inv_h, const std::array<Lanes4, Dim>& x) {
+    for (int a = 0; a < Dim; ++a) {
+      const Lanes4 u0 = (x[a] - grid.origin[a]) * inv_h;
+      const Lanes4 c = floor_lanes(u0);
+      const auto ok = (c >= 1.0) & (c + 4.0 <= static_cast<double>(grid.n[a]));
+      inside &= (ok[0] & ok[1] & ok[2] & ok[3]) != 0;
+      for (int l = 0; l < 4; ++l) cell[l][a] = static_cast<int>(c[l]);
+      for (int s = 0; s < 2; ++s) {
+        const Lanes4 u = s ? u0 - 0.5 : u0;
+        const Lanes4 b = K::first(u);
+        const Lanes4 f = u - b;
+        Lanes4 dw[W];
+        K::weights(f, w[a][s], dw);
+        for (int o = 0; o < W; ++o)
+          g[a][s][o] = K::affine_from_gradient ? dw[o] * inv_h : w[a][s][o] * (static_cast<double>(o) - f) * (K::inverse_d * inv_h);
+        first[a][s] = b;
+      }
+    }
+  }
+
+  // Index of each lane's first stencil node in the array of `ch`.
+  void origins(const ChannelLayout<Dim>& ch, std::size_t (&o)[4]) const {
+    Lanes4 l = first[0][ch.shift[0]];
+    for (int a = 1; a < Dim; ++a) l += first[a][ch.shift[a]] * static_cast<double>(ch.stride[a]);
+    for (int k = 0; k < 4; ++k) o[k] = static_cast<std::size_t>(l[k]);
+  }
+
+  // G2P of one channel (value and affine vector per lane), in KernelWeights::gather_whole's
+  // order of sums: the same bits.
+  void gather(const ChannelLayout<Dim>& ch, const double* q, Lanes4& value, std::array<Lanes4, Dim>& c) const {
+    std::size_t o[4];
+    origins(ch, o);
+    const Lanes4* w0 = w[0][ch.shift[0]];
+    const Lanes4* g0 = g[0][ch.shift[0]];
+    const Lanes4* w1 = w[1][ch.shift[1]];
+    const Lanes4* g1 = g[1][ch.shift[1]];
+    auto plane_sums = [&](std::size_t plane, Lanes4& tw, Lanes4& tg0, Lanes4& tg1) {
+      tw = tg0 = tg1 = Lanes4{};
+      for (int oy = 0; oy < W; ++oy) {
+        const std::size_t row = plane + static_cast<std::size_t>(oy) * ch.stride[1];
+        Lanes4 sw{}, sg{};
+        for (int ox = 0; ox < W; ++ox) {
+          const std::size_t n = row + static_cast<std::size_t>(ox);
+          const Lanes4 qi{q[o[0] + n], q[o[1] + n], q[o[2] + n], q[o[3] + n]};
+          sw += w0[ox] * qi;
+          sg += g0[ox] * qi;
+        }
+        tw += w1[oy] * sw;
+        tg0 += w1[oy] * sg;
+        tg1 += g1[oy] * sw;
+      }
+    };
+    if constexpr (Dim == 2) {
+      Lanes4 v, c0, c1;
+      plane_sums(0, v, c0, c1);
+      value = v;
+      c = {c0, c1};
+    } else {
+      const Lanes4* w2 = w[2][ch.shift[2]];
+      const Lanes4* g2 = g[2][ch.shift[2]];
+      Lanes4 v{}, c0{}, c1{}, c2{};
+      for (int oz = 0; oz < W; ++oz) {
+        Lanes4 tw, tg0, tg1;
+        plane_sums(static_cast<std::size_t>(oz) * ch.stride[2], tw, tg0, tg1);
+        v += w2[oz] * tw;
+        c0 += w2[oz] * tg0;
+        c1 += w2[oz] * tg1;
+        c2 += g2[oz] * tw;
+      }
+      value = v;
+      c = {c0, c1, c2};
+    }
+  }
+};
+
 // Cells whose particles may see a sample inside a solid in some channel's stencil: G2P
 // takes the general path there. Built once per geometry (a superset: two cells of margin
 // on every side, enough for both kernels and both shifts).
@@ -734,6 +823,55 @@ class VelocitySampler {
     }
     if (!inside) return at_seam(x);
     return sum<false>(first, first, frac);
+  }
+
+  // at() of four positions side by side (lane l: position l), each lane the bits of at();
+  // false (u untouched) unless every lane is on the interior fast path.
+  MPAPIC_INLINE bool at(const std::array<Lanes4, Dim>& x, std::array<Lanes4, Dim>& u) const {
+    Lanes4 frac[2 * Dim], first[2 * Dim];
+    for (int k = 0; k < 2 * Dim; ++k) {
+      const int a = k / 2;
+      const Lanes4 v = (x[a] - g_.origin[a]) * inv_h_ - (k % 2 ? 0.5 : 0.0);
+      const Lanes4 b = floor_lanes(v);
+      const auto ok = (b >= 0.0) & (b <= last_[k]);
+      if ((ok[0] & ok[1] & ok[2] & ok[3]) == 0) return false;
+      frac[k] = v - b;
+      first[k] = b;
+    }
+    for (int c = 0; c < Dim; ++c) {
+      const ChannelLayout<Dim>& l = layout_[c];
+      const double* q = data_[c];
+      Lanes4 origin = first[l.shift[0]];
+      for (int a = 1; a < Dim; ++a) origin += first[2 * a + l.shift[a]] * static_cast<double>(l.stride[a]);
+      std::size_t o[4];
+      for (int k = 0; k < 4; ++k) o[k] = static_cast<std::size_t>(origin[k]);
+      auto node = [&](std::size_t n) { return Lanes4{q[o[0] + n], q[o[1] + n], q[o[2] + n], q[o[3] + n]}; };
+      const Lanes4 fx = frac[l.shift[0]], gx = 1.0 - fx;
+      auto row_sum = [&](std::size_t row) {
+        Lanes4 sw{};
+        sw += gx * node(row);
+        sw += fx * node(row + 1);
+        return sw;
+      };
+      const Lanes4 fy = frac[2 + l.shift[1]], gy = 1.0 - fy;
+      const std::size_t y1 = l.stride[1];
+      auto plane_sum = [&](std::size_t plane) {
+        Lanes4 t{};
+        t += gy * row_sum(plane);
+        t += fy * row_sum(plane + y1);
+        return t;
+      };
+      if constexpr (Dim == 2) {
+        u[c] = plane_sum(0);
+      } else {
+        const Lanes4 fz = frac[4 + l.shift[2]];
+        Lanes4 t{};
+        t += (1.0 - fz) * plane_sum(0);
+        t += fz * plane_sum(l.stride[2]);
+        u[c] = t;
+      }
+    }
+    return true;
   }
 
  private:

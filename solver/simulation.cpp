@@ -440,7 +440,17 @@ bool Simulation<Dim>::fix_particle(Particle<Dim>& p) const {
     }
   }
   p.x = position;
-  if (!cell_near_solid_.empty()) push_out_of_solid(p);
+  if (cell_near_solid_.empty()) return true;
+  // Only particles in cells within reach of a solid can be inside one (the distance is
+  // 1-Lipschitz and cell_near_solid_ marks cells whose centre lies within a cell diagonal;
+  // a particle on a cell boundary lies in both cells, so either floor may pick its cell).
+  const double inv_h = 1.0 / h;
+  std::size_t l = 0;
+  for (int a = Dim - 1; a >= 0; --a) {
+    const int c = std::clamp(floor_to_int((position[a] - grid_.origin[a]) * inv_h), 0, grid_.n[a] - 1);
+    l = l * static_cast<std::size_t>(grid_.n[a]) + static_cast<std::size_t>(c);
+  }
+  if (cell_near_solid_[l]) push_out_of_solid(p);
   return true;
 }
 
@@ -453,18 +463,11 @@ bool Simulation<Dim>::may_remove() const {
   return false;
 }
 
-// Solids: a particle inside one is pushed out along the distance gradient.
+// Solids: a particle inside one is pushed out along the distance gradient (fix_particle
+// calls it for particles in the cells near a solid).
 template <int Dim>
 void Simulation<Dim>::push_out_of_solid(Particle<Dim>& p) const {
   const double h = grid_.h;
-  // Only particles in cells within reach of a solid can be inside one (the distance is
-  // 1-Lipschitz and cell_near_solid_ marks cells whose centre lies within a cell diagonal).
-  std::size_t l = 0;
-  for (int a = Dim - 1; a >= 0; --a) {
-    const int c = std::clamp(static_cast<int>(std::floor((p.x[a] - grid_.origin[a]) / h)), 0, grid_.n[a] - 1);
-    l = l * static_cast<std::size_t>(grid_.n[a]) + static_cast<std::size_t>(c);
-  }
-  if (!cell_near_solid_[l]) return;
   const Vec3d x = to_vec3<Dim>(p.x);
   const double d = solid_distance(case_, x);
   if (d < 0) {  // pushed back out along the distance gradient
@@ -506,39 +509,41 @@ void Simulation<Dim>::particle_pass(double dt, const FaceVelocity<Dim>* carrier,
   const bool removal = boundary && may_remove();
   if (removal) keep_.assign(particles_.size(), 1);
   double speed2 = 0;
-  // Blocks of particles, each through for_each_in (kernels.hpp: AVX2 where the CPU has it).
+  // Blocks of particles, each through for_each_in (kernels.hpp: AVX2 where the CPU has it),
+  // four particles at a time in lanes where all four are in the interior (FourWeights,
+  // VelocitySampler::at on lanes: each lane the bits of the one-particle path).
   constexpr long block = 4096;
   const long blocks = (count + block - 1) / block;
 #pragma omp parallel for schedule(static) reduction(max : speed2)
   for (long bi = 0; bi < blocks; ++bi) {
-    auto particle = [&](std::size_t pi) MPAPIC_INLINE {
+    auto gather_one = [&](Particle<Dim>& p) MPAPIC_INLINE {
+      const WindowWeights<Dim, K> window(grid_, inv_h, p.x);
+      if (window.inside && !solid_reach_.at(window.cell)) {
+        if (window.wrapped)
+          for (int c = 0; c < ch.size(); ++c) window.template gather<true>(ch.layout[c], ch.data[c], p.q[c], p.c[c]);
+        else
+          for (int c = 0; c < ch.size(); ++c) window.template gather<false>(ch.layout[c], ch.data[c], p.q[c], p.c[c]);
+      } else {
+        const KernelWeights<Dim, K> k(grid_, inv_h, p.x);
+        grid_to_particle<Dim, K>(grid_, k, !k.cut && !solid_reach_.at(k.cell), ch, p);
+      }
+    };
+    // RK2 / RK3 in the carrier's linear interpolation, for one position or four in lanes.
+    auto advect = [&](auto& x, auto&& sample) MPAPIC_INLINE {
+      const auto k1 = sample(x);
+      auto y = x;
+      for (int a = 0; a < Dim; ++a) y[a] = x[a] + 0.5 * dt * k1[a];
+      const auto k2 = sample(y);
+      if (!rk3) {
+        for (int a = 0; a < Dim; ++a) x[a] += dt * k2[a];
+      } else {
+        for (int a = 0; a < Dim; ++a) y[a] = x[a] - dt * k1[a] + 2 * dt * k2[a];
+        const auto k3 = sample(y);
+        for (int a = 0; a < Dim; ++a) x[a] += dt / 6 * (k1[a] + 4.0 * k2[a] + k3[a]);
+      }
+    };
+    auto finish = [&](std::size_t pi) MPAPIC_INLINE {
       Particle<Dim>& p = particles_[pi];
-      if (g2p) {
-        const WindowWeights<Dim, K> window(grid_, inv_h, p.x);
-        if (window.inside && !solid_reach_.at(window.cell)) {
-          if (window.wrapped)
-            for (int c = 0; c < ch.size(); ++c) window.template gather<true>(ch.layout[c], ch.data[c], p.q[c], p.c[c]);
-          else
-            for (int c = 0; c < ch.size(); ++c) window.template gather<false>(ch.layout[c], ch.data[c], p.q[c], p.c[c]);
-        } else {
-          const KernelWeights<Dim, K> k(grid_, inv_h, p.x);
-          grid_to_particle<Dim, K>(grid_, k, !k.cut && !solid_reach_.at(k.cell), ch, p);
-        }
-      }
-      if (carrier) {
-        auto& x = p.x;
-        const auto k1 = carried.at(x);
-        std::array<double, Dim> y;
-        for (int a = 0; a < Dim; ++a) y[a] = x[a] + 0.5 * dt * k1[a];
-        const auto k2 = carried.at(y);
-        if (!rk3) {
-          for (int a = 0; a < Dim; ++a) x[a] += dt * k2[a];
-        } else {
-          for (int a = 0; a < Dim; ++a) y[a] = x[a] - dt * k1[a] + 2 * dt * k2[a];
-          const auto k3 = carried.at(y);
-          for (int a = 0; a < Dim; ++a) x[a] += dt / 6 * (k1[a] + 4 * k2[a] + k3[a]);
-        }
-      }
       if (boundary && !fix_particle(p)) {  // false only where `removal`
         keep_[pi] = 0;
         return;
@@ -547,7 +552,56 @@ void Simulation<Dim>::particle_pass(double dt, const FaceVelocity<Dim>* carrier,
       for (int a = 0; a < Dim; ++a) s += p.q[a] * p.q[a];
       speed2 = std::max(speed2, s);
     };
-    for_each_in(static_cast<std::size_t>(bi * block), static_cast<std::size_t>(std::min(count, (bi + 1) * block)), particle);
+    auto particle = [&](std::size_t pi) MPAPIC_INLINE {
+      Particle<Dim>& p = particles_[pi];
+      if (g2p) gather_one(p);
+      if (carrier) advect(p.x, [&](const std::array<double, Dim>& y) MPAPIC_INLINE { return carried.at(y); });
+      finish(pi);
+    };
+    auto four = [&](std::size_t pi) MPAPIC_INLINE {
+      Particle<Dim>* p[4] = {&particles_[pi], &particles_[pi + 1], &particles_[pi + 2], &particles_[pi + 3]};
+      std::array<Lanes4, Dim> x;
+      for (int a = 0; a < Dim; ++a) x[a] = Lanes4{p[0]->x[a], p[1]->x[a], p[2]->x[a], p[3]->x[a]};
+      if (g2p) {
+        const FourWeights<Dim, K> k(grid_, inv_h, x);
+        bool lanes = k.inside;
+        for (int l = 0; l < 4; ++l) lanes = lanes && !solid_reach_.at(k.cell[l]);
+        if (lanes) {
+          for (int c = 0; c < ch.size(); ++c) {
+            Lanes4 value;
+            std::array<Lanes4, Dim> affine;
+            k.gather(ch.layout[c], ch.data[c], value, affine);
+            for (int l = 0; l < 4; ++l) {
+              p[l]->q[c] = value[l];
+              for (int a = 0; a < Dim; ++a) p[l]->c[c][a] = affine[a][l];
+            }
+          }
+        } else {
+          for (int l = 0; l < 4; ++l) gather_one(*p[l]);
+        }
+      }
+      if (carrier) {
+        advect(x, [&](const std::array<Lanes4, Dim>& y) MPAPIC_INLINE {
+          std::array<Lanes4, Dim> u;
+          if (!carried.at(y, u))
+            for (int l = 0; l < 4; ++l) {
+              std::array<double, Dim> yl;
+              for (int a = 0; a < Dim; ++a) yl[a] = y[a][l];
+              const auto ul = carried.at(yl);
+              for (int a = 0; a < Dim; ++a) u[a][l] = ul[a];
+            }
+          return u;
+        });
+        for (int l = 0; l < 4; ++l)
+          for (int a = 0; a < Dim; ++a) p[l]->x[a] = x[a][l];
+      }
+      for (int l = 0; l < 4; ++l) finish(pi + static_cast<std::size_t>(l));
+    };
+    const auto begin = static_cast<std::size_t>(bi * block), end = static_cast<std::size_t>(std::min(count, (bi + 1) * block));
+    const std::size_t quads = (end - begin) / 4;
+    auto quad = [&](std::size_t k) MPAPIC_INLINE { four(begin + 4 * k); };
+    for_each_in(0, quads, quad);
+    for_each_in(begin + 4 * quads, end, particle);
   }
   if (removal) remove_flagged();
   // The maximum holds for the particles as they are now only after G2P and removal.

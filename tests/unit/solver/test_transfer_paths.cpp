@@ -2,7 +2,8 @@
 // (solver/apic_transfer.md "Window rows"): P2G through WindowWeights adds the same bits as
 // KernelWeights, G2P agrees to round-off, and the advection's VelocitySampler gives the
 // bits of KernelWeights::value_whole, also for particles on a periodic seam (rows wrapped
-// along y and z) and next to a wall.
+// along y and z) and next to a wall. Four particles in lanes (FourWeights, the sampler on
+// lanes) give each particle the bits of the one-particle formulas.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -157,6 +158,58 @@ void check_velocity_sampler_bits() {
   EXPECT_GT(seam_samples, 0);
 }
 
+// Four particles in lanes: each lane's G2P is the bits of gather_whole for its particle, and
+// the sampler on lanes the bits of at() (or refuses, when a lane leaves the interior). A
+// lane reading another particle's node or a wrong axis fails the bitwise comparison.
+template <int Dim, class K>
+void check_four_lanes_bits() {
+  const auto g = mixed_box<Dim>(12);  // 3D too: an interior big enough for four lanes
+  const auto fields = channel_fields<Dim>(g);
+  std::array<const StaggeredField<Dim>*, Dim> vp;
+  for (int a = 0; a < Dim; ++a) vp[a] = &fields[a];
+  const VelocitySampler<Dim> sampler(g, vp);
+  const double inv_h = 1.0 / g.h;
+  const auto xs = positions<Dim>(g);
+  int interior = 0, sampled = 0;
+  // Particles taken 4 apart so that one group mixes cells (and neighbours of sides).
+  for (std::size_t i = 0; i + 12 <= xs.size(); i += 5) {
+    const std::array<std::size_t, 4> pick{i, i + 4, i + 8, i + 12 - 1};
+    std::array<Lanes4, Dim> x;
+    for (int a = 0; a < Dim; ++a) x[a] = Lanes4{xs[pick[0]][a], xs[pick[1]][a], xs[pick[2]][a], xs[pick[3]][a]};
+    const FourWeights<Dim, K> four(g, inv_h, x);
+    bool whole = true;
+    for (int l = 0; l < 4; ++l) whole = whole && !KernelWeights<Dim, K>(g, inv_h, xs[pick[l]]).cut;
+    if (four.inside) {
+      ASSERT_TRUE(whole) << "lanes called interior where a stencil is cut";
+      ++interior;
+      for (const auto& f : fields) {
+        const auto layout = ChannelLayout<Dim>::of(f);
+        Lanes4 value;
+        std::array<Lanes4, Dim> affine;
+        four.gather(layout, f.data.data(), value, affine);
+        for (int l = 0; l < 4; ++l) {
+          const KernelWeights<Dim, K> k(g, inv_h, xs[pick[l]]);
+          for (int a = 0; a < Dim; ++a) ASSERT_EQ(four.cell[l][a], k.cell[a]);
+          double v;
+          std::array<double, Dim> c;
+          k.gather_whole(layout, f.data.data(), v, c);
+          ASSERT_EQ(value[l], v) << "lane " << l;
+          for (int a = 0; a < Dim; ++a) ASSERT_EQ(affine[a][l], c[a]) << "lane " << l << " axis " << a;
+        }
+      }
+    }
+    std::array<Lanes4, Dim> u;
+    if (!sampler.at(x, u)) continue;
+    ++sampled;
+    for (int l = 0; l < 4; ++l) {
+      const auto ul = sampler.at(xs[pick[l]]);
+      for (int a = 0; a < Dim; ++a) ASSERT_EQ(u[a][l], ul[a]) << "lane " << l << " component " << a;
+    }
+  }
+  EXPECT_GT(interior, 10);
+  EXPECT_GT(sampled, 10);
+}
+
 TEST(TransferPaths, WindowScatterAddsTheBitsOfKernelWeights2D) { check_scatter_bits<2>(); }
 TEST(TransferPaths, WindowScatterAddsTheBitsOfKernelWeights3D) { check_scatter_bits<3>(); }
 TEST(TransferPaths, WindowGatherMatchesGatherWholeQuadratic2D) { check_gather_round_off<2, QuadraticKernel>(); }
@@ -164,6 +217,9 @@ TEST(TransferPaths, WindowGatherMatchesGatherWholeLinear3D) { check_gather_round
 TEST(TransferPaths, WindowGatherMatchesGatherWholeQuadratic3D) { check_gather_round_off<3, QuadraticKernel>(); }
 TEST(TransferPaths, VelocitySamplerGivesTheBitsOfTheLinearStencil2D) { check_velocity_sampler_bits<2>(); }
 TEST(TransferPaths, VelocitySamplerGivesTheBitsOfTheLinearStencil3D) { check_velocity_sampler_bits<3>(); }
+TEST(TransferPaths, FourLanesGiveEachParticleItsBitsQuadratic2D) { check_four_lanes_bits<2, QuadraticKernel>(); }
+TEST(TransferPaths, FourLanesGiveEachParticleItsBitsLinear2D) { check_four_lanes_bits<2, LinearKernel>(); }
+TEST(TransferPaths, FourLanesGiveEachParticleItsBitsQuadratic3D) { check_four_lanes_bits<3, QuadraticKernel>(); }
 
 }  // namespace
 }  // namespace mpapic
