@@ -444,12 +444,12 @@ struct WindowWeights {
 // in lanes"): the kernel's 1-D tables of every axis and shift, each lane the bits of
 // KernelWeights for its particle. `inside`: every particle's cell has 1 <= c and c + 4 <= n
 // on every axis (WindowWeights' interior without its seam rows): no stencil node is
-// dropped or wrapped, so G2P is gather_whole's sums, lane by lane.
-template <int Dim, class K>
+// dropped or wrapped, so G2P is gather_whole's sums and P2G WindowWeights' rows, lane by lane.
+template <int Dim, class K, bool Affine = true>
 struct FourWeights {
   static constexpr int W = K::width;
   Lanes4 w[Dim][2][W];  // N(u - first - o)
-  Lanes4 g[Dim][2][W];  // affine factor along the axis
+  Lanes4 t[Dim][2][W];  // Affine: the affine factor along the axis (G2P); else x_i - x_p (P2G)
   Lanes4 first[Dim][2];  // first stencil node (an exact integer)
   int cell[4][Dim];
   bool inside = true;
@@ -467,8 +467,12 @@ struct FourWeights {
         const Lanes4 f = u - b;
         Lanes4 dw[W];
         K::weights(f, w[a][s], dw);
-        for (int o = 0; o < W; ++o)
-          g[a][s][o] = K::affine_from_gradient ? dw[o] * inv_h : w[a][s][o] * (static_cast<double>(o) - f) * (K::inverse_d * inv_h);
+        for (int o = 0; o < W; ++o) {
+          if constexpr (Affine)
+            t[a][s][o] = K::affine_from_gradient ? dw[o] * inv_h : w[a][s][o] * (static_cast<double>(o) - f) * (K::inverse_d * inv_h);
+          else
+            t[a][s][o] = (static_cast<double>(o) - f) * grid.h;
+        }
         first[a][s] = b;
       }
     }
@@ -484,12 +488,13 @@ struct FourWeights {
   // G2P of one channel (value and affine vector per lane), in KernelWeights::gather_whole's
   // order of sums: the same bits.
   void gather(const ChannelLayout<Dim>& ch, const double* q, Lanes4& value, std::array<Lanes4, Dim>& c) const {
+    static_assert(Affine, "gather reads the affine factors");
     std::size_t o[4];
     origins(ch, o);
     const Lanes4* w0 = w[0][ch.shift[0]];
-    const Lanes4* g0 = g[0][ch.shift[0]];
+    const Lanes4* g0 = t[0][ch.shift[0]];
     const Lanes4* w1 = w[1][ch.shift[1]];
-    const Lanes4* g1 = g[1][ch.shift[1]];
+    const Lanes4* g1 = t[1][ch.shift[1]];
     auto plane_sums = [&](std::size_t plane, Lanes4& tw, Lanes4& tg0, Lanes4& tg1) {
       tw = tg0 = tg1 = Lanes4{};
       for (int oy = 0; oy < W; ++oy) {
@@ -513,7 +518,7 @@ struct FourWeights {
       c = {c0, c1};
     } else {
       const Lanes4* w2 = w[2][ch.shift[2]];
-      const Lanes4* g2 = g[2][ch.shift[2]];
+      const Lanes4* g2 = t[2][ch.shift[2]];
       Lanes4 v{}, c0{}, c1{}, c2{};
       for (int oz = 0; oz < W; ++oz) {
         Lanes4 tw, tg0, tg1;
@@ -526,6 +531,52 @@ struct FourWeights {
       value = v;
       c = {c0, c1, c2};
     }
+  }
+
+  // The x tables of shift s as one row per lane: nodes 0 .. W-1, then 0 (WindowWeights::wx / tx).
+  void x_rows(int s, Lanes4 (&wx)[4], Lanes4 (&tx)[4]) const {
+    transpose(w[0][s][0], w[0][s][1], W > 2 ? w[0][s][W - 1] : Lanes4{}, Lanes4{}, wx);
+    transpose(t[0][s][0], t[0][s][1], W > 2 ? t[0][s][W - 1] : Lanes4{}, Lanes4{}, tx);
+  }
+
+  // P2G of one channel for the particle in lane l, WindowWeights::scatter<false>'s operations
+  // on the same values (so KernelWeights::scatter's bits); wx, tx: x_rows of the channel's shift.
+  void scatter(const ChannelLayout<Dim>& ch, int l, const Lanes4& wx, const Lanes4& tx, double qp,
+               const std::array<double, Dim>& cp, double* f, double* m) const {
+    static_assert(!Affine, "scatter reads the offsets");
+    const Lanes4* w1 = w[1][ch.shift[1]];
+    const Lanes4* t1 = t[1][ch.shift[1]];
+    std::size_t o = static_cast<std::size_t>(first[0][ch.shift[0]][l]);
+    for (int a = 1; a < Dim; ++a) o += static_cast<std::size_t>(first[a][ch.shift[a]][l]) * ch.stride[a];
+    const Lanes4 c0dx = cp[0] * tx;
+    auto row_of = [&](std::size_t r, double wyz, double a) {
+      const Lanes4 wt = wx * wyz;
+      store_lanes(m + r, load_lanes(m + r) + wt);
+      store_lanes(f + r, load_lanes(f + r) + wt * (a + c0dx));
+    };
+    if constexpr (Dim == 2) {
+      for (int oy = 0; oy < W; ++oy) row_of(o + static_cast<std::size_t>(oy) * ch.stride[1], w1[oy][l], qp + cp[1] * t1[oy][l]);
+    } else {
+      const Lanes4* w2 = w[2][ch.shift[2]];
+      const Lanes4* t2 = t[2][ch.shift[2]];
+      for (int oz = 0; oz < W; ++oz) {
+        const std::size_t plane = o + static_cast<std::size_t>(oz) * ch.stride[2];
+        const double az = qp + cp[2] * t2[oz][l], wz = w2[oz][l];
+        for (int oy = 0; oy < W; ++oy)
+          row_of(plane + static_cast<std::size_t>(oy) * ch.stride[1], w1[oy][l] * wz, az + cp[1] * t1[oy][l]);
+      }
+    }
+  }
+
+ private:
+  // rows[l] = {a[l], b[l], c[l], d[l]}.
+  static void transpose(const Lanes4& a, const Lanes4& b, const Lanes4& c, const Lanes4& d, Lanes4 (&rows)[4]) {
+    const Lanes4 ab0 = __builtin_shuffle(a, b, MaskLanes4{0, 4, 2, 6}), ab1 = __builtin_shuffle(a, b, MaskLanes4{1, 5, 3, 7});
+    const Lanes4 cd0 = __builtin_shuffle(c, d, MaskLanes4{0, 4, 2, 6}), cd1 = __builtin_shuffle(c, d, MaskLanes4{1, 5, 3, 7});
+    rows[0] = __builtin_shuffle(ab0, cd0, MaskLanes4{0, 1, 4, 5});
+    rows[1] = __builtin_shuffle(ab1, cd1, MaskLanes4{0, 1, 4, 5});
+    rows[2] = __builtin_shuffle(ab0, cd0, MaskLanes4{2, 3, 6, 7});
+    rows[3] = __builtin_shuffle(ab1, cd1, MaskLanes4{2, 3, 6, 7});
   }
 };
 
@@ -674,19 +725,25 @@ class ParticleSlabs {
     }
   }
 
-  // f(particle index) for every binned particle, race-free for writes within its stencil.
-  // A slab's particles run through for_each_in (kernels.hpp: AVX2 where the CPU has it);
-  // mark f MPAPIC_INLINE so that it is compiled into both versions.
-  template <class F>
-  void for_each(F&& f) const {
-    auto particle = [&](std::size_t e) MPAPIC_INLINE { f(static_cast<std::size_t>(order_[e])); };
+  // Every binned particle, race-free for writes within its stencil: a slab's particles in
+  // their order, four(indices of four) for each group of four, then one(index) for the rest.
+  // A slab runs through for_each_in (kernels.hpp: AVX2 where the CPU has it); mark both
+  // MPAPIC_INLINE so that they are compiled into both versions.
+  template <class One, class Four>
+  void for_each(One&& one, Four&& four) const {
+    auto slab = [&](std::size_t s) MPAPIC_INLINE {
+      std::size_t e = start_[s];
+      const std::size_t end = start_[s + 1];
+      for (; e + 4 <= end; e += 4) four(order_.data() + e);
+      for (; e < end; ++e) one(static_cast<std::size_t>(order_[e]));
+    };
 #pragma omp parallel
     for (const auto& colour : colours_) {
       const auto count = static_cast<long>(colour.size());
 #pragma omp for schedule(dynamic, 1)
       for (long k = 0; k < count; ++k) {
-        const int s = colour[k];
-        for_each_in(start_[s], start_[s + 1], particle);
+        const auto s = static_cast<std::size_t>(colour[k]);
+        for_each_in(s, s + 1, slab);
       }
     }
   }
@@ -726,7 +783,7 @@ void particles_to_grid(const GridShape<Dim>& g, const std::vector<Particle<Dim>>
   ParticleSlabs& bins = slabs ? *slabs : local;
   bins.bin(g, particles);
   const double inv_h = 1.0 / g.h;
-  bins.for_each([&](std::size_t pi) MPAPIC_INLINE {
+  auto one = [&](std::size_t pi) MPAPIC_INLINE {
     const Particle<Dim>& p = particles[pi];
     const WindowWeights<Dim, K, false> window(g, inv_h, p.x);
     if (window.inside) {
@@ -741,7 +798,27 @@ void particles_to_grid(const GridShape<Dim>& g, const std::vector<Particle<Dim>>
       if (k.cut) k.template scatter<true>(layout[ch], p.q[ch], p.c[ch], f[ch], m[ch]);
       else k.template scatter<false>(layout[ch], p.q[ch], p.c[ch], f[ch], m[ch]);
     }
-  });
+  };
+  // Four particles' tables in lanes where all four are in the interior, then each one's rows
+  // in its turn (the order of the sums is the particles': the same bits as `one`).
+  auto four = [&](const std::uint32_t* e) MPAPIC_INLINE {
+    const Particle<Dim>* p[4] = {&particles[e[0]], &particles[e[1]], &particles[e[2]], &particles[e[3]]};
+    std::array<Lanes4, Dim> x;
+    for (int a = 0; a < Dim; ++a) x[a] = Lanes4{p[0]->x[a], p[1]->x[a], p[2]->x[a], p[3]->x[a]};
+    const FourWeights<Dim, K, false> k(g, inv_h, x);
+    if (!k.inside) {
+      for (int l = 0; l < 4; ++l) one(e[l]);
+      return;
+    }
+    Lanes4 wx[2][4], tx[2][4];
+    for (int s = 0; s < 2; ++s) k.x_rows(s, wx[s], tx[s]);
+    for (int l = 0; l < 4; ++l)
+      for (int ch = 0; ch < nch; ++ch) {
+        const int s0 = layout[ch].shift[0];
+        k.scatter(layout[ch], l, wx[s0][l], tx[s0][l], p[l]->q[ch], p[l]->c[ch], f[ch], m[ch]);
+      }
+  };
+  bins.for_each(one, four);
   for (int ch = 0; ch < nch; ++ch) {
     const auto size = static_cast<long>(fields[ch]->size());
     double* fc = f[ch];

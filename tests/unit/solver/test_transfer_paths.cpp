@@ -158,8 +158,8 @@ void check_velocity_sampler_bits() {
   EXPECT_GT(seam_samples, 0);
 }
 
-// Four particles in lanes: each lane's G2P is the bits of gather_whole for its particle, and
-// the sampler on lanes the bits of at() (or refuses, when a lane leaves the interior). A
+// Four particles in lanes: each lane's G2P is the bits of gather_whole for its particle, its
+// P2G the bits of KernelWeights::scatter, and the sampler on lanes the bits of at() (or refuses, when a lane leaves the interior). A
 // lane reading another particle's node or a wrong axis fails the bitwise comparison.
 template <int Dim, class K>
 void check_four_lanes_bits() {
@@ -195,6 +195,28 @@ void check_four_lanes_bits() {
           k.gather_whole(layout, f.data.data(), v, c);
           ASSERT_EQ(value[l], v) << "lane " << l;
           for (int a = 0; a < Dim; ++a) ASSERT_EQ(affine[a][l], c[a]) << "lane " << l << " axis " << a;
+        }
+      }
+    }
+    // P2G: each lane's rows add what KernelWeights adds for its particle, in the same order.
+    const FourWeights<Dim, K, false> offsets(g, inv_h, x);
+    if (offsets.inside) {
+      Lanes4 wx[2][4], tx[2][4];
+      for (int s = 0; s < 2; ++s) offsets.x_rows(s, wx[s], tx[s]);
+      for (std::size_t c = 0; c < fields.size(); ++c) {
+        const auto layout = ChannelLayout<Dim>::of(fields[c]);
+        StaggeredField<Dim> f_four(g, fields[c].stagger, 0.0), m_four = f_four, f_node = f_four, m_node = f_four;
+        for (int l = 0; l < 4; ++l) {
+          const double q = 0.5 + 0.1 * l;
+          std::array<double, Dim> cp;
+          for (int a = 0; a < Dim; ++a) cp[a] = 0.3 - 0.2 * a + 0.05 * l;
+          const int s0 = layout.shift[0];
+          offsets.scatter(layout, l, wx[s0][l], tx[s0][l], q, cp, f_four.data.data(), m_four.data.data());
+          KernelWeights<Dim, K, false>(g, inv_h, xs[pick[l]]).template scatter<false>(layout, q, cp, f_node.data.data(), m_node.data.data());
+        }
+        for (std::size_t n = 0; n < f_four.size(); ++n) {
+          ASSERT_EQ(m_four.data[n], m_node.data[n]) << "channel " << c << " sample " << n;
+          ASSERT_EQ(f_four.data[n], f_node.data[n]) << "channel " << c << " sample " << n;
         }
       }
     }
