@@ -804,7 +804,7 @@ void particles_to_grid(const GridShape<Dim>& g, const std::vector<Particle<Dim>>
   auto four = [&](const std::uint32_t* e) MPAPIC_INLINE {
     const Particle<Dim>* p[4] = {&particles[e[0]], &particles[e[1]], &particles[e[2]], &particles[e[3]]};
     std::array<Lanes4, Dim> x;
-    for (int a = 0; a < Dim; ++a) x[a] = Lanes4{p[0]->x[a], p[1]->x[a], p[2]->x[a], p[3]->x[a]};
+    for (int a = 0; a < Dim; ++a) x[a] = lanes_of(p[0]->x[a], p[1]->x[a], p[2]->x[a], p[3]->x[a]);
     const FourWeights<Dim, K, false> k(g, inv_h, x);
     if (!k.inside) {
       for (int l = 0; l < 4; ++l) one(e[l]);
@@ -922,9 +922,9 @@ class VelocitySampler {
       for (int a = 1; a < Dim; ++a) origin += first[2 * a + l.shift[a]] * static_cast<double>(l.stride[a]);
       std::size_t o[4];
       for (int k = 0; k < 4; ++k) o[k] = static_cast<std::size_t>(origin[k]);
-      auto node = [&](std::size_t n) { return Lanes4{q[o[0] + n], q[o[1] + n], q[o[2] + n], q[o[3] + n]}; };
+      auto node = [&](std::size_t n) MPAPIC_INLINE { return Lanes4{q[o[0] + n], q[o[1] + n], q[o[2] + n], q[o[3] + n]}; };
       const Lanes4 fx = frac[l.shift[0]], gx = 1.0 - fx;
-      auto row_sum = [&](std::size_t row) {
+      auto row_sum = [&](std::size_t row) MPAPIC_INLINE {
         Lanes4 sw{};
         sw += gx * node(row);
         sw += fx * node(row + 1);
@@ -932,7 +932,7 @@ class VelocitySampler {
       };
       const Lanes4 fy = frac[2 + l.shift[1]], gy = 1.0 - fy;
       const std::size_t y1 = l.stride[1];
-      auto plane_sum = [&](std::size_t plane) {
+      auto plane_sum = [&](std::size_t plane) MPAPIC_INLINE {
         Lanes4 t{};
         t += gy * row_sum(plane);
         t += fy * row_sum(plane + y1);

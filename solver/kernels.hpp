@@ -42,6 +42,10 @@ inline double lane_sum(const Lanes4& v) { return (v[0] + v[1]) + (v[2] + v[3]); 
 #define MPAPIC_SIMD_CLONES
 #define MPAPIC_INLINE
 #endif
+// Four values in lanes (a function: GCC 12 takes an array of Lanes4 filled lane list by lane
+// list in a loop for maybe uninitialized).
+MPAPIC_INLINE inline Lanes4 lanes_of(double a, double b, double c, double d) { return Lanes4{a, b, c, d}; }
+
 template <class F>
 MPAPIC_SIMD_CLONES void for_each_in(std::size_t begin, std::size_t end, F& f) {
   for (std::size_t i = begin; i < end; ++i) f(i);

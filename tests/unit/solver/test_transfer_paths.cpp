@@ -174,7 +174,7 @@ void check_four_lanes_bits() {
   // Particles taken 4 apart so that one group mixes cells (and neighbours of sides).
   for (std::size_t i = 0; i + 12 <= xs.size(); i += 5) {
     const std::array<std::size_t, 4> pick{i, i + 4, i + 8, i + 12 - 1};
-    std::array<Lanes4, Dim> x;
+    std::array<Lanes4, Dim> x{};
     for (int a = 0; a < Dim; ++a) x[a] = Lanes4{xs[pick[0]][a], xs[pick[1]][a], xs[pick[2]][a], xs[pick[3]][a]};
     const FourWeights<Dim, K> four(g, inv_h, x);
     bool whole = true;
