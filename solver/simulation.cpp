@@ -560,8 +560,8 @@ void Simulation<Dim>::particle_pass(double dt, const FaceVelocity<Dim>* carrier,
     };
     auto four = [&](std::size_t pi) MPAPIC_INLINE {
       Particle<Dim>* p[4] = {&particles_[pi], &particles_[pi + 1], &particles_[pi + 2], &particles_[pi + 3]};
-      std::array<Lanes4, Dim> x{};
-      for (int a = 0; a < Dim; ++a) x[a] = Lanes4{p[0]->x[a], p[1]->x[a], p[2]->x[a], p[3]->x[a]};
+      std::array<Lanes4, Dim> x;
+      for (int a = 0; a < Dim; ++a) x[a] = lanes_of(p[0]->x[a], p[1]->x[a], p[2]->x[a], p[3]->x[a]);
       if (g2p) {
         const FourWeights<Dim, K> k(grid_, inv_h, x);
         bool lanes = k.inside;
