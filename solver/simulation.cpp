@@ -102,10 +102,11 @@ void Simulation<Dim>::substep(double h_t, bool reflect, double dt, StepReport& r
   part.force.assign(case_.obstacles.size(), Vec3d{0, 0, 0});
 
   if (transport_pending_) {
-    // After a reflection the reflected field is carried (G2P of v_), the projected one carries.
-    move_particles(h_t, reflected_ ? &divergence_free_ : nullptr);
-    if (reflected_) v_ = divergence_free_;  // P2G extrapolates unreached faces from v_
-    reflected_ = false;
+    // After a reflection (a reflection step's second pass follows its first) the reflected
+    // field is carried (G2P of v_), the projected one carries.
+    const bool reflected = case_.apic.splitting == Splitting::reflection && !reflect;
+    move_particles(h_t, reflected ? &divergence_free_ : nullptr);
+    if (reflected) v_ = divergence_free_;  // P2G extrapolates unreached faces from v_
     transport_pending_ = false;
     record(Phase::advection, energy);
     seed_inflow();
@@ -127,16 +128,14 @@ void Simulation<Dim>::substep(double h_t, bool reflect, double dt, StepReport& r
   apply_viscosity(h_t, part);
   record(Phase::viscosity, energy);
   const std::vector<Vec3d> viscous = part.force;
-  FaceVelocity<Dim> before_projection;
-  if (reflect) before_projection = v_;
+  if (reflect) before_projection_ = v_;  // the same sizes every step: no reallocation
   project(h_t, part);
   // The projection's impulse phi, applied once more by the reflection.
   const double weight = (reflect ? 2.0 : 1.0) * h_t / dt;
   if (reflect) {
     divergence_free_ = v_;
-    reflected_ = true;
     for (int a = 0; a < Dim; ++a)
-      for (std::size_t l = 0; l < v_[a].size(); ++l) v_[a].data[l] = 2 * v_[a].data[l] - before_projection[a].data[l];
+      for (std::size_t l = 0; l < v_[a].size(); ++l) v_[a].data[l] = 2 * v_[a].data[l] - before_projection_[a].data[l];
   }
   record(Phase::projection, energy);  // with `reflect`, projection and reflection together
   const double share = h_t / dt;

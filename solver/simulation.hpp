@@ -197,10 +197,10 @@ class Simulation {
   long step_ = 0;
   double energy_end_ = 0;  // grid energy at the end of the previous step (after projection)
   // The particles' G2P + advection of the last pass waits for the next pass's h_t
-  // (substep); after a reflection they carry v_ (reflected) in divergence_free_.
+  // (substep); after a reflection (the second pass of a reflection step) they carry v_
+  // (reflected) in divergence_free_. before_projection_: the reflection's u*.
   bool transport_pending_ = false;
-  bool reflected_ = false;
-  FaceVelocity<Dim> divergence_free_;
+  FaceVelocity<Dim> divergence_free_, before_projection_;
   StepReport* current_ = nullptr;
   SourceField velocity_source_, rotation_source_;  // set_body_force
   std::chrono::steady_clock::time_point mark_;

@@ -117,7 +117,6 @@ void Simulation<Dim>::restore_state(const Checkpoint& c) {
   // Checkpoints from before the transport opened the pass hold particles already moved.
   const auto pending = c.integers.find("transport_pending");
   transport_pending_ = pending != c.integers.end() && !pending->second.empty() && pending->second[0] != 0;
-  reflected_ = false;
   rng_.engine() = engine;
 }
 
