@@ -30,6 +30,76 @@
 
 namespace mpapic {
 
+// G2P's sums of one channel over a whole stencil, in the one order every caller uses, so
+// that a particle alone and four particles in lanes get the same bits: per x row
+// s_w = sum w_x q, s_g = sum g_x q; then value = sum_y w_y s_w, c_x = sum_y w_y s_g,
+// c_y = sum_y g_y s_w, and the same again over z. T: double or Lanes4; w[a], g[a]: the
+// weights and affine factors of axis a; node(ox, oy, oz): the sample at that stencil node.
+template <int Dim, int W, class T, class Node>
+MPAPIC_INLINE inline void stencil_gather(const std::array<const T*, Dim>& w, const std::array<const T*, Dim>& g,
+                                         Node&& node, T& value, std::array<T, Dim>& c) {
+  auto plane_sums = [&](int oz, T& tw, T& tg0, T& tg1) MPAPIC_INLINE {
+    tw = tg0 = tg1 = T{};
+    for (int oy = 0; oy < W; ++oy) {
+      T sw{}, sg{};
+      for (int ox = 0; ox < W; ++ox) {
+        const T qi = node(ox, oy, oz);
+        sw += w[0][ox] * qi;
+        sg += g[0][ox] * qi;
+      }
+      tw += w[1][oy] * sw;
+      tg0 += w[1][oy] * sg;
+      tg1 += g[1][oy] * sw;
+    }
+  };
+  if constexpr (Dim == 2) {
+    T v, c0, c1;
+    plane_sums(0, v, c0, c1);
+    value = v;
+    c = {c0, c1};
+  } else {
+    T v{}, c0{}, c1{}, c2{};
+    for (int oz = 0; oz < W; ++oz) {
+      T tw, tg0, tg1;
+      plane_sums(oz, tw, tg0, tg1);
+      v += w[2][oz] * tw;
+      c0 += w[2][oz] * tg0;
+      c1 += w[2][oz] * tg1;
+      c2 += g[2][oz] * tw;
+    }
+    value = v;
+    c = {c0, c1, c2};
+  }
+}
+
+// The linear interpolation's sums of one component, in the one order of every caller:
+// (1 - f_x) q_0 + f_x q_1 along x, the same along y over those row sums, then along z.
+// f[a]: the fraction along axis a; node(dx, dy, dz) the sample at that corner (0 or 1).
+template <int Dim, class T, class Node>
+MPAPIC_INLINE inline T linear_sum(const T* f, Node&& node) {
+  const T gx = 1.0 - f[0], gy = 1.0 - f[1];
+  auto row_sum = [&](int dy, int dz) MPAPIC_INLINE {
+    T sw{};
+    sw += gx * node(0, dy, dz);
+    sw += f[0] * node(1, dy, dz);
+    return sw;
+  };
+  auto plane_sum = [&](int dz) MPAPIC_INLINE {
+    T t{};
+    t += gy * row_sum(0, dz);
+    t += f[1] * row_sum(1, dz);
+    return t;
+  };
+  if constexpr (Dim == 2) {
+    return plane_sum(0);
+  } else {
+    T t{};
+    t += (1.0 - f[2]) * plane_sum(0);
+    t += f[2] * plane_sum(1);
+    return t;
+  }
+}
+
 // One staggered array as the transfers address it.
 template <int Dim>
 struct ChannelLayout {
@@ -153,47 +223,19 @@ struct KernelWeights {
   // Value and APIC affine vector of a channel whose stencil is whole (no node dropped or
   // left out): sums along x first, then y (and z), with no per-node products of weights.
   void gather_whole(const ChannelLayout<Dim>& ch, const double* q, double& value, std::array<double, Dim>& c) const {
-    const int* i0 = index[0][ch.shift[0]];
-    const double* w0 = w[0][ch.shift[0]];
-    const double* g0 = g[0][ch.shift[0]];
-    const int s1 = ch.shift[1];
-    const double* w1 = w[1][s1];
-    const double* g1 = g[1][s1];
-    // The sums of one x-y plane: value, affine along x, affine along y.
-    auto plane_sums = [&](const double* plane, double& tw, double& tg0, double& tg1) {
-      tw = tg0 = tg1 = 0;
-      for (int oy = 0; oy < W; ++oy) {
-        const double* row = plane + static_cast<std::size_t>(index[1][s1][oy]) * ch.stride[1];
-        double sw = 0, sg = 0;
-        for (int ox = 0; ox < W; ++ox) {
-          const double qi = row[i0[ox]];
-          sw += w0[ox] * qi;
-          sg += g0[ox] * qi;
-        }
-        tw += w1[oy] * sw;
-        tg0 += w1[oy] * sg;
-        tg1 += g1[oy] * sw;
-      }
-    };
-    if constexpr (Dim == 2) {
-      double v, c0, c1;
-      plane_sums(q, v, c0, c1);
-      value = v;
-      c = {c0, c1};
-    } else {
-      const int s2 = ch.shift[2];
-      double v = 0, c0 = 0, c1 = 0, c2 = 0;
-      for (int oz = 0; oz < W; ++oz) {
-        double tw, tg0, tg1;
-        plane_sums(q + static_cast<std::size_t>(index[2][s2][oz]) * ch.stride[2], tw, tg0, tg1);
-        v += w[2][s2][oz] * tw;
-        c0 += w[2][s2][oz] * tg0;
-        c1 += w[2][s2][oz] * tg1;
-        c2 += g[2][s2][oz] * tw;
-      }
-      value = v;
-      c = {c0, c1, c2};
+    std::array<const double*, Dim> wa, ga;
+    std::array<const int*, Dim> ia;
+    for (int a = 0; a < Dim; ++a) {
+      wa[a] = w[a][ch.shift[a]];
+      ga[a] = g[a][ch.shift[a]];
+      ia[a] = index[a][ch.shift[a]];
     }
+    stencil_gather<Dim, W>(wa, ga, [&](int ox, int oy, int oz) {
+      std::size_t l = static_cast<std::size_t>(ia[0][ox]) + static_cast<std::size_t>(ia[1][oy]) * ch.stride[1];
+      if constexpr (Dim == 3) l += static_cast<std::size_t>(ia[2][oz]) * ch.stride[2];
+      (void)oz;
+      return q[l];
+    }, value, c);
   }
 
   // Value only, whole stencil (the advection's linear interpolation).
@@ -491,46 +533,17 @@ struct FourWeights {
     static_assert(Affine, "gather reads the affine factors");
     std::size_t o[4];
     origins(ch, o);
-    const Lanes4* w0 = w[0][ch.shift[0]];
-    const Lanes4* g0 = t[0][ch.shift[0]];
-    const Lanes4* w1 = w[1][ch.shift[1]];
-    const Lanes4* g1 = t[1][ch.shift[1]];
-    auto plane_sums = [&](std::size_t plane, Lanes4& tw, Lanes4& tg0, Lanes4& tg1) {
-      tw = tg0 = tg1 = Lanes4{};
-      for (int oy = 0; oy < W; ++oy) {
-        const std::size_t row = plane + static_cast<std::size_t>(oy) * ch.stride[1];
-        Lanes4 sw{}, sg{};
-        for (int ox = 0; ox < W; ++ox) {
-          const std::size_t n = row + static_cast<std::size_t>(ox);
-          const Lanes4 qi{q[o[0] + n], q[o[1] + n], q[o[2] + n], q[o[3] + n]};
-          sw += w0[ox] * qi;
-          sg += g0[ox] * qi;
-        }
-        tw += w1[oy] * sw;
-        tg0 += w1[oy] * sg;
-        tg1 += g1[oy] * sw;
-      }
-    };
-    if constexpr (Dim == 2) {
-      Lanes4 v, c0, c1;
-      plane_sums(0, v, c0, c1);
-      value = v;
-      c = {c0, c1};
-    } else {
-      const Lanes4* w2 = w[2][ch.shift[2]];
-      const Lanes4* g2 = t[2][ch.shift[2]];
-      Lanes4 v{}, c0{}, c1{}, c2{};
-      for (int oz = 0; oz < W; ++oz) {
-        Lanes4 tw, tg0, tg1;
-        plane_sums(static_cast<std::size_t>(oz) * ch.stride[2], tw, tg0, tg1);
-        v += w2[oz] * tw;
-        c0 += w2[oz] * tg0;
-        c1 += w2[oz] * tg1;
-        c2 += g2[oz] * tw;
-      }
-      value = v;
-      c = {c0, c1, c2};
+    std::array<const Lanes4*, Dim> wa, ta;
+    for (int a = 0; a < Dim; ++a) {
+      wa[a] = w[a][ch.shift[a]];
+      ta[a] = t[a][ch.shift[a]];
     }
+    stencil_gather<Dim, W>(wa, ta, [&](int ox, int oy, int oz) MPAPIC_INLINE {
+      std::size_t n = static_cast<std::size_t>(ox) + static_cast<std::size_t>(oy) * ch.stride[1];
+      if constexpr (Dim == 3) n += static_cast<std::size_t>(oz) * ch.stride[2];
+      (void)oz;
+      return lanes_of(q[o[0] + n], q[o[1] + n], q[o[2] + n], q[o[3] + n]);
+    }, value, c);
   }
 
   // The x tables of shift s as one row per lane: nodes 0 .. W-1, then 0 (WindowWeights::wx / tx).
@@ -922,31 +935,14 @@ class VelocitySampler {
       for (int a = 1; a < Dim; ++a) origin += first[2 * a + l.shift[a]] * static_cast<double>(l.stride[a]);
       std::size_t o[4];
       for (int k = 0; k < 4; ++k) o[k] = static_cast<std::size_t>(origin[k]);
-      auto node = [&](std::size_t n) MPAPIC_INLINE { return Lanes4{q[o[0] + n], q[o[1] + n], q[o[2] + n], q[o[3] + n]}; };
-      const Lanes4 fx = frac[l.shift[0]], gx = 1.0 - fx;
-      auto row_sum = [&](std::size_t row) MPAPIC_INLINE {
-        Lanes4 sw{};
-        sw += gx * node(row);
-        sw += fx * node(row + 1);
-        return sw;
-      };
-      const Lanes4 fy = frac[2 + l.shift[1]], gy = 1.0 - fy;
-      const std::size_t y1 = l.stride[1];
-      auto plane_sum = [&](std::size_t plane) MPAPIC_INLINE {
-        Lanes4 t{};
-        t += gy * row_sum(plane);
-        t += fy * row_sum(plane + y1);
-        return t;
-      };
-      if constexpr (Dim == 2) {
-        u[c] = plane_sum(0);
-      } else {
-        const Lanes4 fz = frac[4 + l.shift[2]];
-        Lanes4 t{};
-        t += (1.0 - fz) * plane_sum(0);
-        t += fz * plane_sum(l.stride[2]);
-        u[c] = t;
-      }
+      Lanes4 f[Dim];
+      for (int a = 0; a < Dim; ++a) f[a] = frac[2 * a + l.shift[a]];
+      u[c] = linear_sum<Dim>(f, [&](int dx, int dy, int dz) MPAPIC_INLINE {
+        std::size_t n = static_cast<std::size_t>(dx) + static_cast<std::size_t>(dy) * l.stride[1];
+        if constexpr (Dim == 3) n += static_cast<std::size_t>(dz) * l.stride[2];
+        (void)dz;
+        return lanes_of(q[o[0] + n], q[o[1] + n], q[o[2] + n], q[o[3] + n]);
+      });
     }
     return true;
   }
@@ -965,39 +961,22 @@ class VelocitySampler {
       if constexpr (Wrapped) q += node0[l.shift[0]];
       else
         for (int a = 0; a < Dim; ++a) q += static_cast<std::size_t>(node0[2 * a + l.shift[a]]) * l.stride[a];
-      // Offsets of the two nodes along axis a >= 1 from q.
-      auto nodes = [&](int a, std::size_t& n0, std::size_t& n1) {
+      // Offsets of node 0 and node 1 along axis a >= 1 from q.
+      std::size_t off[Dim][2] = {};
+      double f[Dim];
+      for (int a = 0; a < Dim; ++a) {
         const int k = 2 * a + l.shift[a];
-        n0 = Wrapped ? static_cast<std::size_t>(node0[k]) * l.stride[a] : 0;
-        n1 = Wrapped ? static_cast<std::size_t>(node1[k]) * l.stride[a] : l.stride[a];
-      };
-      const double fx = frac[l.shift[0]], gx = 1.0 - fx;
-      auto row_sum = [&](const double* row) {
-        double sw = 0;
-        sw += gx * row[0];
-        sw += fx * row[1];
-        return sw;
-      };
-      const double fy = frac[2 + l.shift[1]], gy = 1.0 - fy;
-      std::size_t y0, y1;
-      nodes(1, y0, y1);
-      auto plane_sum = [&](const double* plane) {
-        double t = 0;
-        t += gy * row_sum(plane + y0);
-        t += fy * row_sum(plane + y1);
-        return t;
-      };
-      if constexpr (Dim == 2) {
-        u[c] = plane_sum(q);
-      } else {
-        const double fz = frac[4 + l.shift[2]];
-        std::size_t z0, z1;
-        nodes(2, z0, z1);
-        double t = 0;
-        t += (1.0 - fz) * plane_sum(q + z0);
-        t += fz * plane_sum(q + z1);
-        u[c] = t;
+        f[a] = frac[k];
+        if (a == 0) continue;
+        off[a][0] = Wrapped ? static_cast<std::size_t>(node0[k]) * l.stride[a] : 0;
+        off[a][1] = Wrapped ? static_cast<std::size_t>(node1[k]) * l.stride[a] : l.stride[a];
       }
+      u[c] = linear_sum<Dim>(f, [&](int dx, int dy, int dz) MPAPIC_INLINE {
+        std::size_t n = static_cast<std::size_t>(dx) + off[1][dy];
+        if constexpr (Dim == 3) n += off[2][dz];
+        (void)dz;
+        return q[n];
+      });
     }
     return u;
   }

@@ -411,7 +411,7 @@ void Simulation<Dim>::move_particles(double dt, const FaceVelocity<Dim>* carrier
 // Periodic wrap, walls (back onto the wall), inflow / outflow (false: removed; the first
 // cell layer of an inflow side is reseeded), solids (pushed out along the distance gradient).
 template <int Dim>
-bool Simulation<Dim>::fix_particle(Particle<Dim>& p) const {
+bool Simulation<Dim>::fix_particle(Particle<Dim>& p, double inv_h) const {
   const double h = grid_.h;
   std::array<double, Dim> position = p.x;  // a local: its stores do not alias grid_ (no reloads)
   for (int a = 0; a < Dim; ++a) {
@@ -443,7 +443,6 @@ bool Simulation<Dim>::fix_particle(Particle<Dim>& p) const {
   // Only particles in cells within reach of a solid can be inside one (the distance is
   // 1-Lipschitz and cell_near_solid_ marks cells whose centre lies within a cell diagonal;
   // a particle on a cell boundary lies in both cells, so either floor may pick its cell).
-  const double inv_h = 1.0 / h;
   std::size_t l = 0;
   for (int a = Dim - 1; a >= 0; --a) {
     const int c = std::clamp(floor_to_int((position[a] - grid_.origin[a]) * inv_h), 0, grid_.n[a] - 1);
@@ -543,7 +542,7 @@ void Simulation<Dim>::particle_pass(double dt, const FaceVelocity<Dim>* carrier,
     };
     auto finish = [&](std::size_t pi) MPAPIC_INLINE {
       Particle<Dim>& p = particles_[pi];
-      if (boundary && !fix_particle(p)) {  // false only where `removal`
+      if (boundary && !fix_particle(p, inv_h)) {  // false only where `removal`
         keep_[pi] = 0;
         return;
       }

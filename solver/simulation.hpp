@@ -146,7 +146,7 @@ class Simulation {
   void particle_pass(double dt, const FaceVelocity<Dim>* carrier, bool g2p, bool boundary);
   // Inlined into the particle pass's AVX2 loop (kernels.hpp); the rare push out of a
   // solid is a call. false: remove it.
-  MPAPIC_INLINE inline bool fix_particle(Particle<Dim>& p) const;
+  MPAPIC_INLINE inline bool fix_particle(Particle<Dim>& p, double inv_h) const;  // inv_h = 1 / h
   void push_out_of_solid(Particle<Dim>& p) const;
   bool incremental_splitting() const {
     return case_.apic.splitting == Splitting::incremental || case_.apic.splitting == Splitting::rotational;
