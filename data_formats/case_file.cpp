@@ -421,6 +421,12 @@ void read_sections(TableReader& root, Case& c) {
     p.solids = r.choice<SolidMethod>("solids", p.solids, {{"fractions", SolidMethod::fractions}, {"voxels", SolidMethod::voxels}});
     r.finish();
   }
+  if (const toml::table* t = root.table("viscosity")) {
+    TableReader r(*t, "viscosity", root.file());
+    auto& v = c.viscosity;
+    v.tolerance = r.number("tolerance", v.tolerance, "a number in (0, 0.1]", [](double x) { return x > 0 && x <= 0.1; });
+    r.finish();
+  }
   {
     const toml::table* t = root.table("time");
     if (!t) root.fail("time", "a [time] table with end and output_interval");

@@ -112,6 +112,13 @@ struct PressureSpec {
   SolidMethod solids = SolidMethod::fractions;
 };
 
+// The implicit viscous solve (solver/implicit_viscosity.hpp). Its relative residual is in
+// velocity: 1e-8 moves c_D of channel_2d by 2e-7 of itself against 1e-10, at 8 CG
+// iterations instead of 10.
+struct ViscositySpec {
+  double tolerance = 1e-8;
+};
+
 struct TimeSpec {
   double end = 1.0;
   double cfl = 1.0;
@@ -210,6 +217,7 @@ struct Case {
   MicropolarSpec micropolar;
   ApicSpec apic;
   PressureSpec pressure;
+  ViscositySpec viscosity;
   TimeSpec time;
   InitialSpec initial;
   InflowSpec inflow;

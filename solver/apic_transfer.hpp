@@ -710,20 +710,35 @@ void grid_to_particle(const GridShape<Dim>& g, const KernelWeights<Dim, K>& k, b
 // (colour, slab, particle) does not depend on the thread count.
 class ParticleSlabs {
  public:
+  // The slabs of grid g: max(4, n / 32) cells thick along the last axis.
   template <int Dim>
-  void bin(const GridShape<Dim>& g, const std::vector<Particle<Dim>>& particles) {
+  void shape(const GridShape<Dim>& g) {
     constexpr int L = Dim - 1;
-    const int n = g.n[L];
-    const int thick = std::max(4, n / 32);
-    const int slabs = std::max(1, n / thick);
-    const double inv = 1.0 / (g.h * thick);
+    const int thick = std::max(4, g.n[L] / 32);
+    slabs_ = std::max(1, g.n[L] / thick);
+    inv_ = 1.0 / (g.h * thick);
+    origin_ = g.origin[L];
+  }
+  // A particle's slab from its last coordinate (after shape()).
+  std::uint32_t slab_of(double x_last) const {
+    return static_cast<std::uint32_t>(std::clamp(floor_to_int((x_last - origin_) * inv_), 0, slabs_ - 1));
+  }
+  // The keys bin sorts by, for a caller that has the particles in hand anyway (the
+  // particle pass writes slab_of of each final position): bin(g, particles, known) takes
+  // keys()[p] for p < known as they are and computes the rest.
+  std::vector<std::uint32_t>& keys() { return slab_; }
+
+  template <int Dim>
+  void bin(const GridShape<Dim>& g, const std::vector<Particle<Dim>>& particles, std::size_t known = 0) {
+    constexpr int L = Dim - 1;
+    shape(g);
     slab_.resize(particles.size());
-    // The slabs in parallel (one pass over the particles' memory), then the counting sort.
+    // The missing keys in parallel (one pass over the particles' memory), then the counting sort.
     const auto count = static_cast<long>(particles.size());
 #pragma omp parallel for schedule(static) if (count > 32768)
-    for (long p = 0; p < count; ++p)
-      slab_[p] = static_cast<std::uint32_t>(std::clamp(floor_to_int((particles[p].x[L] - g.origin[L]) * inv), 0, slabs - 1));
+    for (long p = static_cast<long>(std::min(known, particles.size())); p < count; ++p) slab_[p] = slab_of(particles[p].x[L]);
     order_.resize(particles.size());
+    const int slabs = slabs_;
     stable_counting_sort(particles.size(), slab_.data(), static_cast<std::size_t>(slabs), start_, counts_,
                          [&](std::size_t p, std::size_t position) { order_[position] = static_cast<std::uint32_t>(p); });
     // Colours: even / odd slabs; on a periodic axis with an odd count the last slab
@@ -762,6 +777,8 @@ class ParticleSlabs {
   }
 
  private:
+  int slabs_ = 1;
+  double inv_ = 0, origin_ = 0;
   std::vector<std::uint32_t> slab_;
   std::vector<std::size_t> start_, counts_;
   std::vector<std::uint32_t> order_;
@@ -770,11 +787,12 @@ class ParticleSlabs {
 
 // P2G of every channel in one pass over the particles: fields[ch] receives the
 // mass-weighted APIC average, masses[ch] the kernel mass (0 where no particle reaches).
-// `masses` and `slabs` are kept by the caller across steps (no reallocation).
+// `masses` and `slabs` are kept by the caller across steps (no reallocation); `known_keys`:
+// the leading particles whose slab keys the caller has set (ParticleSlabs::keys).
 template <int Dim, class K>
 void particles_to_grid(const GridShape<Dim>& g, const std::vector<Particle<Dim>>& particles,
                        const std::vector<StaggeredField<Dim>*>& fields, std::vector<StaggeredField<Dim>>& masses,
-                       ParticleSlabs* slabs = nullptr) {
+                       ParticleSlabs* slabs = nullptr, std::size_t known_keys = 0) {
   const int nch = static_cast<int>(fields.size());
   masses.resize(nch);
   std::vector<ChannelLayout<Dim>> layout(nch);
@@ -794,7 +812,7 @@ void particles_to_grid(const GridShape<Dim>& g, const std::vector<Particle<Dim>>
   }
   ParticleSlabs local;
   ParticleSlabs& bins = slabs ? *slabs : local;
-  bins.bin(g, particles);
+  bins.bin(g, particles, slabs ? known_keys : 0);
   const double inv_h = 1.0 / g.h;
   auto one = [&](std::size_t pi) MPAPIC_INLINE {
     const Particle<Dim>& p = particles[pi];

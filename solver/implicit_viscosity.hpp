@@ -30,8 +30,9 @@ class ImplicitViscosity {
           op.face.push_back(l);
         }
       op.diag.assign(op.face.size(), 0.0);
-      op.start.push_back(0);
+      op.absent.assign(op.face.size(), 0);
       for (std::size_t e = 0; e < op.face.size(); ++e) {
+        const std::size_t links = op.neighbour.size();
         const Index<Dim> c = GridShape<Dim>::unlinear(f.dims, op.face[e]);
         for (int b = 0; b < Dim; ++b)
           for (int d = -1; d <= 1; d += 2) {
@@ -65,7 +66,10 @@ class ImplicitViscosity {
             op.dirichlet.push_back({e, ih2 / theta, k.face_value[a].data[ln], solid});
             op.diag[e] += ih2 / theta;
           }
-        op.start.push_back(op.neighbour.size());
+        // Every row has 2 Dim links: the absent ones point at the face itself and are
+        // cancelled through the diagonal (stencil_diagonal), so the product has no branch.
+        op.absent[e] = static_cast<int>(links + 2 * Dim - op.neighbour.size());
+        op.neighbour.resize(links + 2 * Dim, static_cast<int>(e));
       }
     }
   }
@@ -77,7 +81,7 @@ class ImplicitViscosity {
 
   // v <- (I - s lap)^-1 v on free faces, s = nu dt. The matrix is a_e x_e - s/h^2 sum x_nb
   // with a_e = 1 + s diag_e, built once per solve (no division in the matrix loop); the
-  // vectors live across solves.
+  // vectors live across solves. Jacobi-preconditioned CG.
   Result solve(double s, double tolerance, FaceVelocity<Dim>& v, std::size_t obstacles) const {
     Result res;
     res.impulse_on_solids.assign(obstacles, Vec3d{0, 0, 0});
@@ -90,27 +94,28 @@ class ImplicitViscosity {
       const long nn = static_cast<long>(n);
       w.b.resize(n);
       w.x.resize(n);
-      w.a.resize(n);
+      w.stencil_diagonal.resize(n);
       w.inv_a.resize(n);
       const double* va = v[a].data.data();
 #pragma omp parallel for schedule(static) if (nn > cg_vector::parallel_threshold)
       for (long e = 0; e < nn; ++e) {
         w.b[e] = w.x[e] = va[op.face[e]];
-        w.a[e] = 1 + s * op.diag[e];
-        w.inv_a[e] = 1 / w.a[e];
+        const double a_e = 1 + s * op.diag[e];
+        w.stencil_diagonal[e] = a_e + off * op.absent[e];
+        w.inv_a[e] = 1 / a_e;
       }
       for (const auto& dl : op.dirichlet) w.b[dl.row] += s * dl.coef * dl.value;
-      const double* diag = w.a.data();
+      const double* diag = w.stencil_diagonal.data();
       const int* nb = op.neighbour.data();
-      const std::size_t* start = op.start.data();
       auto apply = [&](const std::vector<double>& in, std::vector<double>& out) {
         out.resize(n);
         const double* x = in.data();
         double* y = out.data();
 #pragma omp parallel for schedule(static) if (nn > cg_vector::parallel_threshold)
         for (long e = 0; e < nn; ++e) {
+          const int* j = nb + 2 * Dim * e;
           double sum = 0;
-          for (std::size_t j = start[e]; j < start[e + 1]; ++j) sum += x[nb[j]];
+          for (int k = 0; k < 2 * Dim; ++k) sum += x[j[k]];
           y[e] = diag[e] * x[e] - off * sum;
         }
       };
@@ -138,8 +143,8 @@ class ImplicitViscosity {
       const auto& op = ops_[a];
       std::fill(out[a].data.begin(), out[a].data.end(), 0.0);
       for (std::size_t e = 0; e < op.face.size(); ++e) {
-        double sum = op.diag[e] * v[a].data[op.face[e]];
-        for (std::size_t j = op.start[e]; j < op.start[e + 1]; ++j) sum -= v[a].data[op.face[op.neighbour[j]]] * ih2;
+        double sum = (op.diag[e] + ih2 * op.absent[e]) * v[a].data[op.face[e]];
+        for (int k = 0; k < 2 * Dim; ++k) sum -= v[a].data[op.face[op.neighbour[2 * Dim * e + k]]] * ih2;
         out[a].data[op.face[e]] = sum;
       }
       if (with_prescribed)
@@ -163,12 +168,13 @@ class ImplicitViscosity {
   struct ComponentOperator {
     std::vector<std::size_t> face;     // free face -> linear index
     std::vector<double> diag;          // sum of link coefficients
-    std::vector<std::size_t> start;    // CSR rows of free neighbours
-    std::vector<int> neighbour;
+    std::vector<int> neighbour;        // 2 Dim per row: free neighbours, then the row itself
+    std::vector<int> absent;           // links of the row that point at itself
     std::vector<DirichletLink> dirichlet;
   };
   struct Work {
-    std::vector<double> b, x, a, inv_a;  // right side, solution, diagonal and its inverse
+    // right side, solution, the product's diagonal (absent links cancelled), 1 / diagonal
+    std::vector<double> b, x, stencil_diagonal, inv_a;
     CgWorkspace cg;
   };
   GridShape<Dim> g_;

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <omp.h>
 #include <sstream>
+#include <utility>
 
 #include "data_formats/case_geometry.hpp"
 #include "data_formats/checkpoint.hpp"
@@ -300,11 +301,12 @@ int run_dim(const Case& c, const RunOptions& opt) {
     json ch;
     for (int p = 0; p < static_cast<int>(Phase::count); ++p) ch[phase_names[p]] = b.change[p];
     f["measured_change"] = ch;
-    f["particles"] = sim.particles().size();
+    f["particles"] = std::as_const(sim).particles().size();
     run["frames"].push_back(f);
     run["steps"] = sim.step_index();
     run["end_time"] = sim.time();
-    run["particles"] = sim.particles().size();
+    run["particles"] = std::as_const(sim).particles().size();
+    run["transfer_channels"] = sim.transfer_channels();
     write_run_json();
   };
   auto wall_seconds = [&] {
@@ -346,7 +348,7 @@ int run_dim(const Case& c, const RunOptions& opt) {
     run["pressure_iterations"] = {{"mean", sim.step_index() > 0 ? double(pressure_sum) / sim.step_index() : 0.0},
                                   {"max", pressure_max}};
     run["max_relative_divergence"] = max_divergence;
-    run["particles"] = sim.particles().size();
+    run["particles"] = std::as_const(sim).particles().size();
     write_run_json();
   };
 
@@ -384,7 +386,7 @@ int run_dim(const Case& c, const RunOptions& opt) {
         for (int a = 0; a < Dim; ++a) x[a] = p.position[a];
         for (int a = 0; a < Dim; ++a) row.push_back(sample_linear<Dim>(sim.grid(), sim.velocity()[a], x));
         row.push_back(sample_linear<Dim>(sim.grid(), sim.pressure(), x));
-        for (int r2 = 0; r2 < NW; ++r2) row.push_back(sample_linear<Dim>(sim.grid(), sim.microrotation()[r2], x));
+        for (int r2 = 0; r2 < NW; ++r2) row.push_back(sample_linear<Dim>(sim.grid(), std::as_const(sim).microrotation()[r2], x));
       }
       probes << csv_row_line(sim.time(), row);
       row.clear();

@@ -116,9 +116,9 @@ void Simulation<Dim>::substep(double h_t, bool reflect, double dt, StepReport& r
   transfer_to_grid();
   record(Phase::transfer, energy);
   apply_body_force(h_t);
-  record(Phase::body_force, energy);
+  record(Phase::body_force, energy, body_forced());
   if (exchange && !on_particles) exchange_grid(h_t);
-  record(Phase::exchange, energy);
+  record(Phase::exchange, energy, exchange && !on_particles);
   if (incremental_splitting()) {
     // The predictor carries the last step's pressure, so the viscous solve's no-slip is
     // not undone by a projection that would otherwise apply all of it afterwards.
@@ -203,8 +203,30 @@ template <int Dim>
 std::vector<StaggeredField<Dim>*> Simulation<Dim>::channels() {
   std::vector<StaggeredField<Dim>*> ch;
   for (int a = 0; a < Dim; ++a) ch.push_back(&v_[a]);
-  for (int r = 0; r < NW; ++r) ch.push_back(&w_[r]);
+  if (!rotation_decided_) {
+    rotation_carried_ = !microrotation_dormant();
+    rotation_decided_ = true;
+  }
+  if (rotation_carried_)
+    for (int r = 0; r < NW; ++r) ch.push_back(&w_[r]);
   return ch;
+}
+
+// At nu_t = 0 no phase couples the microrotation to the flow or changes it on the grid:
+// the transfers alone carry it. Zero on every particle and on the grid with no source, it
+// stays zero, so P2G and G2P leave its channels out (a third of the 2D transfer work, half
+// of the 3D one); the particles' and the grid's values stay the zeros they hold.
+template <int Dim>
+bool Simulation<Dim>::microrotation_dormant() const {
+  bool zero = case_.micropolar.nu_t == 0 && !rotation_source_;
+  for (int r = 0; r < NW && zero; ++r)
+    zero = std::all_of(w_[r].data.begin(), w_[r].data.end(), [](double x) { return x == 0; });
+  for (std::size_t pi = 0; pi < particles_.size() && zero; ++pi)
+    for (int k = Dim; k < Particle<Dim>::channels; ++k) {
+      zero = zero && particles_[pi].q[k] == 0;
+      for (int a = 0; a < Dim; ++a) zero = zero && particles_[pi].c[k][a] == 0;
+    }
+  return zero;
 }
 
 template <int Dim>
@@ -218,8 +240,10 @@ void Simulation<Dim>::transfer_to_grid() {
   // Cell order keeps each thread's stencils in cache; every few P2Gs is enough as
   // particles move under a cell per step.
   if (p2g_calls_++ % sort_interval == 0) sort_particles();
-  if (case_.apic.kernel == Kernel::linear) particles_to_grid<Dim, LinearKernel>(grid_, particles_, channels(), mass_, &slabs_);
-  else particles_to_grid<Dim, QuadraticKernel>(grid_, particles_, channels(), mass_, &slabs_);
+  if (case_.apic.kernel == Kernel::linear)
+    particles_to_grid<Dim, LinearKernel>(grid_, particles_, channels(), mass_, &slabs_, slab_keys_);
+  else
+    particles_to_grid<Dim, QuadraticKernel>(grid_, particles_, channels(), mass_, &slabs_, slab_keys_);
   constraints_.impose(v_);
   extrapolate_empty_faces(mass_);
 }
@@ -279,6 +303,13 @@ void Simulation<Dim>::extrapolate_empty_faces(const std::vector<StaggeredField<D
 }
 
 template <int Dim>
+bool Simulation<Dim>::body_forced() const {
+  bool g = false;
+  for (int a = 0; a < Dim; ++a) g = g || case_.fluid.gravity[a] != 0;
+  return g || velocity_source_ || rotation_source_;
+}
+
+template <int Dim>
 void Simulation<Dim>::apply_body_force(double dt) {
   for (int a = 0; a < Dim; ++a) {
     const double g = case_.fluid.gravity[a];
@@ -324,7 +355,7 @@ template <int Dim>
 void Simulation<Dim>::apply_viscosity(double dt, StepReport& r) {
   const double nu_v = viscosity_phase_nu(case_.micropolar, case_.fluid.nu);
   if (!viscosity_ || nu_v <= 0) return;
-  const auto res = viscosity_->solve(nu_v * dt, 1e-10, v_, case_.obstacles.size());
+  const auto res = viscosity_->solve(nu_v * dt, case_.viscosity.tolerance, v_, case_.obstacles.size());
   r.viscosity_iterations = res.iterations;
   for (std::size_t k = 0; k < r.force.size(); ++k)
     for (int a = 0; a < Dim; ++a) r.force[k][a] += case_.fluid.density * res.impulse_on_solids[k][a] / dt;
@@ -506,6 +537,10 @@ void Simulation<Dim>::particle_pass(double dt, const FaceVelocity<Dim>* carrier,
   const auto count = static_cast<long>(particles_.size());
   const bool removal = boundary && may_remove();
   if (removal) keep_.assign(particles_.size(), 1);
+  // Each particle's P2G slab from its final position, while it is in cache.
+  slabs_.shape(grid_);
+  slabs_.keys().resize(particles_.size());
+  std::uint32_t* slab_key = slabs_.keys().data();
   double speed2 = 0;
   // Blocks of particles, each through for_each_in (kernels.hpp: AVX2 where the CPU has it),
   // four particles at a time in lanes where all four are in the interior (FourWeights,
@@ -546,6 +581,7 @@ void Simulation<Dim>::particle_pass(double dt, const FaceVelocity<Dim>* carrier,
         keep_[pi] = 0;
         return;
       }
+      slab_key[pi] = slabs_.slab_of(p.x[Dim - 1]);
       double s = 0;
       for (int a = 0; a < Dim; ++a) s += p.q[a] * p.q[a];
       speed2 = std::max(speed2, s);
@@ -602,6 +638,7 @@ void Simulation<Dim>::particle_pass(double dt, const FaceVelocity<Dim>* carrier,
     for_each_in(begin + 4 * quads, end, particle);
   }
   if (removal) remove_flagged();
+  slab_keys_ = particles_.size();
   // The maximum holds for the particles as they are now only after G2P and removal.
   speed2_max_ = g2p && boundary ? speed2 : -1;
 }
@@ -614,7 +651,10 @@ void Simulation<Dim>::remove_flagged() {
   for (std::size_t pi = particles_.size(); pi-- > 0;) {
     if (keep_[pi]) continue;
     --end;
-    if (pi != end) particles_[pi] = particles_[end];
+    if (pi != end) {
+      particles_[pi] = particles_[end];
+      slabs_.keys()[pi] = slabs_.keys()[end];
+    }
   }
   particles_.resize(end);
 }
@@ -660,6 +700,7 @@ double Simulation<Dim>::particle_speed_max() const {
 // no second particle array (a 128^3 run at 8 per cell holds 3.6 GB of particles).
 template <int Dim>
 void Simulation<Dim>::sort_particles() {
+  slab_keys_ = 0;
   const std::size_t n = particles_.size(), cells = grid_.cell_count();
   if (n < 2) return;
   const double inv_h = 1.0 / grid_.h;
@@ -694,6 +735,7 @@ void Simulation<Dim>::sort_particles() {
 template <int Dim>
 void Simulation<Dim>::seed_particles() {
   speed2_max_ = -1;
+  slab_keys_ = 0;
   particles_.clear();
   particles_.reserve(grid_.cell_count() * case_.apic.particles_per_cell);
   for (std::size_t l = 0; l < grid_.cell_count(); ++l) seed_cell(GridShape<Dim>::unlinear(grid_.n, l), false, -1);
@@ -767,6 +809,7 @@ double Simulation<Dim>::kinetic_energy() const {
 
 template <int Dim>
 double Simulation<Dim>::microrotation_energy() const {
+  if (!rotation_carried_ && rotation_decided_) return 0;  // dormant: zero everywhere
   double e = 0;
   for (int r = 0; r < NW; ++r) e += weighted_square_sum(rotation_weight_[r], w_[r].data);
   return 0.5 * case_.micropolar.theta * e * std::pow(grid_.h, Dim);
@@ -856,11 +899,11 @@ void Simulation<Dim>::check_finite(Phase p) const {
 }
 
 template <int Dim>
-void Simulation<Dim>::record(Phase p, double& energy_before) {
+void Simulation<Dim>::record(Phase p, double& energy_before, bool acted) {
   const auto now = Clock::now();
   seconds_[static_cast<int>(p)] += std::chrono::duration<double>(now - mark_).count();
   const bool grid_phase = p != Phase::advection && p != Phase::boundary;
-  if (grid_phase) {
+  if (grid_phase && acted) {
     const double e = energy_of(p);
     budget_.change[static_cast<int>(p)] += e - energy_before;
     energy_before = e;

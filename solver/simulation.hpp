@@ -85,7 +85,9 @@ class Simulation {
   void set_body_force(SourceField velocity, SourceField microrotation = {}) {
     velocity_source_ = std::move(velocity);
     rotation_source_ = std::move(microrotation);
+    rotation_decided_ = false;
   }
+  bool body_forced() const;                 // gravity or a source: apply_body_force acts
   void exchange_grid(double dt);            // exchange_on = grid
   void apply_viscosity(double dt, StepReport& r);
   void project(double dt, StepReport& r);
@@ -118,15 +120,26 @@ class Simulation {
   const GridConstraints<Dim>& constraints() const { return constraints_; }
   FaceVelocity<Dim>& velocity() { return v_; }
   const FaceVelocity<Dim>& velocity() const { return v_; }
-  Microrotation<Dim>& microrotation() { return w_; }
+  Microrotation<Dim>& microrotation() {
+    rotation_decided_ = false;  // the caller may set values: channels() decides again
+    return w_;
+  }
   const Microrotation<Dim>& microrotation() const { return w_; }
   const StaggeredField<Dim>& pressure() const { return pressure_; }  // kinematic, phi / dt
   std::vector<Particle<Dim>>& particles() {
-    speed2_max_ = -1;  // the caller may change velocities
+    speed2_max_ = -1;  // the caller may change velocities (and microrotations, positions)
+    rotation_decided_ = false;
+    slab_keys_ = 0;
     return particles_;
   }
   const std::vector<Particle<Dim>>& particles() const { return particles_; }
   const EnergyBudget& budget() const { return budget_; }
+  // The channels P2G and G2P carry: Dim velocity components, and the microrotation's
+  // unless it is dormant (zero at nu_t = 0 with no source: it stays zero).
+  int transfer_channels() const {
+    const bool carried = rotation_decided_ ? rotation_carried_ : !microrotation_dormant();
+    return carried ? Particle<Dim>::channels : Dim;
+  }
   const std::array<double, static_cast<int>(Phase::count)>& phase_seconds() const { return seconds_; }
   double time() const { return time_; }
   long step_index() const { return step_; }
@@ -157,8 +170,12 @@ class Simulation {
   void build_transfer_tables();
   double energy_of(Phase p);  // E = kinetic + microrotation, and the finiteness check
   void check_finite(Phase p) const;
-  void record(Phase p, double& energy_before);
+  // The phase's time and energy change; acted = false: it left the grid as it was (its
+  // change is 0 without a sum over the grid).
+  void record(Phase p, double& energy_before, bool acted = true);
+  // The channels P2G and G2P carry: velocity, and microrotation unless it is dormant.
   std::vector<StaggeredField<Dim>*> channels();
+  bool microrotation_dormant() const;
 
   Case case_;
   GridShape<Dim> grid_;
@@ -180,6 +197,10 @@ class Simulation {
   std::vector<std::size_t> sort_start_, sort_counts_;
   mutable double speed2_max_ = -1;  // max |v_p|^2, < 0: unknown
   long p2g_calls_ = 0;               // particles are sorted by cell every sort_interval P2Gs
+  std::size_t slab_keys_ = 0;        // leading particles whose slabs_ key the particle pass set
+  // false: the microrotation is zero and stays so (microrotation_dormant); decided again
+  // by channels() after anything that may change it.
+  bool rotation_carried_ = true, rotation_decided_ = false;
   // Energy weights per sample: 0 inside solids, 1/2 per wall the sample sits on.
   std::array<std::vector<double>, Dim> kinetic_weight_;
   std::array<std::vector<double>, NW> rotation_weight_;

@@ -118,6 +118,8 @@ void Simulation<Dim>::restore_state(const Checkpoint& c) {
   const auto pending = c.integers.find("transport_pending");
   transport_pending_ = pending != c.integers.end() && !pending->second.empty() && pending->second[0] != 0;
   rng_.engine() = engine;
+  rotation_decided_ = false;
+  slab_keys_ = 0;
 }
 
 template void Simulation<2>::save_state(Checkpoint&) const;

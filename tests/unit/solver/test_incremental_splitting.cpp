@@ -87,11 +87,13 @@ TEST(IncrementalSplitting, SteadyPoiseuilleKeepsNoSlipAtAnyStep) {
 
 // Without walls the predictor's gradient is removed again by the projection (the periodic
 // viscous operator commutes with the gradient): the viscous Taylor-Green vortex, whose
-// pressure is far from zero, gives Chorin's velocity to the pressure solve's tolerance.
+// pressure is far from zero, gives Chorin's velocity to the tolerance of the pressure and
+// viscous solves.
 TEST(IncrementalSplitting, ChangesNothingWithoutWalls) {
   auto velocity = [](const std::string& splitting) {
     const Case c = test_cases::taylor_green(2, 32, "graphics", 0.05, 0.0, 1.0, 0.0, 2.0,
-                                            {"apic.splitting=" + splitting, "pressure.tolerance=1e-12"});
+                                            {"apic.splitting=" + splitting, "pressure.tolerance=1e-12",
+                                             "viscosity.tolerance=1e-12"});
     Simulation<2> s(c);
     while (s.time() < c.time.end - 1e-12) s.advance(s.choose_dt(c.time.end));
     EXPECT_GT(s.step_index(), 5);

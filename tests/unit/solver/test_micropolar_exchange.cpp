@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <utility>
 
 #include "solver/micropolar_exchange.hpp"
 #include "solver/simulation.hpp"
@@ -140,6 +141,52 @@ TEST(PlainApic, NuTZeroIsBitwisePlainApic) {
     }
     EXPECT_NE(0, std::memcmp(d.particles().data(), e.particles().data(), d.particles().size() * sizeof(Particle<2>)));
   }
+}
+
+// At nu_t = 0 nothing acts on the microrotation but the transfers, so a w that is zero on
+// every particle stays zero and P2G / G2P leave its channel out. That changes no bit: the
+// run equals one that carries the channel (a zero microrotation source makes it carry it),
+// in velocity, pressure and every particle (its w by value). A non-zero w at nu_t = 0 is
+// still carried: P2G puts it on the grid and it moves with the flow.
+TEST(PlainApic, ZeroMicrorotationLeftOutOfTheTransfersChangesNoBit) {
+  const Case c = test_cases::taylor_green(2, 32, "graphics", 0.001, 0.0, 1.0, 0.0, 2.0, {"apic.splitting=chorin"});
+  Simulation<2> dormant(c), carried(c);
+  carried.set_body_force({}, [](const Vec3d&, double) { return Vec3d{0, 0, 0}; });
+  for (int n = 0; n < 5; ++n) {
+    const double dt = dormant.choose_dt(c.time.end);
+    dormant.advance(dt);
+    carried.advance(dt);
+  }
+  EXPECT_EQ(dormant.transfer_channels(), 2);
+  EXPECT_EQ(carried.transfer_channels(), 3);
+  const auto& pd = std::as_const(dormant).particles();
+  const auto& pc = std::as_const(carried).particles();
+  ASSERT_EQ(pd.size(), pc.size());
+  // Positions and velocity channels bit for bit; w by value (the seeding's -0 stays where
+  // the carried G2P writes +0).
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < pd.size(); ++i) {
+    differ += std::memcmp(pd[i].x.data(), pc[i].x.data(), sizeof pd[i].x) != 0;
+    for (int k = 0; k < 3; ++k) {
+      differ += (k < 2 ? std::memcmp(&pd[i].q[k], &pc[i].q[k], sizeof(double)) != 0 : pd[i].q[k] != pc[i].q[k]);
+      differ += (k < 2 ? std::memcmp(pd[i].c[k].data(), pc[i].c[k].data(), sizeof pd[i].c[k]) != 0 : pd[i].c[k] != pc[i].c[k]);
+    }
+  }
+  EXPECT_EQ(differ, 0u);
+  for (int d = 0; d < 2; ++d) EXPECT_EQ(dormant.velocity()[d].data, carried.velocity()[d].data);
+  EXPECT_EQ(dormant.pressure().data, carried.pressure().data);
+  EXPECT_EQ(std::as_const(dormant).microrotation()[0].data, std::as_const(carried).microrotation()[0].data);
+
+  const Case spun = test_cases::taylor_green(2, 32, "graphics", 0.001, 0.0, 1.0, 0.7, 2.0, {"apic.splitting=chorin"});
+  Simulation<2> s(spun);
+  for (int n = 0; n < 5; ++n) s.advance(s.choose_dt(spun.time.end));
+  EXPECT_EQ(s.transfer_channels(), 3);
+  double w_max = 0, wp_max = 0;
+  for (double w : std::as_const(s).microrotation()[0].data) w_max = std::max(w_max, std::abs(w));
+  for (const auto& p : std::as_const(s).particles()) wp_max = std::max(wp_max, std::abs(p.q[2]));
+  std::printf("nu_t = 0, B(0) = 0.7: max |w| grid %.4f, particles %.4f\n", w_max, wp_max);
+  EXPECT_GT(w_max, 0.5);
+  EXPECT_GT(wp_max, 0.5);
 }
 
 // Same seed, same bits; another seed, other bits (positions and, through the transfers,
