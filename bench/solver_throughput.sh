@@ -2,7 +2,8 @@
 # Solver throughput in one command (issue 12), for comparing two commits:
 #  1. bench_solver_step: ms per step (wall and process CPU), ms per phase, particles per
 #     second and peak RSS for taylor_green_2d at 128^2, 256^2, 512^2 and taylor_green_3d
-#     at 64^3 and 128^3 (8 particles per cell, 10 steps);
+#     at 64^3 and 128^3 (8 particles per cell, 10 steps); the rows *_plain run 256^2 and
+#     64^3 at nu_t = 0 (plain APIC);
 #  2. channel_2d from t = 0 to 1, APIC (`mpapic run`) and OpenFOAM (`mpapic foam`, the
 #     case's body-fitted mesh), each timed by /usr/bin/time: user + system CPU seconds of
 #     the command and its children, wall seconds, and the ratio OpenFOAM CPU / APIC CPU.
@@ -38,7 +39,8 @@ for b in json.load(open(sys.argv[1]))["benchmarks"]:
     name = b["name"]  # solver_step<2>/n:256/ppc:4/...
     dim = 2 if "<2>" in name else 3
     n = name.split("n:")[1].split("/")[0]
-    row = ["taylor_green_%dd" % dim, "x".join([n] * dim), "%d" % b["particles"],
+    case = "taylor_green_%dd" % dim + ("_plain" if "plain:1" in name else "")  # plain: nu_t = 0
+    row = [case, "x".join([n] * dim), "%d" % b["particles"],
            "%.2f" % b["real_time"], "%.2f" % b["cpu_time"]]
     row += ["%.3f" % b[p + "_ms"] for p in phases]
     row += ["%.3e" % b["particle_rate"], "%.0f" % b["peak_rss_MiB"]]

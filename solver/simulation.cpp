@@ -52,6 +52,9 @@ Simulation<Dim>::~Simulation() = default;
 
 template <int Dim>
 StepReport Simulation<Dim>::advance(double dt) {
+  // A zero step would divide the projection's phi by 0 (a NaN pressure), a negative one run back.
+  if (!(dt > 0) || !std::isfinite(dt))
+    throw std::invalid_argument("Simulation::advance: dt = " + std::to_string(dt) + ", expected a finite dt > 0");
   StepReport report;
   report.dt = dt;
   report.force.assign(case_.obstacles.size(), Vec3d{0, 0, 0});

@@ -108,7 +108,7 @@ TEST(ExchangeEnergy, EringenNeverIncreases) {
 // step below is Chorin's splitting (one pass of dt), so the runs use it.
 TEST(PlainApic, NuTZeroIsBitwisePlainApic) {
   for (const char* where : {"grid", "particle"}) {
-    const Case c = test_cases::taylor_green(2, 32, "eringen", 0.001, 0.0, 1.0, 0.7, 0.5,
+    const Case c = test_cases::taylor_green(2, 32, "eringen", 0.001, 0.0, 1.0, 0.7, 2.0,
                                             {"micropolar.theta=3.0", std::string("micropolar.exchange_on=") + where,
                                              "apic.splitting=chorin"});
     Simulation<2> a(c), b(c);
@@ -131,7 +131,7 @@ TEST(PlainApic, NuTZeroIsBitwisePlainApic) {
     EXPECT_EQ(0, std::memcmp(a.particles().data(), b.particles().data(), a.particles().size() * sizeof(Particle<2>)));
     for (int d = 0; d < 2; ++d) EXPECT_EQ(a.velocity()[d].data, b.velocity()[d].data);
     // And a small nu_t does change them (the comparison can fail).
-    const Case c2 = test_cases::taylor_green(2, 32, "eringen", 0.001, 1e-6, 1.0, 0.7, 0.5,
+    const Case c2 = test_cases::taylor_green(2, 32, "eringen", 0.001, 1e-6, 1.0, 0.7, 2.0,
                                              {"micropolar.theta=3.0", std::string("micropolar.exchange_on=") + where,
                                               "apic.splitting=chorin"});
     Simulation<2> d(c2), e(c);
@@ -193,7 +193,7 @@ TEST(PlainApic, ZeroMicrorotationLeftOutOfTheTransfersChangesNoBit) {
 // the fields).
 TEST(Seeding, SameSeedSameBits) {
   auto run = [](int seed) {
-    const Case c = test_cases::taylor_green(2, 16, "graphics", 0.0, 0.01, 1.0, 0.0, 0.5,
+    const Case c = test_cases::taylor_green(2, 16, "graphics", 0.0, 0.01, 1.0, 0.0, 2.0,
                                             {"apic.seed=" + std::to_string(seed)});
     Simulation<2> s(c);
     for (int n = 0; n < 3; ++n) s.advance(s.choose_dt(c.time.end));

@@ -106,7 +106,7 @@ TEST(Restart, AnIncrementalSplittingRunContinuesBitForBit) {
 }
 
 TEST(Restart, A3DMicropolarRunRestoredFromItsCheckpointContinuesBitForBit) {
-  check_restart<3>(test_cases::taylor_green(3, 8, "graphics", 0.01, 0.02, 0.5, 0.2, 1.0), 5, 4, "tg3d");
+  check_restart<3>(test_cases::taylor_green(3, 8, "graphics", 0.01, 0.02, 0.5, 0.2, 20.0), 5, 4, "tg3d");
 }
 
 TEST(Restart, ACheckpointOfAnotherGridIsRefusedNamingTheArray) {

@@ -3,6 +3,7 @@
 // end, and a time step of 1e-300 that made the loop spin at t = 0 for ever.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -12,6 +13,7 @@
 #include "data_formats/file_write.hpp"
 #include "data_formats/grid_frame.hpp"
 #include "solver/run_loop.hpp"
+#include "solver/simulation.hpp"
 #include "solver_test_cases.hpp"
 
 namespace mpapic {
@@ -117,6 +119,17 @@ TEST(RunLoop, AMillionStepsPerFrameIsABlowUp) {
   EXPECT_EQ(run_case(c, {out, true}), 3);
   const std::string m = run_json(out)["message"];
   EXPECT_NE(m.find("below the floor 5e-08"), std::string::npos) << m;
+}
+
+// A step of 0 (what choose_dt gives once the end is reached) would divide the projection's
+// phi by 0: every pressure value NaN. advance refuses it, and negative or non-finite steps.
+TEST(RunLoop, AdvanceRefusesAStepThatIsNotPositive) {
+  const Case c = test_cases::taylor_green(2, 8, "graphics", 0.0, 0.01, 1.0, 0.0, 0.1);
+  Simulation<2> s(c);
+  for (double dt : {0.0, -0.01, std::nan(""), HUGE_VAL}) EXPECT_THROW(s.advance(dt), std::invalid_argument) << dt;
+  EXPECT_EQ(s.step_index(), 0);
+  s.advance(s.choose_dt(c.time.end));
+  for (double p : s.pressure().data) ASSERT_TRUE(std::isfinite(p));
 }
 
 }  // namespace
