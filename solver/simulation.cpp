@@ -206,13 +206,18 @@ template <int Dim>
 std::vector<StaggeredField<Dim>*> Simulation<Dim>::channels() {
   std::vector<StaggeredField<Dim>*> ch;
   for (int a = 0; a < Dim; ++a) ch.push_back(&v_[a]);
+  if (carries_microrotation())
+    for (int r = 0; r < NW; ++r) ch.push_back(&w_[r]);
+  return ch;
+}
+
+template <int Dim>
+bool Simulation<Dim>::carries_microrotation() const {
   if (!rotation_decided_) {
     rotation_carried_ = !microrotation_dormant();
     rotation_decided_ = true;
   }
-  if (rotation_carried_)
-    for (int r = 0; r < NW; ++r) ch.push_back(&w_[r]);
-  return ch;
+  return rotation_carried_;
 }
 
 // At nu_t = 0 no phase couples the microrotation to the flow or changes it on the grid:
@@ -812,7 +817,7 @@ double Simulation<Dim>::kinetic_energy() const {
 
 template <int Dim>
 double Simulation<Dim>::microrotation_energy() const {
-  if (!rotation_carried_ && rotation_decided_) return 0;  // dormant: zero everywhere
+  if (!carries_microrotation()) return 0;  // dormant: zero everywhere
   double e = 0;
   for (int r = 0; r < NW; ++r) e += weighted_square_sum(rotation_weight_[r], w_[r].data);
   return 0.5 * case_.micropolar.theta * e * std::pow(grid_.h, Dim);

@@ -87,7 +87,6 @@ class Simulation {
     rotation_source_ = std::move(microrotation);
     rotation_decided_ = false;
   }
-  bool body_forced() const;                 // gravity or a source: apply_body_force acts
   void exchange_grid(double dt);            // exchange_on = grid
   void apply_viscosity(double dt, StepReport& r);
   void project(double dt, StepReport& r);
@@ -121,7 +120,7 @@ class Simulation {
   FaceVelocity<Dim>& velocity() { return v_; }
   const FaceVelocity<Dim>& velocity() const { return v_; }
   Microrotation<Dim>& microrotation() {
-    rotation_decided_ = false;  // the caller may set values: channels() decides again
+    rotation_decided_ = false;  // the caller may set values: decided again when asked
     return w_;
   }
   const Microrotation<Dim>& microrotation() const { return w_; }
@@ -136,10 +135,7 @@ class Simulation {
   const EnergyBudget& budget() const { return budget_; }
   // The channels P2G and G2P carry: Dim velocity components, and the microrotation's
   // unless it is dormant (zero at nu_t = 0 with no source: it stays zero).
-  int transfer_channels() const {
-    const bool carried = rotation_decided_ ? rotation_carried_ : !microrotation_dormant();
-    return carried ? Particle<Dim>::channels : Dim;
-  }
+  int transfer_channels() const { return carries_microrotation() ? Particle<Dim>::channels : Dim; }
   const std::array<double, static_cast<int>(Phase::count)>& phase_seconds() const { return seconds_; }
   double time() const { return time_; }
   long step_index() const { return step_; }
@@ -173,8 +169,11 @@ class Simulation {
   // The phase's time and energy change; acted = false: it left the grid as it was (its
   // change is 0 without a sum over the grid).
   void record(Phase p, double& energy_before, bool acted = true);
+  bool body_forced() const;  // gravity or a source: apply_body_force acts
   // The channels P2G and G2P carry: velocity, and microrotation unless it is dormant.
   std::vector<StaggeredField<Dim>*> channels();
+  // !microrotation_dormant(), decided once and again after anything that may change w.
+  bool carries_microrotation() const;
   bool microrotation_dormant() const;
 
   Case case_;
@@ -199,8 +198,8 @@ class Simulation {
   long p2g_calls_ = 0;               // particles are sorted by cell every sort_interval P2Gs
   std::size_t slab_keys_ = 0;        // leading particles whose slabs_ key the particle pass set
   // false: the microrotation is zero and stays so (microrotation_dormant); decided again
-  // by channels() after anything that may change it.
-  bool rotation_carried_ = true, rotation_decided_ = false;
+  // by carries_microrotation() after anything that may change it.
+  mutable bool rotation_carried_ = true, rotation_decided_ = false;
   // Energy weights per sample: 0 inside solids, 1/2 per wall the sample sits on.
   std::array<std::vector<double>, Dim> kinetic_weight_;
   std::array<std::vector<double>, NW> rotation_weight_;
