@@ -524,7 +524,7 @@ struct FourWeights {
   void origins(const ChannelLayout<Dim>& ch, std::size_t (&o)[4]) const {
     Lanes4 l = first[0][ch.shift[0]];
     for (int a = 1; a < Dim; ++a) l += first[a][ch.shift[a]] * static_cast<double>(ch.stride[a]);
-    for (int k = 0; k < 4; ++k) o[k] = static_cast<std::size_t>(l[k]);
+    for (int k = 0; k < 4; ++k) o[k] = index_of(l[k]);
   }
 
   // G2P of one channel (value and affine vector per lane), in KernelWeights::gather_whole's
@@ -559,24 +559,36 @@ struct FourWeights {
     static_assert(!Affine, "scatter reads the offsets");
     const Lanes4* w1 = w[1][ch.shift[1]];
     const Lanes4* t1 = t[1][ch.shift[1]];
-    std::size_t o = static_cast<std::size_t>(first[0][ch.shift[0]][l]);
-    for (int a = 1; a < Dim; ++a) o += static_cast<std::size_t>(first[a][ch.shift[a]][l]) * ch.stride[a];
-    const Lanes4 c0dx = cp[0] * tx;
-    auto row_of = [&](std::size_t r, double wyz, double a) {
-      const Lanes4 wt = wx * wyz;
+    std::size_t o = index_of(first[0][ch.shift[0]][l]);
+    for (int a = 1; a < Dim; ++a) o += index_of(first[a][ch.shift[a]][l]) * ch.stride[a];
+    // Everything the rows read, in locals before the first store: a store through f or m
+    // may alias any double, so the compiler would otherwise load each again per row.
+    const Lanes4 c0dx = cp[0] * tx, wxl = wx;
+    const std::size_t sy = ch.stride[1];
+    double wy[W], ay[W];
+    for (int oy = 0; oy < W; ++oy) {
+      wy[oy] = w1[oy][l];
+      ay[oy] = cp[1] * t1[oy][l];
+    }
+    auto row_of = [&](std::size_t r, double wyz, double a) MPAPIC_INLINE {
+      const Lanes4 wt = wxl * wyz;
       store_lanes(m + r, load_lanes(m + r) + wt);
       store_lanes(f + r, load_lanes(f + r) + wt * (a + c0dx));
     };
     if constexpr (Dim == 2) {
-      for (int oy = 0; oy < W; ++oy) row_of(o + static_cast<std::size_t>(oy) * ch.stride[1], w1[oy][l], qp + cp[1] * t1[oy][l]);
+      for (int oy = 0; oy < W; ++oy) row_of(o + static_cast<std::size_t>(oy) * sy, wy[oy], qp + ay[oy]);
     } else {
       const Lanes4* w2 = w[2][ch.shift[2]];
       const Lanes4* t2 = t[2][ch.shift[2]];
+      const std::size_t sz = ch.stride[2];
+      double wz[W], az[W];
       for (int oz = 0; oz < W; ++oz) {
-        const std::size_t plane = o + static_cast<std::size_t>(oz) * ch.stride[2];
-        const double az = qp + cp[2] * t2[oz][l], wz = w2[oz][l];
-        for (int oy = 0; oy < W; ++oy)
-          row_of(plane + static_cast<std::size_t>(oy) * ch.stride[1], w1[oy][l] * wz, az + cp[1] * t1[oy][l]);
+        wz[oz] = w2[oz][l];
+        az[oz] = qp + cp[2] * t2[oz][l];
+      }
+      for (int oz = 0; oz < W; ++oz) {
+        const std::size_t plane = o + static_cast<std::size_t>(oz) * sz;
+        for (int oy = 0; oy < W; ++oy) row_of(plane + static_cast<std::size_t>(oy) * sy, wy[oy] * wz[oz], az[oz] + ay[oy]);
       }
     }
   }
@@ -843,11 +855,15 @@ void particles_to_grid(const GridShape<Dim>& g, const std::vector<Particle<Dim>>
     }
     Lanes4 wx[2][4], tx[2][4];
     for (int s = 0; s < 2; ++s) k.x_rows(s, wx[s], tx[s]);
-    for (int l = 0; l < 4; ++l)
-      for (int ch = 0; ch < nch; ++ch) {
-        const int s0 = layout[ch].shift[0];
-        k.scatter(layout[ch], l, wx[s0][l], tx[s0][l], p[l]->q[ch], p[l]->c[ch], f[ch], m[ch]);
-      }
+    // Channel by channel (each writes its own arrays, so every node still sums in the
+    // particles' order): the channel's layout and arrays are loaded once for the four.
+    for (int ch = 0; ch < nch; ++ch) {
+      const ChannelLayout<Dim>& lay = layout[ch];
+      double* const fc = f[ch];
+      double* const mc = m[ch];
+      const int s0 = lay.shift[0];
+      for (int l = 0; l < 4; ++l) k.scatter(lay, l, wx[s0][l], tx[s0][l], p[l]->q[ch], p[l]->c[ch], fc, mc);
+    }
   };
   bins.for_each(one, four);
   for (int ch = 0; ch < nch; ++ch) {
@@ -952,7 +968,7 @@ class VelocitySampler {
       Lanes4 origin = first[l.shift[0]];
       for (int a = 1; a < Dim; ++a) origin += first[2 * a + l.shift[a]] * static_cast<double>(l.stride[a]);
       std::size_t o[4];
-      for (int k = 0; k < 4; ++k) o[k] = static_cast<std::size_t>(origin[k]);
+      for (int k = 0; k < 4; ++k) o[k] = index_of(origin[k]);
       Lanes4 f[Dim];
       for (int a = 0; a < Dim; ++a) f[a] = frac[2 * a + l.shift[a]];
       u[c] = linear_sum<Dim>(f, [&](int dx, int dy, int dz) MPAPIC_INLINE {

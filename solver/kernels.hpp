@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 
 namespace mpapic {
@@ -49,6 +50,12 @@ MPAPIC_INLINE inline Lanes4 lanes_of(double a, double b, double c, double d) { r
 template <class F>
 MPAPIC_SIMD_CLONES void for_each_in(std::size_t begin, std::size_t end, F& f) {
   for (std::size_t i = begin; i < end; ++i) f(i);
+}
+
+// A node index held exactly in a double (>= 0, < 2^53) as a size_t, through the signed
+// conversion: one instruction, where the unsigned one is a compare, a branch and two.
+MPAPIC_INLINE inline std::size_t index_of(double exact) {
+  return static_cast<std::size_t>(static_cast<std::int64_t>(exact));
 }
 
 // floor(u) as an int for |u| < 2^31, without the libm call std::floor is without SSE4.1.
