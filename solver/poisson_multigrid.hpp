@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "solver/conjugate_gradient.hpp"
+#include "solver/kernels.hpp"
 #include "solver/mac_grid.hpp"
 
 namespace mpapic {
@@ -164,11 +165,14 @@ class PoissonLevel {
     return w;
   }
 
+  // Each row through for_each_in (kernels.hpp: AVX2 where the CPU has it): f and what it
+  // inlines are compiled into both versions.
   template <class F>
   void for_rows(F&& f) const {
     const auto rows = static_cast<std::ptrdiff_t>(rows_);
+    auto one = [&](std::size_t r) MPAPIC_INLINE { f(row(r)); };
 #pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(cells_) > parallel_threshold)
-    for (std::ptrdiff_t r = 0; r < rows; ++r) f(row(static_cast<std::size_t>(r)));
+    for (std::ptrdiff_t r = 0; r < rows; ++r) for_each_in(static_cast<std::size_t>(r), static_cast<std::size_t>(r) + 1, one);
   }
 
   // Calls f(c, sum over the faces of c of k_f x_nb, diagonal, 1 / diagonal) for cells
@@ -176,7 +180,7 @@ class PoissonLevel {
   // take the general path. Rows whose inner cells all see fully open faces use the constant
   // stencil and read no coefficients (half the memory traffic of the general path).
   template <class F>
-  void row_cells(const Row& row, const double* x, int first, int step, F&& f) const {
+  MPAPIC_INLINE void row_cells(const Row& row, const double* x, int first, int step, F&& f) const {
     const int n0 = n_[0];
     const double* k0 = lower_[0].data();
     std::array<const double*, Dim> lo_k{};
@@ -238,9 +242,11 @@ class PoissonLevel {
   }
 
   void colour_sweep(const std::vector<double>& b, std::vector<double>& x, int colour) const {
-    for_rows([&](const Row& row) {
-      row_cells(row, x.data(), (colour + row.parity) % 2, 2,
-                [&](std::size_t c, double nb, double, double inv_d) { x[c] = inv_d * (b[c] + nb); });
+    for_rows([&](const Row& row) MPAPIC_INLINE {
+      double* xc = x.data();
+      const double* bc = b.data();
+      row_cells(row, xc, (colour + row.parity) % 2, 2,
+                [&](std::size_t c, double nb, double, double inv_d) { xc[c] = inv_d * (bc[c] + nb); });
     });
   }
 
@@ -525,10 +531,10 @@ class PoissonMultigrid {
     const std::size_t fxy = fx * static_cast<std::size_t>(F.n()[1]);
     const int nx = C.n()[0], ny = C.n()[1], nz = Dim == 3 ? C.n()[Dim - 1] : 1;
     const int lo = T[0].coarse_lo, hi = T[0].coarse_hi;
-#pragma omp parallel for collapse(2) schedule(static) if (C.cells() > PoissonLevel<Dim>::parallel_threshold / 4)
-    for (int K = 0; K < nz; ++K)
-      for (int J = 0; J < ny; ++J) {
-        const std::size_t row = (static_cast<std::size_t>(K) * ny + J) * nx;
+    // Row by row through for_each_in (AVX2 where the CPU has it).
+    auto one = [&](std::size_t r) MPAPIC_INLINE {
+        const int K = static_cast<int>(r / static_cast<std::size_t>(ny)), J = static_cast<int>(r % static_cast<std::size_t>(ny));
+        const std::size_t row = r * static_cast<std::size_t>(nx);
         constexpr int count = Dim == 2 ? 4 : 16;  // 4 taps per coarsened axis (unused ones weigh 0)
         RowTap taps[count];
         row_taps(T[1].of_coarse[J], T[Dim - 1].of_coarse[K], fine.data(), fx, fxy, taps);
@@ -556,7 +562,10 @@ class PoissonMultigrid {
           coarse[row + I] = C.active(row + I) ? scale * sum : 0.0;
         }
         for (int I = hi; I < nx; ++I) general(I);
-      }
+    };
+    const auto rows = static_cast<std::ptrdiff_t>(nz) * ny;
+#pragma omp parallel for schedule(static) if (C.cells() > PoissonLevel<Dim>::parallel_threshold / 4)
+    for (std::ptrdiff_t r = 0; r < rows; ++r) for_each_in(static_cast<std::size_t>(r), static_cast<std::size_t>(r) + 1, one);
   }
 
   // fine += P coarse, kept 0 on cells without unknown. Interior x taps with their constant
@@ -569,10 +578,9 @@ class PoissonMultigrid {
     const std::size_t cxy = cx * static_cast<std::size_t>(C.n()[1]);
     const int nx = F.n()[0], ny = F.n()[1], nz = Dim == 3 ? F.n()[Dim - 1] : 1;
     const int lo = T[0].fine_lo, hi = T[0].fine_hi;
-#pragma omp parallel for collapse(2) schedule(static) if (F.cells() > PoissonLevel<Dim>::parallel_threshold)
-    for (int k = 0; k < nz; ++k)
-      for (int j = 0; j < ny; ++j) {
-        const std::size_t row = (static_cast<std::size_t>(k) * ny + j) * nx;
+    auto one = [&](std::size_t r) MPAPIC_INLINE {
+        const int k = static_cast<int>(r / static_cast<std::size_t>(ny)), j = static_cast<int>(r % static_cast<std::size_t>(ny));
+        const std::size_t row = r * static_cast<std::size_t>(nx);
         constexpr int count = Dim == 2 ? 2 : 4;  // 2 taps per axis (an unused one weighs 0)
         RowTap taps[count];
         row_taps(T[1].of_fine[j], T[Dim - 1].of_fine[k], coarse.data(), cx, cxy, taps);
@@ -593,7 +601,10 @@ class PoissonMultigrid {
           fine[row + i] += sum;
         }
         for (int i = hi; i < nx; ++i) general(i);
-      }
+    };
+    const auto rows = static_cast<std::ptrdiff_t>(nz) * ny;
+#pragma omp parallel for schedule(static) if (F.cells() > PoissonLevel<Dim>::parallel_threshold)
+    for (std::ptrdiff_t r = 0; r < rows; ++r) for_each_in(static_cast<std::size_t>(r), static_cast<std::size_t>(r) + 1, one);
   }
 
   int sweeps_;
