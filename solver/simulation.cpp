@@ -379,6 +379,13 @@ void Simulation<Dim>::project(double dt, StepReport& r) {
     const double nu_v = viscosity_phase_nu(case_.micropolar, case_.fluid.nu);
     for (double& d : rotational_) d *= -nu_v;
   }
+  // Reflection's two projections a step solve different problems (the half step's and the
+  // reflected field's): each warm-starts from its own pass of the last step, which the
+  // other pass's solution would not be (channel_2d D/30: 25 iterations a solve).
+  if (case_.apic.splitting == Splitting::reflection) {
+    if (other_pass_warm_start_.size() != projection_->phi().size()) other_pass_warm_start_.assign(projection_->phi().size(), 0.0);
+    std::swap(projection_->warm_start(), other_pass_warm_start_);
+  }
   const ProjectionStats st = projection_->project(v_, constraints_.closing_velocity, case_.pressure.tolerance,
                                                   case_.pressure.max_iterations);
   r.pressure_iterations = st.iterations;

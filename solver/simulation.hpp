@@ -184,6 +184,7 @@ class Simulation {
   StaggeredField<Dim> pressure_;
   StaggeredField<Dim> pressure_sum_;  // the step's pressure impulse / dt, summed over its projections
   std::vector<double> rotational_;     // splitting "rotational": -nu div v* before the projection (reused)
+  std::vector<double> other_pass_warm_start_;  // splitting "reflection": the other pass's last phi
   FaceVelocity<Dim> fraction_, solid_velocity_;
   std::vector<Particle<Dim>> particles_;
   // Transfer state kept across steps: P2G masses, slab bins, the cells near solids

@@ -55,6 +55,7 @@ void Simulation<Dim>::save_state(Checkpoint& c) const {
   for (int r = 0; r < NW; ++r) c.arrays["grid/microrotation_" + std::to_string(r)] = w_[r].data;
   c.arrays["grid/pressure"] = pressure_.data;
   c.arrays["grid/projection_warm_start"] = projection_->phi().data;
+  if (!other_pass_warm_start_.empty()) c.arrays["grid/projection_warm_start_other_pass"] = other_pass_warm_start_;
   c.arrays["budget/values"] = {budget_.kinetic, budget_.microrotation, budget_.injection, budget_.dissipation};
   c.arrays["budget/change"] = std::vector<double>(budget_.change.begin(), budget_.change.end());
   c.arrays["phase_seconds"] = std::vector<double>(seconds_.begin(), seconds_.end());
@@ -92,6 +93,10 @@ void Simulation<Dim>::restore_state(const Checkpoint& c) {
   for (int r = 0; r < NW; ++r) w_[r].data = array_of(c, "grid/microrotation_" + std::to_string(r), w_[r].size());
   pressure_.data = array_of(c, "grid/pressure", pressure_.size());
   projection_->warm_start() = array_of(c, "grid/projection_warm_start", projection_->phi().size());
+  // Written by reflection runs after their first step; absent, the next solve starts cold.
+  other_pass_warm_start_.clear();
+  if (c.arrays.count("grid/projection_warm_start_other_pass"))
+    other_pass_warm_start_ = array_of(c, "grid/projection_warm_start_other_pass", projection_->phi().size());
   const auto& b = array_of(c, "budget/values", 4);
   budget_.kinetic = b[0];
   budget_.microrotation = b[1];
