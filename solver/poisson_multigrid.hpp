@@ -21,6 +21,15 @@
 
 namespace mpapic {
 
+// Rows r = 0 .. rows - 1, in parallel where `parallel`, each through for_each_in (kernels.hpp:
+// AVX2 where the CPU has it), so `one` and what it inlines are compiled into both versions.
+template <class F>
+void for_each_row(std::size_t rows, bool parallel, F& one) {
+  const auto n = static_cast<std::ptrdiff_t>(rows);
+#pragma omp parallel for schedule(static) if (parallel)
+  for (std::ptrdiff_t r = 0; r < n; ++r) for_each_in(static_cast<std::size_t>(r), static_cast<std::size_t>(r) + 1, one);
+}
+
 // Per-side Dirichlet (p = 0 ghost) flags: [axis][0] min side, [axis][1] max side.
 template <int Dim>
 using DirichletSides = std::array<std::array<bool, 2>, Dim>;
@@ -165,14 +174,10 @@ class PoissonLevel {
     return w;
   }
 
-  // Each row through for_each_in (kernels.hpp: AVX2 where the CPU has it): f and what it
-  // inlines are compiled into both versions.
   template <class F>
   void for_rows(F&& f) const {
-    const auto rows = static_cast<std::ptrdiff_t>(rows_);
     auto one = [&](std::size_t r) MPAPIC_INLINE { f(row(r)); };
-#pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(cells_) > parallel_threshold)
-    for (std::ptrdiff_t r = 0; r < rows; ++r) for_each_in(static_cast<std::size_t>(r), static_cast<std::size_t>(r) + 1, one);
+    for_each_row(rows_, static_cast<std::ptrdiff_t>(cells_) > parallel_threshold, one);
   }
 
   // Calls f(c, sum over the faces of c of k_f x_nb, diagonal, 1 / diagonal) for cells
@@ -531,41 +536,38 @@ class PoissonMultigrid {
     const std::size_t fxy = fx * static_cast<std::size_t>(F.n()[1]);
     const int nx = C.n()[0], ny = C.n()[1], nz = Dim == 3 ? C.n()[Dim - 1] : 1;
     const int lo = T[0].coarse_lo, hi = T[0].coarse_hi;
-    // Row by row through for_each_in (AVX2 where the CPU has it).
     auto one = [&](std::size_t r) MPAPIC_INLINE {
-        const int K = static_cast<int>(r / static_cast<std::size_t>(ny)), J = static_cast<int>(r % static_cast<std::size_t>(ny));
-        const std::size_t row = r * static_cast<std::size_t>(nx);
-        constexpr int count = Dim == 2 ? 4 : 16;  // 4 taps per coarsened axis (unused ones weigh 0)
-        RowTap taps[count];
-        row_taps(T[1].of_coarse[J], T[Dim - 1].of_coarse[K], fine.data(), fx, fxy, taps);
-        auto general = [&](int I) {
-          double sum = 0;
-          for (int t = 0; t < count; ++t) {
-            double sx = 0;
-            for (const auto& tx : T[0].of_coarse[I]) sx += tx.weight * taps[t].row[tx.cell];
-            sum += taps[t].weight * sx;
-          }
-          coarse[row + I] = C.active(row + I) ? scale * sum : 0.0;
-        };
-        for (int I = 0; I < lo; ++I) general(I);
-        for (int I = lo; I < hi; ++I) {
-          double sum = 0;
-          for (int t = 0; t < count; ++t) {
-            const double* f = taps[t].row + (2 * I - 1);
-            double sx = 0;
-            sx += 0.25 * f[0];
-            sx += 0.75 * f[1];
-            sx += 0.75 * f[2];
-            sx += 0.25 * f[3];
-            sum += taps[t].weight * sx;
-          }
-          coarse[row + I] = C.active(row + I) ? scale * sum : 0.0;
+      const int K = static_cast<int>(r / static_cast<std::size_t>(ny)), J = static_cast<int>(r % static_cast<std::size_t>(ny));
+      const std::size_t row = r * static_cast<std::size_t>(nx);
+      constexpr int count = Dim == 2 ? 4 : 16;  // 4 taps per coarsened axis (unused ones weigh 0)
+      RowTap taps[count];
+      row_taps(T[1].of_coarse[J], T[Dim - 1].of_coarse[K], fine.data(), fx, fxy, taps);
+      auto general = [&](int I) {
+        double sum = 0;
+        for (int t = 0; t < count; ++t) {
+          double sx = 0;
+          for (const auto& tx : T[0].of_coarse[I]) sx += tx.weight * taps[t].row[tx.cell];
+          sum += taps[t].weight * sx;
         }
-        for (int I = hi; I < nx; ++I) general(I);
+        coarse[row + I] = C.active(row + I) ? scale * sum : 0.0;
+      };
+      for (int I = 0; I < lo; ++I) general(I);
+      for (int I = lo; I < hi; ++I) {
+        double sum = 0;
+        for (int t = 0; t < count; ++t) {
+          const double* f = taps[t].row + (2 * I - 1);
+          double sx = 0;
+          sx += 0.25 * f[0];
+          sx += 0.75 * f[1];
+          sx += 0.75 * f[2];
+          sx += 0.25 * f[3];
+          sum += taps[t].weight * sx;
+        }
+        coarse[row + I] = C.active(row + I) ? scale * sum : 0.0;
+      }
+      for (int I = hi; I < nx; ++I) general(I);
     };
-    const auto rows = static_cast<std::ptrdiff_t>(nz) * ny;
-#pragma omp parallel for schedule(static) if (C.cells() > PoissonLevel<Dim>::parallel_threshold / 4)
-    for (std::ptrdiff_t r = 0; r < rows; ++r) for_each_in(static_cast<std::size_t>(r), static_cast<std::size_t>(r) + 1, one);
+    for_each_row(static_cast<std::size_t>(nz) * static_cast<std::size_t>(ny), C.cells() > PoissonLevel<Dim>::parallel_threshold / 4, one);
   }
 
   // fine += P coarse, kept 0 on cells without unknown. Interior x taps with their constant
@@ -579,32 +581,30 @@ class PoissonMultigrid {
     const int nx = F.n()[0], ny = F.n()[1], nz = Dim == 3 ? F.n()[Dim - 1] : 1;
     const int lo = T[0].fine_lo, hi = T[0].fine_hi;
     auto one = [&](std::size_t r) MPAPIC_INLINE {
-        const int k = static_cast<int>(r / static_cast<std::size_t>(ny)), j = static_cast<int>(r % static_cast<std::size_t>(ny));
-        const std::size_t row = r * static_cast<std::size_t>(nx);
-        constexpr int count = Dim == 2 ? 2 : 4;  // 2 taps per axis (an unused one weighs 0)
-        RowTap taps[count];
-        row_taps(T[1].of_fine[j], T[Dim - 1].of_fine[k], coarse.data(), cx, cxy, taps);
-        auto general = [&](int i) {
-          if (!F.active(row + i)) return;
-          const auto& tx = T[0].of_fine[i];
-          double sum = 0;
-          for (int t = 0; t < count; ++t)
-            sum += taps[t].weight * (tx[0].weight * taps[t].row[tx[0].cell] + tx[1].weight * taps[t].row[tx[1].cell]);
-          fine[row + i] += sum;
-        };
-        for (int i = 0; i < lo; ++i) general(i);
-        for (int i = lo; i < hi; ++i) {
-          if (!F.active(row + i)) continue;
-          const int parent = i >> 1, side = parent - 1 + ((i & 1) << 1);  // i >= 0
-          double sum = 0;
-          for (int t = 0; t < count; ++t) sum += taps[t].weight * (0.75 * taps[t].row[parent] + 0.25 * taps[t].row[side]);
-          fine[row + i] += sum;
-        }
-        for (int i = hi; i < nx; ++i) general(i);
+      const int k = static_cast<int>(r / static_cast<std::size_t>(ny)), j = static_cast<int>(r % static_cast<std::size_t>(ny));
+      const std::size_t row = r * static_cast<std::size_t>(nx);
+      constexpr int count = Dim == 2 ? 2 : 4;  // 2 taps per axis (an unused one weighs 0)
+      RowTap taps[count];
+      row_taps(T[1].of_fine[j], T[Dim - 1].of_fine[k], coarse.data(), cx, cxy, taps);
+      auto general = [&](int i) {
+        if (!F.active(row + i)) return;
+        const auto& tx = T[0].of_fine[i];
+        double sum = 0;
+        for (int t = 0; t < count; ++t)
+          sum += taps[t].weight * (tx[0].weight * taps[t].row[tx[0].cell] + tx[1].weight * taps[t].row[tx[1].cell]);
+        fine[row + i] += sum;
+      };
+      for (int i = 0; i < lo; ++i) general(i);
+      for (int i = lo; i < hi; ++i) {
+        if (!F.active(row + i)) continue;
+        const int parent = i >> 1, side = parent - 1 + ((i & 1) << 1);  // i >= 0
+        double sum = 0;
+        for (int t = 0; t < count; ++t) sum += taps[t].weight * (0.75 * taps[t].row[parent] + 0.25 * taps[t].row[side]);
+        fine[row + i] += sum;
+      }
+      for (int i = hi; i < nx; ++i) general(i);
     };
-    const auto rows = static_cast<std::ptrdiff_t>(nz) * ny;
-#pragma omp parallel for schedule(static) if (F.cells() > PoissonLevel<Dim>::parallel_threshold)
-    for (std::ptrdiff_t r = 0; r < rows; ++r) for_each_in(static_cast<std::size_t>(r), static_cast<std::size_t>(r) + 1, one);
+    for_each_row(static_cast<std::size_t>(nz) * static_cast<std::size_t>(ny), F.cells() > PoissonLevel<Dim>::parallel_threshold, one);
   }
 
   int sweeps_;

@@ -381,7 +381,7 @@ void Simulation<Dim>::project(double dt, StepReport& r) {
   }
   // Reflection's two projections a step solve different problems (the half step's and the
   // reflected field's): each warm-starts from its own pass of the last step, which the
-  // other pass's solution would not be (channel_2d D/30: 25 iterations a solve).
+  // other pass's solution is not (channel_2d D/30: 24.4 -> 21.0 iterations a step).
   if (case_.apic.splitting == Splitting::reflection) {
     if (other_pass_warm_start_.size() != projection_->phi().size()) other_pass_warm_start_.assign(projection_->phi().size(), 0.0);
     std::swap(projection_->warm_start(), other_pass_warm_start_);
