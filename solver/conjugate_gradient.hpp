@@ -3,9 +3,12 @@
 // the pressure Poisson problem and for implicit viscosity. A and M must be symmetric positive
 // (semi-)definite; a null space of A is handled by projecting it out of b, z and x.
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <vector>
+
+#include "solver/kernels.hpp"
 
 namespace mpapic {
 
@@ -22,20 +25,67 @@ namespace cg_vector {
 // on a shared machine.
 inline constexpr std::ptrdiff_t parallel_threshold = 32768;
 
-inline double dot(const std::vector<double>& a, const std::vector<double>& b) {
-  const auto n = static_cast<std::ptrdiff_t>(a.size());
+// Sums run in fixed blocks of entries, each block in 8 interleaved partial sums (two Lanes4)
+// and the block sums added in block order. One running sum would make every add wait for the
+// one before it (about 4 cycles an entry: a third of a pressure solve at 256^2 went there),
+// and the bits of a fixed blocking do not depend on the thread count.
+inline constexpr std::size_t sum_block = 2048;
+
+inline std::size_t sum_blocks(std::size_t n) { return (n + sum_block - 1) / sum_block; }
+
+// partial[k] = the sum of block k of term over [0, n): term4(i) gives entries i .. i + 3 in
+// lanes, term1(i) entry i (the block's tail); either may also update entry i's vectors. A
+// worksharing loop: inside a parallel region the team shares the blocks (and meets at its
+// end), outside it runs on the calling thread.
+template <class Term4, class Term1>
+void block_sums(std::size_t n, Term4& term4, Term1& term1, std::vector<double>& partial) {
+  const auto blocks = static_cast<std::ptrdiff_t>(sum_blocks(n));
+  auto one = [&](std::size_t k) MPAPIC_INLINE {
+    const std::size_t lo = k * sum_block, hi = std::min(n, lo + sum_block);
+    Lanes4 s0{}, s1{};
+    std::size_t i = lo;
+    for (; i + 8 <= hi; i += 8) {
+      s0 += term4(i);
+      s1 += term4(i + 4);
+    }
+    double tail = 0;
+    for (; i < hi; ++i) tail += term1(i);
+    partial[k] = lane_sum(s0 + s1) + tail;
+  };
+#pragma omp for schedule(static)
+  for (std::ptrdiff_t k = 0; k < blocks; ++k) for_each_in(static_cast<std::size_t>(k), static_cast<std::size_t>(k) + 1, one);
+}
+
+inline double total(const std::vector<double>& partial, std::size_t n) {
   double s = 0;
-#pragma omp parallel for reduction(+ : s) schedule(static) if (n > parallel_threshold)
-  for (std::ptrdiff_t i = 0; i < n; ++i) s += a[i] * b[i];
+  for (std::size_t k = 0; k < sum_blocks(n); ++k) s += partial[k];
   return s;
+}
+
+// sum of term over [0, n), in parallel above the threshold.
+template <class Term4, class Term1>
+double blocked_sum(std::size_t n, Term4&& term4, Term1&& term1) {
+  thread_local std::vector<double> scratch;
+  std::vector<double>& partial = scratch;  // the caller's, also inside the region
+  partial.resize(sum_blocks(n));
+#pragma omp parallel if (static_cast<std::ptrdiff_t>(n) > parallel_threshold)
+  block_sums(n, term4, term1, partial);
+  return total(partial, n);
+}
+
+inline double dot(const std::vector<double>& a, const std::vector<double>& b) {
+  const double *x = a.data(), *y = b.data();
+  return blocked_sum(
+      a.size(), [&](std::size_t i) MPAPIC_INLINE { return load_lanes(x + i) * load_lanes(y + i); },
+      [&](std::size_t i) MPAPIC_INLINE { return x[i] * y[i]; });
 }
 
 inline void remove_mean(std::vector<double>& v) {
   if (v.empty()) return;
   const auto n = static_cast<std::ptrdiff_t>(v.size());
-  double s = 0;
-#pragma omp parallel for reduction(+ : s) schedule(static) if (n > parallel_threshold)
-  for (std::ptrdiff_t i = 0; i < n; ++i) s += v[i];
+  const double* x = v.data();
+  const double s = blocked_sum(
+      v.size(), [&](std::size_t i) MPAPIC_INLINE { return load_lanes(x + i); }, [&](std::size_t i) MPAPIC_INLINE { return x[i]; });
   const double mean = s / static_cast<double>(n);
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
   for (std::ptrdiff_t i = 0; i < n; ++i) v[i] -= mean;
@@ -47,6 +97,7 @@ inline void remove_mean(std::vector<double>& v) {
 // them every time.
 struct CgWorkspace {
   std::vector<double> b, r, z, p, q;
+  std::vector<double> partial[2];  // block sums (cg_vector::block_sums) of the two reductions of a region
 };
 
 // General form: project_null(v) removes the null space of A from v in place (identity for a
@@ -93,22 +144,40 @@ CgResult conjugate_gradient_projected(ApplyA&& apply_a, ApplyM&& apply_m, Projec
   p = z;
   double rz = dot(r, z);
   const auto nn = static_cast<std::ptrdiff_t>(n);
+  double* xd = x.data();
+  double *rd = r.data(), *zd = z.data(), *pd = p.data(), *qd = q.data();
+  for (auto& part : work.partial) part.resize(sum_blocks(n));
+  std::vector<double>&first = work.partial[0], &second = work.partial[1];
   for (int k = 1; k <= max_iterations; ++k) {
     apply_a(p, q);
-    // p.q, then x += alpha p, r -= alpha q with |r|^2: one parallel region.
+    // p.q, then x += alpha p, r -= alpha q with |r|^2: one parallel region. Every thread
+    // adds the block sums itself (the same bits), so no thread waits for another to.
     double pq = 0, rr = 0;
 #pragma omp parallel if (nn > parallel_threshold)
     {
-#pragma omp for reduction(+ : pq) schedule(static)
-      for (std::ptrdiff_t i = 0; i < nn; ++i) pq += p[i] * q[i];
-      if (pq > 0.0) {
-        const double alpha = rz / pq;
-#pragma omp for reduction(+ : rr) schedule(static)
-        for (std::ptrdiff_t i = 0; i < nn; ++i) {
-          x[i] += alpha * p[i];
-          r[i] -= alpha * q[i];
-          rr += r[i] * r[i];
-        }
+      auto pq4 = [&](std::size_t i) MPAPIC_INLINE { return load_lanes(pd + i) * load_lanes(qd + i); };
+      auto pq1 = [&](std::size_t i) MPAPIC_INLINE { return pd[i] * qd[i]; };
+      block_sums(n, pq4, pq1, first);
+      const double pq_all = total(first, n);
+      if (pq_all > 0.0) {
+        const double alpha = rz / pq_all;
+        auto update4 = [&](std::size_t i) MPAPIC_INLINE {
+          store_lanes(xd + i, load_lanes(xd + i) + alpha * load_lanes(pd + i));
+          const Lanes4 ri = load_lanes(rd + i) - alpha * load_lanes(qd + i);
+          store_lanes(rd + i, ri);
+          return ri * ri;
+        };
+        auto update1 = [&](std::size_t i) MPAPIC_INLINE {
+          xd[i] += alpha * pd[i];
+          rd[i] -= alpha * qd[i];
+          return rd[i] * rd[i];
+        };
+        block_sums(n, update4, update1, second);
+      }
+#pragma omp single
+      {
+        pq = pq_all;
+        if (pq > 0.0) rr = total(second, n);
       }
     }
     if (!(pq > 0.0)) break;  // breakdown: A not positive definite on p (or NaN)
@@ -125,13 +194,17 @@ CgResult conjugate_gradient_projected(ApplyA&& apply_a, ApplyM&& apply_m, Projec
     double rz_new = 0;
 #pragma omp parallel if (nn > parallel_threshold)
     {
-#pragma omp for reduction(+ : rz_new) schedule(static)
-      for (std::ptrdiff_t i = 0; i < nn; ++i) rz_new += r[i] * z[i];
-      if (rz_new > 0.0) {
-        const double beta = rz_new / rz;
+      auto rz4 = [&](std::size_t i) MPAPIC_INLINE { return load_lanes(rd + i) * load_lanes(zd + i); };
+      auto rz1 = [&](std::size_t i) MPAPIC_INLINE { return rd[i] * zd[i]; };
+      block_sums(n, rz4, rz1, first);
+      const double rz_all = total(first, n);
+      if (rz_all > 0.0) {
+        const double beta = rz_all / rz;
 #pragma omp for schedule(static)
-        for (std::ptrdiff_t i = 0; i < nn; ++i) p[i] = z[i] + beta * p[i];
+        for (std::ptrdiff_t i = 0; i < nn; ++i) pd[i] = zd[i] + beta * pd[i];
       }
+#pragma omp single nowait
+      rz_new = rz_all;
     }
     if (!(rz_new > 0.0)) break;  // preconditioner not positive definite (or NaN)
     rz = rz_new;

@@ -101,16 +101,25 @@ class PoissonLevel {
   // out = A x
   void apply(const std::vector<double>& x, std::vector<double>& out) const {
     out.resize(cells_);
-    for_rows([&](const Row& row) {
-      row_cells(row, x.data(), 0, 1, [&](std::size_t c, double nb, double d, double) { out[c] = d * x[c] - nb; });
+    const double* xc = x.data();
+    double* o = out.data();
+    for_rows([&](const Row& row) MPAPIC_INLINE {
+      all_cells(row, xc, [&](std::size_t c, double nb, double d) MPAPIC_INLINE { o[c] = d * xc[c] - nb; },
+                [&](std::size_t c, const Lanes4& nb, double d) MPAPIC_INLINE {
+                  store_lanes(o + c, d * load_lanes(xc + c) - nb);
+                });
     });
   }
   // r = b - A x, 0 on cells without unknown so that values there never reach coarser levels.
   void residual(const std::vector<double>& b, const std::vector<double>& x, std::vector<double>& r) const {
     r.resize(cells_);
-    for_rows([&](const Row& row) {
-      row_cells(row, x.data(), 0, 1, [&](std::size_t c, double nb, double d, double) {
-        r[c] = d > 0 ? b[c] - d * x[c] + nb : 0.0;
+    const double *xc = x.data(), *bc = b.data();
+    double* rc = r.data();
+    for_rows([&](const Row& row) MPAPIC_INLINE {
+      all_cells(row, xc, [&](std::size_t c, double nb, double d) MPAPIC_INLINE {
+        rc[c] = d > 0 ? bc[c] - d * xc[c] + nb : 0.0;
+      }, [&](std::size_t c, const Lanes4& nb, double d) MPAPIC_INLINE {  // d > 0 on uniform rows
+        store_lanes(rc + c, load_lanes(bc + c) - d * load_lanes(xc + c) + nb);
       });
     });
   }
@@ -222,6 +231,28 @@ class PoissonLevel {
       }
     }
     if (i == n0 - 1) end_cell(i);
+  }
+
+  // f(c, neighbour sum, diagonal) for every cell of the row; on uniform rows the inner cells
+  // go four at a time through f4(c, the four sums in lanes, diagonal), each lane the bits of
+  // row_cells' constant stencil.
+  template <class F, class F4>
+  MPAPIC_INLINE void all_cells(const Row& row, const double* x, F&& f, F4&& f4) const {
+    const int n0 = n_[0];
+    if (!uniform_row_[row.base / static_cast<std::size_t>(n0)] || n0 < 6) {
+      row_cells(row, x, 0, 1, [&](std::size_t c, double nb, double d, double) MPAPIC_INLINE { f(c, nb, d); });
+      return;
+    }
+    const int last = 1 + (n0 - 2) / 4 * 4;  // inner cells 1 .. last - 1 in fours
+    auto ends = [&](std::size_t c, double nb, double d, double) MPAPIC_INLINE { f(c, nb, d); };
+    row_cells(row, x, 0, n0, ends);  // cell 0
+    for (int i = 1; i < last; i += 4) {
+      const std::size_t c = row.base + static_cast<std::size_t>(i);
+      Lanes4 s = full_k_[0] * (load_lanes(x + c - 1) + load_lanes(x + c + 1));
+      for (int a = 1; a < Dim; ++a) s += full_k_[a] * (load_lanes(x + row.lo[a] + i) + load_lanes(x + row.hi[a] + i));
+      f4(c, s, uniform_diag_);
+    }
+    row_cells(row, x, last, 1, ends);  // the rest, the last cell included
   }
 
   // A row is uniform when every inner cell (1 .. n0 - 2) has all 2 Dim faces fully open
@@ -536,6 +567,7 @@ class PoissonMultigrid {
     const std::size_t fxy = fx * static_cast<std::size_t>(F.n()[1]);
     const int nx = C.n()[0], ny = C.n()[1], nz = Dim == 3 ? C.n()[Dim - 1] : 1;
     const int lo = T[0].coarse_lo, hi = T[0].coarse_hi;
+    const double* diag = C.diag().data();
     auto one = [&](std::size_t r) MPAPIC_INLINE {
       const int K = static_cast<int>(r / static_cast<std::size_t>(ny)), J = static_cast<int>(r % static_cast<std::size_t>(ny));
       const std::size_t row = r * static_cast<std::size_t>(nx);
@@ -552,7 +584,25 @@ class PoissonMultigrid {
         coarse[row + I] = C.active(row + I) ? scale * sum : 0.0;
       };
       for (int I = 0; I < lo; ++I) general(I);
-      for (int I = lo; I < hi; ++I) {
+      int I = lo;
+      // Four coarse cells I .. I + 3 from the fine 2I - 1 .. 2I + 8: the four x taps of each
+      // in lanes (even / odd lanes of two loads), per lane the sum below.
+      for (; I + 4 <= hi; I += 4) {
+        Lanes4 sum{};
+        for (int t = 0; t < count; ++t) {
+          const double* f = taps[t].row + (2 * I - 1);
+          const Lanes4 f0 = load_lanes(f), f4 = load_lanes(f + 4), f2 = load_lanes(f + 2), f6 = load_lanes(f + 6);
+          Lanes4 sx{};
+          sx += 0.25 * __builtin_shuffle(f0, f4, MaskLanes4{0, 2, 4, 6});
+          sx += 0.75 * __builtin_shuffle(f0, f4, MaskLanes4{1, 3, 5, 7});
+          sx += 0.75 * __builtin_shuffle(f2, f6, MaskLanes4{0, 2, 4, 6});
+          sx += 0.25 * __builtin_shuffle(f2, f6, MaskLanes4{1, 3, 5, 7});
+          sum += taps[t].weight * sx;
+        }
+        const Lanes4 zero{};
+        store_lanes(coarse.data() + row + I, load_lanes(diag + row + I) > 0.0 ? scale * sum : zero);
+      }
+      for (; I < hi; ++I) {
         double sum = 0;
         for (int t = 0; t < count; ++t) {
           const double* f = taps[t].row + (2 * I - 1);
@@ -580,6 +630,7 @@ class PoissonMultigrid {
     const std::size_t cxy = cx * static_cast<std::size_t>(C.n()[1]);
     const int nx = F.n()[0], ny = F.n()[1], nz = Dim == 3 ? F.n()[Dim - 1] : 1;
     const int lo = T[0].fine_lo, hi = T[0].fine_hi;
+    const double* diag = F.diag().data();
     auto one = [&](std::size_t r) MPAPIC_INLINE {
       const int k = static_cast<int>(r / static_cast<std::size_t>(ny)), j = static_cast<int>(r % static_cast<std::size_t>(ny));
       const std::size_t row = r * static_cast<std::size_t>(nx);
@@ -595,13 +646,35 @@ class PoissonMultigrid {
         fine[row + i] += sum;
       };
       for (int i = 0; i < lo; ++i) general(i);
-      for (int i = lo; i < hi; ++i) {
-        if (!F.active(row + i)) continue;
+      auto interior = [&](int i) MPAPIC_INLINE {
+        if (!F.active(row + i)) return;
         const int parent = i >> 1, side = parent - 1 + ((i & 1) << 1);  // i >= 0
         double sum = 0;
         for (int t = 0; t < count; ++t) sum += taps[t].weight * (0.75 * taps[t].row[parent] + 0.25 * taps[t].row[side]);
         fine[row + i] += sum;
+      };
+      int i = lo;
+      if (i < hi && (i & 1)) interior(i++);
+      // Eight fine cells 2P .. 2P + 7 from the coarse P - 1 .. P + 4, evens and odds in
+      // lanes, then interleaved: per lane the sums above.
+      for (; i + 8 <= hi; i += 8) {
+        const int parent = i >> 1;
+        Lanes4 even{}, odd{};
+        for (int t = 0; t < count; ++t) {
+          const double* c = taps[t].row + parent;
+          const Lanes4 mid = 0.75 * load_lanes(c);
+          even += taps[t].weight * (mid + 0.25 * load_lanes(c - 1));
+          odd += taps[t].weight * (mid + 0.25 * load_lanes(c + 1));
+        }
+        const Lanes4 sums[2] = {__builtin_shuffle(even, odd, MaskLanes4{0, 4, 1, 5}),
+                                __builtin_shuffle(even, odd, MaskLanes4{2, 6, 3, 7})};
+        for (int half = 0; half < 2; ++half) {
+          double* f = fine.data() + row + i + 4 * half;
+          const Lanes4 old = load_lanes(f);
+          store_lanes(f, load_lanes(diag + row + i + 4 * half) > 0.0 ? old + sums[half] : old);
+        }
       }
+      for (; i < hi; ++i) interior(i);
       for (int i = hi; i < nx; ++i) general(i);
     };
     for_each_row(static_cast<std::size_t>(nz) * static_cast<std::size_t>(ny), F.cells() > PoissonLevel<Dim>::parallel_threshold, one);

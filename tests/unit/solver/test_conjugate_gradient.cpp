@@ -1,7 +1,10 @@
 // Conjugate gradient on systems with known solutions.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
+#include <cstring>
+#include <random>
 #include <numbers>
 #include <vector>
 
@@ -99,6 +102,40 @@ TEST(ConjugateGradient, RemoveMeanSolvesSingularPeriodicLaplacian) {
   std::vector<double> y(n, 0.0);
   const auto bad = conjugate_gradient(a, identity, b, y, 1e-12, 300, false);
   EXPECT_FALSE(bad.converged);
+}
+
+// The sums of the Krylov solvers run in fixed blocks (cg_vector::blocked_sum): their value
+// is the true sum to round-off, and their bits, and so every iterate's, do not depend on the
+// thread count (a vector longer than the parallel threshold, 1 and 2 threads).
+TEST(ConjugateGradient, SumsAndIteratesTheSameOnOneAndTwoThreads) {
+  const int n = 3 * static_cast<int>(mpapic::cg_vector::parallel_threshold) + 13;  // parallel, with a tail
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  std::vector<double> u(n), v(n);
+  long double exact = 0;
+  for (int i = 0; i < n; ++i) {
+    u[i] = uniform(rng);
+    v[i] = uniform(rng);
+    exact += static_cast<long double>(u[i]) * v[i];
+  }
+  // -u'' + u on a ring: well conditioned, so 25 iterations move every entry.
+  auto a = [&](const std::vector<double>& in, std::vector<double>& out) {
+    out.resize(in.size());
+    for (int i = 0; i < n; ++i) out[i] = 3 * in[i] - in[(i + n - 1) % n] - in[(i + 1) % n];
+  };
+  auto identity = [](const std::vector<double>& r, std::vector<double>& z) { z = r; };
+  double dot[2];
+  std::vector<double> x[2];
+  for (int threads = 1; threads <= 2; ++threads) {
+    omp_set_num_threads(threads);
+    dot[threads - 1] = mpapic::cg_vector::dot(u, v);
+    x[threads - 1].assign(n, 0.0);
+    conjugate_gradient(a, identity, u, x[threads - 1], 1e-30, 25);
+  }
+  omp_set_num_threads(1);  // single_thread.cpp's setting for the other tests
+  EXPECT_NEAR(dot[0], static_cast<double>(exact), 1e-13 * std::sqrt(static_cast<double>(n)));
+  EXPECT_EQ(std::memcmp(&dot[0], &dot[1], sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(x[0].data(), x[1].data(), sizeof(double) * n), 0);
 }
 
 }  // namespace
