@@ -368,9 +368,18 @@ ProjectionStats PressureProjection<Dim>::project(std::array<StaggeredField<Dim>,
   const PoissonLevel<Dim>& A = level0();
   std::vector<double>& b = b_;
   divergence_into(velocity, solid_velocity, b);
-  for (std::size_t c = 0; c < b.size(); ++c) {
-    stats.max_divergence_before = std::max(stats.max_divergence_before, std::abs(b[c]));
-    b[c] = A.active(c) ? -b[c] : 0.0;  // A phi = -div; no unknown: nothing a pressure can do
+  {
+    // Vector loops (omp simd): a maximum or a sum carried from entry to entry waits for
+    // the one before it, about 4 cycles an entry.
+    double* bd = b.data();
+    const double* diag = A.diag().data();
+    double max_before = 0;
+#pragma omp simd reduction(max : max_before)
+    for (std::size_t c = 0; c < b.size(); ++c) {
+      max_before = std::max(max_before, std::abs(bd[c]));
+      bd[c] = diag[c] > 0 ? -bd[c] : 0.0;  // A phi = -div; no unknown: nothing a pressure can do
+    }
+    stats.max_divergence_before = max_before;
   }
   if (!region_size_.empty()) {
     std::vector<double> mean(region_size_.size(), 0.0);
@@ -387,11 +396,13 @@ ProjectionStats PressureProjection<Dim>::project(std::array<StaggeredField<Dim>,
   {
     std::vector<double>& ax = ax_;
     A.apply(x, ax);
-    double warm = 0, cold = 0;
-    for (std::size_t c = 0; c < b.size(); ++c) {
-      warm += (b[c] - ax[c]) * (b[c] - ax[c]);
-      cold += b[c] * b[c];
-    }
+    const double *bd = b.data(), *axd = ax.data();
+    const double warm = cg_vector::blocked_sum(
+        b.size(), [&](std::size_t c) MPAPIC_INLINE {
+          const Lanes4 d = load_lanes(bd + c) - load_lanes(axd + c);
+          return d * d;
+        }, [&](std::size_t c) MPAPIC_INLINE { return (bd[c] - axd[c]) * (bd[c] - axd[c]); });
+    const double cold = cg_vector::dot(b, b);
     if (!(warm < cold)) std::fill(x.begin(), x.end(), 0.0);
   }
   auto apply_a = [&](const std::vector<double>& in, std::vector<double>& out) { A.apply(in, out); };
@@ -405,7 +416,11 @@ ProjectionStats PressureProjection<Dim>::project(std::array<StaggeredField<Dim>,
 
   subtract_gradient(velocity, solid_velocity, x);
   divergence_into(velocity, solid_velocity, ax_);
-  for (double d : ax_) stats.max_divergence_after = std::max(stats.max_divergence_after, std::abs(d));
+  double max_after = 0;
+  const double* after = ax_.data();
+#pragma omp simd reduction(max : max_after)
+  for (std::size_t c = 0; c < ax_.size(); ++c) max_after = std::max(max_after, std::abs(after[c]));
+  stats.max_divergence_after = max_after;
   return stats;
 }
 
