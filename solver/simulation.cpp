@@ -735,6 +735,14 @@ void Simulation<Dim>::sort_particles() {
   // order[i] <- destination of particle i (its cell read before it is overwritten)
   stable_counting_sort(n, order.data(), cells, sort_start_, sort_counts_,
                        [&](std::size_t i, std::size_t position) { order[i] = static_cast<std::uint32_t>(position); });
+  if (n * sizeof(Particle<Dim>) <= sort_copy_bytes) {
+    // Each particle copied once to its place: no chain of dependent swaps.
+    sorted_.resize(n);
+#pragma omp parallel for schedule(static) if (count > 32768)
+    for (long i = 0; i < count; ++i) sorted_[order[i]] = particles_[i];
+    particles_.swap(sorted_);
+    return;
+  }
   for (std::size_t i = 0; i < n; ++i) {
     while (order[i] != i) {
       const std::uint32_t j = order[i];

@@ -61,6 +61,9 @@ class Simulation {
  public:
   static constexpr int NW = MicropolarLayout<Dim>::rotation_components;
   static constexpr long sort_interval = 8;  // P2Gs between sorts of the particles by cell
+  // Sorts move the particles into a second array up to this size (a copy each, in parallel);
+  // larger sets (128^3 at 8 a cell: 3.6 GB) are permuted in place, one swap chain at a time.
+  static constexpr std::size_t sort_copy_bytes = std::size_t{1} << 30;
   explicit Simulation(const Case& c);
   ~Simulation();
 
@@ -194,6 +197,7 @@ class Simulation {
   SolidReach<Dim> solid_reach_;
   std::vector<std::uint8_t> cell_near_solid_, keep_;
   std::vector<std::uint32_t> sort_order_;  // sort_particles scratch
+  std::vector<Particle<Dim>> sorted_;      // sort_particles' destination where it is small enough
   std::vector<std::size_t> sort_start_, sort_counts_;
   mutable double speed2_max_ = -1;  // max |v_p|^2, < 0: unknown
   long p2g_calls_ = 0;               // particles are sorted by cell every sort_interval P2Gs
