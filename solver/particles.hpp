@@ -59,7 +59,21 @@ void stable_counting_sort(std::size_t n, const Key* key, std::size_t buckets, st
     counts.assign(threads * buckets, 0);
     std::size_t* mine = counts.data() + t * buckets;
     const std::size_t begin = n * t / threads, end = n * (t + 1) / threads;
-    for (std::size_t i = begin; i < end; ++i) ++mine[key[i]];
+    // Keys come in runs (the particles are sorted by cell): a run's count and cursor stay in
+    // a register, not in an increment of memory that waits for the one before it.
+    if (begin < end) {
+      std::size_t run_key = key[begin], run = 0;
+      for (std::size_t i = begin; i < end; ++i) {
+        const std::size_t k = key[i];
+        if (k != run_key) {
+          mine[run_key] += run;
+          run_key = k;
+          run = 0;
+        }
+        ++run;
+      }
+      mine[run_key] += run;
+    }
 #pragma omp barrier
 #pragma omp single
     {
@@ -74,7 +88,19 @@ void stable_counting_sort(std::size_t n, const Key* key, std::size_t buckets, st
       }
       start[buckets] = position;
     }
-    for (std::size_t i = begin; i < end; ++i) place(i, mine[key[i]]++);
+    if (begin < end) {
+      std::size_t run_key = key[begin], cursor = mine[run_key];
+      for (std::size_t i = begin; i < end; ++i) {
+        const std::size_t k = key[i];
+        if (k != run_key) {
+          mine[run_key] = cursor;
+          run_key = k;
+          cursor = mine[k];
+        }
+        place(i, cursor++);
+      }
+      mine[run_key] = cursor;
+    }
   }
 }
 
