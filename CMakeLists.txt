@@ -30,13 +30,15 @@ find_package(VTK REQUIRED COMPONENTS
   CommonCore CommonDataModel IOXML IOLegacy FiltersCore FiltersGeneral
   ImagingCore IOImage RenderingCore RenderingFreeType InteractionStyle)
 
-# Version and git revision for provenance in run.json / metrics.json.
-execute_process(COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE MPAPIC_GIT_REVISION
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT MPAPIC_GIT_REVISION)
-  set(MPAPIC_GIT_REVISION "unknown")
-endif()
+# Version, build flags and git revision for provenance in run.json / metrics.json. The
+# revision is read at every build (cmake/git_revision.cmake), not once at configure time,
+# so an incremental build does not carry the commit it was configured at.
+set(MPAPIC_GIT_REVISION_SOURCE ${CMAKE_BINARY_DIR}/generated/git_revision.cpp)
+set(MPAPIC_GIT_REVISION_SCRIPT ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+  -DOUT=${MPAPIC_GIT_REVISION_SOURCE} -P ${CMAKE_SOURCE_DIR}/cmake/git_revision.cmake)
+execute_process(COMMAND ${MPAPIC_GIT_REVISION_SCRIPT})
+add_custom_target(mpapic_git_revision COMMAND ${MPAPIC_GIT_REVISION_SCRIPT}
+  BYPRODUCTS ${MPAPIC_GIT_REVISION_SOURCE} VERBATIM)
 string(TOUPPER "${CMAKE_BUILD_TYPE}" MPAPIC_BUILD_TYPE_UPPER)
 string(REGEX REPLACE " +" " " MPAPIC_BUILD_FLAGS "${CMAKE_BUILD_TYPE}: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${MPAPIC_BUILD_TYPE_UPPER}}")
 string(STRIP "${MPAPIC_BUILD_FLAGS}" MPAPIC_BUILD_FLAGS)

@@ -13,6 +13,8 @@ add_library(mpapic_data_formats
   reference.cpp
 )
 target_include_directories(mpapic_data_formats PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+target_sources(mpapic_data_formats PRIVATE ${MPAPIC_GIT_REVISION_SOURCE})
+add_dependencies(mpapic_data_formats mpapic_git_revision)
 target_link_libraries(mpapic_data_formats
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::TOMLPP ${VTK_LIBRARIES})
