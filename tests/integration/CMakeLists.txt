@@ -10,6 +10,7 @@ set_tests_properties(cavity_2d_ghia PROPERTIES LABELS "integration;slow" TIMEOUT
 
 # [pair] check, report, pair (tests/integration/*_cli.sh, tests/integration/pair_ci/).
 add_test(NAME check_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.sh $<TARGET_FILE:mpapic>)
+add_test(NAME git_revision COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/git_revision.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 add_test(NAME report_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_browser.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 set_tests_properties(report_browser PROPERTIES TIMEOUT 600 ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
 # mpapic pair in 3D: the ABC flow at 16^3 against OpenFOAM, its 3D metrics and report (pictures, Q isosurfaces).
