@@ -129,7 +129,7 @@ void Simulation<Dim>::substep(double h_t, bool reflect, double dt, StepReport& r
     record(Phase::projection, energy);
   }
   apply_viscosity(h_t, part);
-  record(Phase::viscosity, energy);
+  record(Phase::viscosity, energy, viscous());
   const std::vector<Vec3d> viscous = part.force;
   if (reflect) before_projection_ = v_;  // the same sizes every step: no reallocation
   project(h_t, part);
@@ -360,9 +360,14 @@ void Simulation<Dim>::exchange_grid(double dt) {
 }
 
 template <int Dim>
+bool Simulation<Dim>::viscous() const {
+  return viscosity_ && viscosity_phase_nu(case_.micropolar, case_.fluid.nu) > 0;
+}
+
+template <int Dim>
 void Simulation<Dim>::apply_viscosity(double dt, StepReport& r) {
   const double nu_v = viscosity_phase_nu(case_.micropolar, case_.fluid.nu);
-  if (!viscosity_ || nu_v <= 0) return;
+  if (!viscous()) return;
   const auto res = viscosity_->solve(nu_v * dt, case_.viscosity.tolerance, v_, case_.obstacles.size());
   r.viscosity_iterations = res.iterations;
   for (std::size_t k = 0; k < r.force.size(); ++k)

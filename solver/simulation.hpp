@@ -173,6 +173,7 @@ class Simulation {
   // change is 0 without a sum over the grid).
   void record(Phase p, double& energy_before, bool acted = true);
   bool body_forced() const;  // gravity or a source: apply_body_force acts
+  bool viscous() const;      // a viscosity solve: apply_viscosity acts
   // The channels P2G and G2P carry: velocity, and microrotation unless it is dormant.
   std::vector<StaggeredField<Dim>*> channels();
   // !microrotation_dormant(), decided once and again after anything that may change w.
