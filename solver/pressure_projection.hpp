@@ -223,10 +223,13 @@ void PressureProjection<Dim>::remove_null_space(std::vector<double>& v) const {
     return;
   }
   if (region_size_.size() == 1) {
-    double s = 0;
-#pragma omp parallel for reduction(+ : s) schedule(static) if (n > cg_vector::parallel_threshold)
-    for (std::ptrdiff_t c = 0; c < n; ++c)
-      if (region_[c] == 0) s += v[c];
+    // The region's sum in fixed blocks (cg_vector::blocked_sum: the bits do not depend on
+    // the thread count); cells outside it add 0.
+    const double* x = v.data();
+    const int* region = region_.data();
+    auto in = [&](std::size_t c) MPAPIC_INLINE { return region[c] == 0 ? x[c] : 0.0; };
+    const double s = cg_vector::blocked_sum(
+        v.size(), [&](std::size_t c) MPAPIC_INLINE { return Lanes4{in(c), in(c + 1), in(c + 2), in(c + 3)}; }, in);
     const double mean = s / static_cast<double>(region_size_[0]);
 #pragma omp parallel for schedule(static) if (n > cg_vector::parallel_threshold)
     for (std::ptrdiff_t c = 0; c < n; ++c)

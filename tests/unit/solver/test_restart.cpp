@@ -5,6 +5,7 @@
 // change the bits when left out: inflow reseeding draws from the RNG, the CG stops at a
 // tolerance from its start point).
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cstdio>
 #include <cstring>
@@ -171,6 +172,58 @@ TEST(StepTransport, AHalvedStepKeepsTheDrag) {
       for (const StepReport* r : {&half_1, &half_2})
         EXPECT_NEAR(drag(*r), f, allowed) << splitting << (measure == 0 ? " surface" : " cv");
     }
+  }
+}
+
+// A run's bits do not depend on the thread count: P2G sums in slab order, the multigrid
+// works row by row, and every sum of the Krylov solves and of the null-space projection
+// runs in fixed blocks (cg_vector::blocked_sum). Grids above the parallel threshold (32768
+// cells), so the parallel paths run: the channel (inflow, outflow, viscosity, exchange, a
+// disc) and a vortex sheet around a spinning disc (reflection, free-slip walls: a pressure
+// null space over the fluid cells only).
+TEST(Threads, ARunHoldsTheSameBitsOnOneAndOnTwoThreads) {
+  const std::string sheet = R"(
+[case]
+name = "threads_sheet"
+[domain]
+dim = 2
+size = [2.0, 1.0]
+cells = [320, 160]
+boundary = { x_min = "periodic", x_max = "periodic", y_min = "free-slip", y_max = "free-slip" }
+[fluid]
+nu = 2.5e-4
+[micropolar]
+nu_t = 0.01
+theta = 2.0
+[apic]
+splitting = "reflection"
+[time]
+end = 1.0
+output_interval = 0.5
+[initial]
+type = "shear_layer"
+velocity = 1.0
+thickness = 0.03125
+perturbation = 0.01
+modes = 4
+[[obstacle]]
+name = "disc"
+shape = "disc"
+center = [1.0, 0.5]
+radius = 0.1
+angular_velocity = -10.0
+reference = { velocity = 1.0, length = 0.2 }
+)";
+  for (const Case& c : {small_channel({"domain.cells=[440,80]"}), parse_case(sheet, "threads_sheet", {})}) {
+    omp_set_num_threads(1);
+    Simulation<2> one(c);
+    advance_steps(one, 3);
+    omp_set_num_threads(2);
+    Simulation<2> two(c);
+    advance_steps(two, 3);
+    omp_set_num_threads(1);  // single_thread.cpp's setting for the other tests
+    SCOPED_TRACE(c.name);
+    expect_same_state(one, two);
   }
 }
 
