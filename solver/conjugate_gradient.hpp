@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <utility>
 #include <vector>
 
 #include "solver/kernels.hpp"
@@ -73,11 +74,15 @@ double blocked_sum(std::size_t n, Term4&& term4, Term1&& term1) {
   return total(partial, n);
 }
 
+// The terms of x . y for block_sums / blocked_sum: four products in lanes, and one.
+inline auto product_terms(const double* x, const double* y) {
+  return std::pair{[x, y](std::size_t i) MPAPIC_INLINE { return load_lanes(x + i) * load_lanes(y + i); },
+                   [x, y](std::size_t i) MPAPIC_INLINE { return x[i] * y[i]; }};
+}
+
 inline double dot(const std::vector<double>& a, const std::vector<double>& b) {
-  const double *x = a.data(), *y = b.data();
-  return blocked_sum(
-      a.size(), [&](std::size_t i) MPAPIC_INLINE { return load_lanes(x + i) * load_lanes(y + i); },
-      [&](std::size_t i) MPAPIC_INLINE { return x[i] * y[i]; });
+  auto [four, one] = product_terms(a.data(), b.data());
+  return blocked_sum(a.size(), four, one);
 }
 
 inline void remove_mean(std::vector<double>& v) {
@@ -155,8 +160,7 @@ CgResult conjugate_gradient_projected(ApplyA&& apply_a, ApplyM&& apply_m, Projec
     double pq = 0, rr = 0;
 #pragma omp parallel if (nn > parallel_threshold)
     {
-      auto pq4 = [&](std::size_t i) MPAPIC_INLINE { return load_lanes(pd + i) * load_lanes(qd + i); };
-      auto pq1 = [&](std::size_t i) MPAPIC_INLINE { return pd[i] * qd[i]; };
+      auto [pq4, pq1] = product_terms(pd, qd);
       block_sums(n, pq4, pq1, first);
       const double pq_all = total(first, n);
       if (pq_all > 0.0) {
@@ -194,8 +198,7 @@ CgResult conjugate_gradient_projected(ApplyA&& apply_a, ApplyM&& apply_m, Projec
     double rz_new = 0;
 #pragma omp parallel if (nn > parallel_threshold)
     {
-      auto rz4 = [&](std::size_t i) MPAPIC_INLINE { return load_lanes(rd + i) * load_lanes(zd + i); };
-      auto rz1 = [&](std::size_t i) MPAPIC_INLINE { return rd[i] * zd[i]; };
+      auto [rz4, rz1] = product_terms(rd, zd);
       block_sums(n, rz4, rz1, first);
       const double rz_all = total(first, n);
       if (rz_all > 0.0) {

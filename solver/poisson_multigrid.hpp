@@ -239,20 +239,20 @@ class PoissonLevel {
   template <class F, class F4>
   MPAPIC_INLINE void all_cells(const Row& row, const double* x, F&& f, F4&& f4) const {
     const int n0 = n_[0];
-    if (!uniform_row_[row.base / static_cast<std::size_t>(n0)] || n0 < 6) {
-      row_cells(row, x, 0, 1, [&](std::size_t c, double nb, double d, double) MPAPIC_INLINE { f(c, nb, d); });
+    auto one = [&](std::size_t c, double nb, double d, double) MPAPIC_INLINE { f(c, nb, d); };
+    if (!uniform_row_[row.base / static_cast<std::size_t>(n0)]) {
+      row_cells(row, x, 0, 1, one);
       return;
     }
     const int last = 1 + (n0 - 2) / 4 * 4;  // inner cells 1 .. last - 1 in fours
-    auto ends = [&](std::size_t c, double nb, double d, double) MPAPIC_INLINE { f(c, nb, d); };
-    row_cells(row, x, 0, n0, ends);  // cell 0
+    row_cells(row, x, 0, n0, one);  // cell 0
     for (int i = 1; i < last; i += 4) {
       const std::size_t c = row.base + static_cast<std::size_t>(i);
       Lanes4 s = full_k_[0] * (load_lanes(x + c - 1) + load_lanes(x + c + 1));
       for (int a = 1; a < Dim; ++a) s += full_k_[a] * (load_lanes(x + row.lo[a] + i) + load_lanes(x + row.hi[a] + i));
       f4(c, s, uniform_diag_);
     }
-    row_cells(row, x, last, 1, ends);  // the rest, the last cell included
+    row_cells(row, x, last, 1, one);  // the rest, the last cell included
   }
 
   // A row is uniform when every inner cell (1 .. n0 - 2) has all 2 Dim faces fully open

@@ -366,8 +366,8 @@ bool Simulation<Dim>::viscous() const {
 
 template <int Dim>
 void Simulation<Dim>::apply_viscosity(double dt, StepReport& r) {
-  const double nu_v = viscosity_phase_nu(case_.micropolar, case_.fluid.nu);
   if (!viscous()) return;
+  const double nu_v = viscosity_phase_nu(case_.micropolar, case_.fluid.nu);
   const auto res = viscosity_->solve(nu_v * dt, case_.viscosity.tolerance, v_, case_.obstacles.size());
   r.viscosity_iterations = res.iterations;
   for (std::size_t k = 0; k < r.force.size(); ++k)

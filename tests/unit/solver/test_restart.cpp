@@ -179,42 +179,11 @@ TEST(StepTransport, AHalvedStepKeepsTheDrag) {
 // works row by row, and every sum of the Krylov solves and of the null-space projection
 // runs in fixed blocks (cg_vector::blocked_sum). Grids above the parallel threshold (32768
 // cells), so the parallel paths run: the channel (inflow, outflow, viscosity, exchange, a
-// disc) and a vortex sheet around a spinning disc (reflection, free-slip walls: a pressure
-// null space over the fluid cells only).
+// disc) and the shipped vortex_sheet_2d at 320 x 160 (a spinning disc, reflection, free-slip
+// walls: a pressure null space over the fluid cells only).
 TEST(Threads, ARunHoldsTheSameBitsOnOneAndOnTwoThreads) {
-  const std::string sheet = R"(
-[case]
-name = "threads_sheet"
-[domain]
-dim = 2
-size = [2.0, 1.0]
-cells = [320, 160]
-boundary = { x_min = "periodic", x_max = "periodic", y_min = "free-slip", y_max = "free-slip" }
-[fluid]
-nu = 2.5e-4
-[micropolar]
-nu_t = 0.01
-theta = 2.0
-[apic]
-splitting = "reflection"
-[time]
-end = 1.0
-output_interval = 0.5
-[initial]
-type = "shear_layer"
-velocity = 1.0
-thickness = 0.03125
-perturbation = 0.01
-modes = 4
-[[obstacle]]
-name = "disc"
-shape = "disc"
-center = [1.0, 0.5]
-radius = 0.1
-angular_velocity = -10.0
-reference = { velocity = 1.0, length = 0.2 }
-)";
-  for (const Case& c : {small_channel({"domain.cells=[440,80]"}), parse_case(sheet, "threads_sheet", {})}) {
+  const std::string sheet = std::string(MPAPIC_SOURCE_DIR) + "/cases/vortex_sheet_2d.toml";
+  for (const Case& c : {small_channel({"domain.cells=[440,80]"}), load_case(sheet, {"domain.cells=[320,160]"})}) {
     omp_set_num_threads(1);
     Simulation<2> one(c);
     advance_steps(one, 3);
