@@ -294,10 +294,11 @@ ExchangeBudget grid_exchange(const GridShape<Dim>& g, const GridConstraints<Dim>
                              const std::vector<ObstacleSpec>& obstacles, const MicropolarSpec& mp,
                              const ImplicitViscosity<Dim>* viscosity, double dt, double tolerance,
                              FaceVelocity<Dim>& v, Microrotation<Dim>& w,
-                             std::vector<Vec3d>* impulse_on_solids = nullptr) {
+                             std::vector<Vec3d>* impulse_on_solids = nullptr,
+                             ExchangeWorkspace<Dim>* work = nullptr) {
   if (coupled_scheme(mp.scheme))
     return coupled_exchange<Dim>(g, k, obstacles, mp, viscosity, dt, tolerance, v, w, impulse_on_solids);
-  return exchange_on_grid<Dim>(g, k, obstacles, mp, dt, tolerance, v, w);
+  return exchange_on_grid<Dim>(g, k, obstacles, mp, dt, tolerance, v, w, work);
 }
 
 }  // namespace mpapic

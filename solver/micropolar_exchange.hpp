@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "data_formats/case_file.hpp"
@@ -103,32 +104,59 @@ double rotation_dot(const GridShape<Dim>& g, const Microrotation<Dim>& a, const 
   return s * std::pow(g.h, Dim);
 }
 
-// One exchange step on the grid; v changes on free faces only.
+// The arrays of one exchange on the grid, kept by a caller across steps: allocating them
+// afresh every step (6-18 MB at 64^3) cost more in page faults than the exchange computes.
+template <int Dim>
+struct ExchangeWorkspace {
+  Microrotation<Dim> curl_v, w_new;
+  FaceVelocity<Dim> curl_w;
+  void fit(const GridShape<Dim>& g) {
+    if (curl_v[0].dims != g.dims(GridShape<Dim>::edge_staggering(0)) || curl_v[0].size() == 0) {
+      curl_v = make_microrotation<Dim>(g);
+      w_new = make_microrotation<Dim>(g);
+      curl_w = make_face_velocity<Dim>(g);
+    }
+  }
+};
+
+// One exchange step on the grid; v changes on free faces only. `work`: the caller's arrays
+// (null: this call's own).
 template <int Dim>
 ExchangeBudget exchange_on_grid(const GridShape<Dim>& g, const GridConstraints<Dim>& k,
                                 const std::vector<ObstacleSpec>& obstacles, const MicropolarSpec& mp,
-                                double dt, double tolerance, FaceVelocity<Dim>& v, Microrotation<Dim>& w) {
+                                double dt, double tolerance, FaceVelocity<Dim>& v, Microrotation<Dim>& w,
+                                ExchangeWorkspace<Dim>* work = nullptr) {
   constexpr int NW = MicropolarLayout<Dim>::rotation_components;
   if (mp.scheme != ExchangeScheme::explicit_euler && mp.scheme != ExchangeScheme::semi_implicit)
     throw std::invalid_argument("exchange_on_grid: coupled schemes go through coupled_exchange (implicit_exchange.hpp)");
   ExchangeBudget budget;
   const double nt = mp.nu_t, th = mp.theta;
-  Microrotation<Dim> cv = make_microrotation<Dim>(g);
+  ExchangeWorkspace<Dim> local;
+  ExchangeWorkspace<Dim>& ws = work ? *work : local;
+  ws.fit(g);
+  Microrotation<Dim>& cv = ws.curl_v;
   curl_of_velocity<Dim>(g, k.sides, v, cv);
   impose_wall_microrotation(k, obstacles, mp.wall, cv, w);
-  Microrotation<Dim> w_new = w;
+  // Every entry of w_new is written below: fixed ones keep w's value.
+  Microrotation<Dim>& w_new = ws.w_new;
   if (mp.scheme == ExchangeScheme::explicit_euler) {
     Microrotation<Dim> lap = make_microrotation<Dim>(g);  // -lap w, for gamma > 0
     if (mp.gamma > 0) negative_laplacian(g, w, lap);
-    for (int r = 0; r < NW; ++r)
-      for (std::size_t l = 0; l < w[r].size(); ++l)
-        if (!k.rot_fixed[r][l])
-          w_new[r].data[l] = w[r].data[l] + dt / th * (nt * (cv[r].data[l] - 2 * w[r].data[l]) - mp.gamma * lap[r].data[l]);
+    for (int r = 0; r < NW; ++r) {
+      const auto count = static_cast<long>(w[r].size());
+#pragma omp parallel for schedule(static)
+      for (long l = 0; l < count; ++l)
+        w_new[r].data[l] = k.rot_fixed[r][l] ? w[r].data[l]
+                           : w[r].data[l] + dt / th * (nt * (cv[r].data[l] - 2 * w[r].data[l]) - mp.gamma * lap[r].data[l]);
+    }
   } else {
     const double diag = th + 2 * dt * nt;
-    for (int r = 0; r < NW; ++r)
-      for (std::size_t l = 0; l < w[r].size(); ++l)
-        if (!k.rot_fixed[r][l]) w_new[r].data[l] = (th * w[r].data[l] + dt * nt * cv[r].data[l]) / diag;
+    for (int r = 0; r < NW; ++r) {
+      const auto count = static_cast<long>(w[r].size());
+#pragma omp parallel for schedule(static)
+      for (long l = 0; l < count; ++l)
+        w_new[r].data[l] = k.rot_fixed[r][l] ? w[r].data[l] : (th * w[r].data[l] + dt * nt * cv[r].data[l]) / diag;
+    }
     if (mp.gamma > 0) {
       // Free entries solve ((Theta + 2 dt nu_t) I + dt gamma (-lap)) w = Theta w(n) + dt nu_t curl v(n)
       // (SPD, CG); fixed values move to the rhs.
@@ -165,20 +193,34 @@ ExchangeBudget exchange_on_grid(const GridShape<Dim>& g, const GridConstraints<D
   }
   // The force uses w(n) for forward Euler, w(n+1) otherwise.
   const Microrotation<Dim>& w_force = mp.scheme == ExchangeScheme::explicit_euler ? w : w_new;
-  const double hd = std::pow(g.h, Dim);
-  for (int r = 0; r < NW; ++r)
-    for (std::size_t l = 0; l < w[r].size(); ++l) {
-      if (k.rot_fixed[r][l]) continue;
-      const double c = cv[r].data[l], d = c - 2 * w_force[r].data[l];
-      budget.injection += 0.5 * nt * c * c * dt * hd;
-      budget.dissipation += 0.5 * nt * d * d * dt * hd;
-    }
-  FaceVelocity<Dim> cw = make_face_velocity<Dim>(g);
+  // Injection nu_t |curl v|^2 / 2 and dissipation nu_t |curl v - 2 w|^2 / 2 over the free
+  // entries, as blocked sums (in parallel, the same bits on any thread count).
+  double cc = 0, dd = 0;
+  for (int r = 0; r < NW; ++r) {
+    const double *c = cv[r].data.data(), *wf = w_force[r].data.data();
+    const std::uint8_t* fixed = k.rot_fixed[r].data();
+    auto c2 = [&](std::size_t i) MPAPIC_INLINE { return fixed[i] ? 0.0 : c[i] * c[i]; };
+    auto d2 = [&](std::size_t i) MPAPIC_INLINE {
+      const double d = c[i] - 2 * wf[i];
+      return fixed[i] ? 0.0 : d * d;
+    };
+    auto c2_4 = [&](std::size_t i) MPAPIC_INLINE { return Lanes4{c2(i), c2(i + 1), c2(i + 2), c2(i + 3)}; };
+    auto d2_4 = [&](std::size_t i) MPAPIC_INLINE { return Lanes4{d2(i), d2(i + 1), d2(i + 2), d2(i + 3)}; };
+    cc += cg_vector::blocked_sum(cv[r].size(), c2_4, c2);
+    dd += cg_vector::blocked_sum(cv[r].size(), d2_4, d2);
+  }
+  const double per_unit = 0.5 * nt * dt * std::pow(g.h, Dim);
+  budget.injection = per_unit * cc;
+  budget.dissipation = per_unit * dd;
+  FaceVelocity<Dim>& cw = ws.curl_w;
   curl_of_microrotation<Dim>(g, w_force, cw);
-  for (int a = 0; a < Dim; ++a)
-    for (std::size_t l = 0; l < v[a].size(); ++l)
+  for (int a = 0; a < Dim; ++a) {
+    const auto count = static_cast<long>(v[a].size());
+#pragma omp parallel for schedule(static)
+    for (long l = 0; l < count; ++l)
       if (!k.face_fixed[a][l]) v[a].data[l] += dt * nt * cw[a].data[l];
-  w = std::move(w_new);
+  }
+  std::swap(w, w_new);  // the old w's arrays are the next call's w_new
   return budget;
 }
 

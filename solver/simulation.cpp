@@ -344,7 +344,7 @@ void Simulation<Dim>::exchange_grid(double dt) {
   // Coupled schemes also carry the eringen model's micropolar viscosity and its force on solids.
   std::vector<Vec3d> impulse(case_.obstacles.size(), Vec3d{0, 0, 0});
   const ExchangeBudget b = grid_exchange<Dim>(grid_, constraints_, case_.obstacles, case_.micropolar, viscosity_.get(),
-                                              dt, 1e-10, v_, w_, &impulse);
+                                              dt, 1e-10, v_, w_, &impulse, &exchange_work_);
   if (!b.converged) {
     std::ostringstream m;
     m << "blow-up at step " << step_ + 1 << ", t = " << time_ << ", phase exchange: the coupled solve stopped at relative residual "

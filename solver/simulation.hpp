@@ -15,6 +15,7 @@
 #include "solver/control_volume_force.hpp"
 #include "solver/grid_constraints.hpp"
 #include "solver/implicit_viscosity.hpp"
+#include "solver/micropolar_exchange.hpp"
 #include "solver/mimetic_curl.hpp"
 #include "solver/particles.hpp"
 
@@ -190,6 +191,7 @@ class Simulation {
   std::vector<double> rotational_;     // splitting "rotational": -nu div v* before the projection (reused)
   std::vector<double> other_pass_warm_start_;  // splitting "reflection": the other pass's last phi
   FaceVelocity<Dim> fraction_, solid_velocity_;
+  ExchangeWorkspace<Dim> exchange_work_;  // the grid exchange's arrays, kept across steps
   std::vector<Particle<Dim>> particles_;
   // Transfer state kept across steps: P2G masses, slab bins, the cells near solids
   // (G2P general path; boundary fix-up calls solid_distance only there), removal flags.

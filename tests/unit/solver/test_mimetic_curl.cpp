@@ -118,6 +118,55 @@ TEST(MimeticCurl, CurlOfTaylorGreenIsSecondOrder) {
 }
 
 // 3D sign check: the curl of the ABC field is the field itself (Beltrami), on x-edges.
+// Every sample of both curls is its stencil, the differences of the neighbouring samples with
+// the side's ghost (no-slip 2 u_wall - u, inflow -u, slip u) or the periodic wrap where a
+// neighbour lies beyond the array (curl_*_at, sample by sample). The curls' row loops take a
+// faster path away from the sides; a wrong stride, offset or range there fails this.
+template <int Dim>
+void check_stencils(const std::array<bool, Dim>& periodic, const std::array<SideType, 2 * Dim>& types) {
+  Index<Dim> n;
+  for (int a = 0; a < Dim; ++a) n[a] = 6 + 3 * a;
+  auto g = box<Dim>(n, false);
+  g.periodic = periodic;
+  SideConditions<Dim> sides;
+  sides.type = types;
+  for (int s = 0; s < 2 * Dim; ++s) {
+    if (periodic[s / 2]) sides.type[s] = SideType::periodic;
+    sides.wall_velocity[s] = {0.25 * s, -0.5, 0.75};
+  }
+  UniformStream rng(11);
+  auto v = make_face_velocity<Dim>(g);
+  auto w = make_microrotation<Dim>(g);
+  randomise(v, rng);
+  randomise(w, rng);
+  auto cv = make_microrotation<Dim>(g);
+  auto cw = make_face_velocity<Dim>(g);
+  curl_of_velocity<Dim>(g, sides, v, cv);
+  curl_of_microrotation<Dim>(g, w, cw);
+  int checked = 0;
+  for (int r = 0; r < MicropolarLayout<Dim>::rotation_components; ++r)
+    for (std::size_t l = 0; l < cv[r].size(); ++l, ++checked)
+      ASSERT_EQ(cv[r].data[l], curl_of_velocity_at<Dim>(g, sides, v, r, GridShape<Dim>::unlinear(cv[r].dims, l)))
+          << "curl v component " << r << " sample " << l;
+  for (int a = 0; a < Dim; ++a)
+    for (std::size_t l = 0; l < cw[a].size(); ++l, ++checked)
+      ASSERT_EQ(cw[a].data[l], curl_of_microrotation_at<Dim>(g, w, a, GridShape<Dim>::unlinear(cw[a].dims, l)))
+          << "curl w component " << a << " sample " << l;
+  EXPECT_GT(checked, 100);
+}
+TEST(MimeticCurl, EverySampleIsItsStencil2D) {
+  using S = SideType;
+  check_stencils<2>({true, false}, {S::periodic, S::periodic, S::no_slip, S::no_slip});
+  check_stencils<2>({false, false}, {S::inflow, S::outflow, S::no_slip, S::free_slip});
+  check_stencils<2>({true, true}, {S::periodic, S::periodic, S::periodic, S::periodic});
+}
+TEST(MimeticCurl, EverySampleIsItsStencil3D) {
+  using S = SideType;
+  check_stencils<3>({false, true, false}, {S::no_slip, S::no_slip, S::periodic, S::periodic, S::inflow, S::free_slip});
+  check_stencils<3>({true, true, true}, {S::periodic, S::periodic, S::periodic, S::periodic, S::periodic, S::periodic});
+  check_stencils<3>({false, false, true}, {S::inflow, S::outflow, S::no_slip, S::no_slip, S::periodic, S::periodic});
+}
+
 TEST(MimeticCurl, CurlOfAbcIsItself3D) {
   const int n = 32;
   GridShape<3> g;
