@@ -21,13 +21,39 @@
 
 namespace mpapic {
 
-// Rows r = 0 .. rows - 1, in parallel where `parallel`, each through for_each_in (kernels.hpp:
-// AVX2 where the CPU has it), so `one` and what it inlines are compiled into both versions.
+// How a loop over rows runs: on the calling thread, in a parallel region of its own, or
+// shared by the team of the enclosing region (every thread of the team calls it, and the
+// loop ends at the team's barrier: a V-cycle runs in one region, not one per operation).
+enum class RowThreads { one, fork, team };
+inline RowThreads row_threads(bool large, bool team) {
+  return team ? RowThreads::team : (large ? RowThreads::fork : RowThreads::one);
+}
+
+// Rows r = 0 .. rows - 1, each through for_each_in (kernels.hpp: AVX2 where the CPU has it),
+// so `one` and what it inlines are compiled into both versions.
 template <class F>
-void for_each_row(std::size_t rows, bool parallel, F& one) {
+void for_each_row(std::size_t rows, RowThreads threads, F& one) {
   const auto n = static_cast<std::ptrdiff_t>(rows);
-#pragma omp parallel for schedule(static) if (parallel)
+  if (threads == RowThreads::team) {
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t r = 0; r < n; ++r) for_each_in(static_cast<std::size_t>(r), static_cast<std::size_t>(r) + 1, one);
+    return;
+  }
+#pragma omp parallel for schedule(static) if (threads == RowThreads::fork)
   for (std::ptrdiff_t r = 0; r < n; ++r) for_each_in(static_cast<std::size_t>(r), static_cast<std::size_t>(r) + 1, one);
+}
+
+// f(i) for i = 0 .. n - 1, the same three ways.
+template <class F>
+void for_each_entry(std::size_t n, RowThreads threads, F&& f) {
+  const auto count = static_cast<std::ptrdiff_t>(n);
+  if (threads == RowThreads::team) {
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t i = 0; i < count; ++i) f(static_cast<std::size_t>(i));
+    return;
+  }
+#pragma omp parallel for schedule(static) if (threads == RowThreads::fork)
+  for (std::ptrdiff_t i = 0; i < count; ++i) f(static_cast<std::size_t>(i));
 }
 
 // Per-side Dirichlet (p = 0 ghost) flags: [axis][0] min side, [axis][1] max side.
@@ -98,9 +124,10 @@ class PoissonLevel {
     return d;
   }
 
-  // out = A x
-  void apply(const std::vector<double>& x, std::vector<double>& out) const {
-    out.resize(cells_);
+  // out = A x. team: called by every thread of the enclosing parallel region (for_each_row);
+  // the vectors are then already sized.
+  void apply(const std::vector<double>& x, std::vector<double>& out, bool team = false) const {
+    if (!team) out.resize(cells_);
     const double* xc = x.data();
     double* o = out.data();
     for_rows([&](const Row& row) MPAPIC_INLINE {
@@ -108,11 +135,12 @@ class PoissonLevel {
                 [&](std::size_t c, const Lanes4& nb, double d) MPAPIC_INLINE {
                   store_lanes(o + c, d * load_lanes(xc + c) - nb);
                 });
-    });
+    }, team);
   }
   // r = b - A x, 0 on cells without unknown so that values there never reach coarser levels.
-  void residual(const std::vector<double>& b, const std::vector<double>& x, std::vector<double>& r) const {
-    r.resize(cells_);
+  void residual(const std::vector<double>& b, const std::vector<double>& x, std::vector<double>& r,
+                bool team = false) const {
+    if (!team) r.resize(cells_);
     const double *xc = x.data(), *bc = b.data();
     double* rc = r.data();
     for_rows([&](const Row& row) MPAPIC_INLINE {
@@ -121,7 +149,7 @@ class PoissonLevel {
       }, [&](std::size_t c, const Lanes4& nb, double d) MPAPIC_INLINE {  // d > 0 on uniform rows
         store_lanes(rc + c, load_lanes(bc + c) - d * load_lanes(xc + c) + nb);
       });
-    });
+    }, team);
   }
   // z = D^-1 r (0 on cells without unknown).
   void jacobi(const std::vector<double>& r, std::vector<double>& z) const {
@@ -135,17 +163,16 @@ class PoissonLevel {
   // (the adjoint), so that a V-cycle with mirrored pre/post sweeps is symmetric.
   // Levels where red-black colouring is invalid use damped Jacobi (self-adjoint).
   void smooth(const std::vector<double>& b, std::vector<double>& x, bool forward,
-              std::vector<double>& scratch) const {
+              std::vector<double>& scratch, bool team = false) const {
     if (red_black_) {
-      colour_sweep(b, x, forward ? 0 : 1);
-      colour_sweep(b, x, forward ? 1 : 0);
+      colour_sweep(b, x, forward ? 0 : 1, team);
+      colour_sweep(b, x, forward ? 1 : 0, team);
       return;
     }
     constexpr double omega = 2.0 / 3.0;
-    residual(b, x, scratch);
-    const auto n = static_cast<std::ptrdiff_t>(cells_);
-#pragma omp parallel for schedule(static) if (n > parallel_threshold)
-    for (std::ptrdiff_t c = 0; c < n; ++c) x[c] += omega * inv_diag_[c] * scratch[c];
+    residual(b, x, scratch, team);
+    for_each_entry(cells_, row_threads(static_cast<std::ptrdiff_t>(cells_) > parallel_threshold, team),
+                   [&](std::size_t c) { x[c] += omega * inv_diag_[c] * scratch[c]; });
   }
 
   static constexpr std::ptrdiff_t parallel_threshold = cg_vector::parallel_threshold;
@@ -184,9 +211,9 @@ class PoissonLevel {
   }
 
   template <class F>
-  void for_rows(F&& f) const {
+  void for_rows(F&& f, bool team = false) const {
     auto one = [&](std::size_t r) MPAPIC_INLINE { f(row(r)); };
-    for_each_row(rows_, static_cast<std::ptrdiff_t>(cells_) > parallel_threshold, one);
+    for_each_row(rows_, row_threads(static_cast<std::ptrdiff_t>(cells_) > parallel_threshold, team), one);
   }
 
   // Calls f(c, sum over the faces of c of k_f x_nb, diagonal, 1 / diagonal) for cells
@@ -277,13 +304,13 @@ class PoissonLevel {
     }
   }
 
-  void colour_sweep(const std::vector<double>& b, std::vector<double>& x, int colour) const {
+  void colour_sweep(const std::vector<double>& b, std::vector<double>& x, int colour, bool team) const {
     for_rows([&](const Row& row) MPAPIC_INLINE {
       double* xc = x.data();
       const double* bc = b.data();
       row_cells(row, xc, (colour + row.parity) % 2, 2,
                 [&](std::size_t c, double nb, double, double inv_d) { xc[c] = inv_d * (bc[c] + nb); });
-    });
+    }, team);
   }
 
   Index<Dim> n_;
@@ -410,10 +437,20 @@ class PoissonMultigrid {
   const PoissonLevel<Dim>& level(int l) const { return levels_[l]; }
   int levels() const { return static_cast<int>(levels_.size()); }
 
-  // z = M^-1 r: one V-cycle from a zero guess.
+  // Levels above this many cells run their operations shared by one team; below it the rest
+  // of the V-cycle runs on one thread of it (a barrier per operation costs more than the
+  // operation there).
+  static constexpr std::size_t team_cells = 2048;
+
+  // z = M^-1 r: one V-cycle from a zero guess, in one parallel region on a large grid.
   void apply(const std::vector<double>& r, std::vector<double>& z) const {
     z.resize(levels_[0].cells());
-    vcycle(0, r, z);
+    if (static_cast<std::ptrdiff_t>(levels_[0].cells()) <= PoissonLevel<Dim>::parallel_threshold || levels_.size() < 2) {
+      vcycle(0, r, z, false);
+      return;
+    }
+#pragma omp parallel
+    vcycle(0, r, z, true);
   }
 
  private:
@@ -505,10 +542,16 @@ class PoissonMultigrid {
     }
   }
 
-  // x = V-cycle applied to b on level l (levels below l use their own work vectors).
-  void vcycle(std::size_t l, const std::vector<double>& b, std::vector<double>& x) const {
+  // x = V-cycle applied to b on level l (levels below l use their own work vectors). team:
+  // called by every thread of a parallel region, which shares each operation's rows.
+  void vcycle(std::size_t l, const std::vector<double>& b, std::vector<double>& x, bool team) const {
     const PoissonLevel<Dim>& L = levels_[l];
     Work& w = work_[l];
+    if (team && (L.cells() <= team_cells || l + 1 == levels_.size())) {
+#pragma omp single
+      vcycle(l, b, x, false);
+      return;
+    }
     if (l + 1 == levels_.size()) {
       const auto m = static_cast<Eigen::Index>(active_.size());
       Eigen::VectorXd rhs(m);
@@ -518,14 +561,16 @@ class PoissonMultigrid {
       for (Eigen::Index i = 0; i < m; ++i) x[active_[i]] = sol(i);
       return;
     }
-    std::fill(x.begin(), x.end(), 0.0);
-    for (int s = 0; s < sweeps_; ++s) L.smooth(b, x, true, w.r);
-    L.residual(b, x, w.r);
+    double* xd = x.data();
+    for_each_entry(x.size(), row_threads(static_cast<std::ptrdiff_t>(L.cells()) > PoissonLevel<Dim>::parallel_threshold, team),
+                   [xd](std::size_t i) { xd[i] = 0.0; });
+    for (int s = 0; s < sweeps_; ++s) L.smooth(b, x, true, w.r, team);
+    L.residual(b, x, w.r, team);
     Work& coarse = work_[l + 1];
-    restrict_to(l, w.r, coarse.b);
-    vcycle(l + 1, coarse.b, coarse.x);
-    prolong_add(l, coarse.x, x);
-    for (int s = 0; s < sweeps_; ++s) L.smooth(b, x, false, w.r);
+    restrict_to(l, w.r, coarse.b, team);
+    vcycle(l + 1, coarse.b, coarse.x, team);
+    prolong_add(l, coarse.x, x, team);
+    for (int s = 0; s < sweeps_; ++s) L.smooth(b, x, false, w.r, team);
   }
 
   // The fine rows (and their y / z weight) that one coarse or fine row reads, in the order
@@ -556,7 +601,7 @@ class PoissonMultigrid {
 
   // coarse = s P^T fine, s = 2^-(coarsened axes). Per coarse cell: sum over its y (z) taps
   // of weight times the x taps' sum; interior x taps with their constant weights.
-  void restrict_to(std::size_t l, const std::vector<double>& fine, std::vector<double>& coarse) const {
+  void restrict_to(std::size_t l, const std::vector<double>& fine, std::vector<double>& coarse, bool team = false) const {
     const PoissonLevel<Dim>& F = levels_[l];
     const PoissonLevel<Dim>& C = levels_[l + 1];
     const auto& T = transfers_[l];
@@ -617,12 +662,13 @@ class PoissonMultigrid {
       }
       for (int I = hi; I < nx; ++I) general(I);
     };
-    for_each_row(static_cast<std::size_t>(nz) * static_cast<std::size_t>(ny), C.cells() > PoissonLevel<Dim>::parallel_threshold / 4, one);
+    for_each_row(static_cast<std::size_t>(nz) * static_cast<std::size_t>(ny),
+                 row_threads(static_cast<std::ptrdiff_t>(C.cells()) > PoissonLevel<Dim>::parallel_threshold / 4, team), one);
   }
 
   // fine += P coarse, kept 0 on cells without unknown. Interior x taps with their constant
   // weights, the same sums.
-  void prolong_add(std::size_t l, const std::vector<double>& coarse, std::vector<double>& fine) const {
+  void prolong_add(std::size_t l, const std::vector<double>& coarse, std::vector<double>& fine, bool team = false) const {
     const PoissonLevel<Dim>& F = levels_[l];
     const PoissonLevel<Dim>& C = levels_[l + 1];
     const auto& T = transfers_[l];
@@ -677,7 +723,8 @@ class PoissonMultigrid {
       for (; i < hi; ++i) interior(i);
       for (int i = hi; i < nx; ++i) general(i);
     };
-    for_each_row(static_cast<std::size_t>(nz) * static_cast<std::size_t>(ny), F.cells() > PoissonLevel<Dim>::parallel_threshold, one);
+    for_each_row(static_cast<std::size_t>(nz) * static_cast<std::size_t>(ny),
+                 row_threads(static_cast<std::ptrdiff_t>(F.cells()) > PoissonLevel<Dim>::parallel_threshold, team), one);
   }
 
   int sweeps_;
