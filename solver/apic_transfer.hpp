@@ -347,10 +347,11 @@ struct WindowWeights {
   alignas(32) double t[W][4 * groups];
   alignas(32) double wx[2][4], tx[2][4];  // the x stencils as rows: nodes 0 .. W-1, then 0
   int first[4 * groups];                  // first node of stencil k
-  int node[W][4 * groups];                // `wrapped`: sample index of node o of stencil k (axes >= 1)
+  int node[W][4 * groups];                // `wrapped`: sample index of node o of stencil k (axes >= 1; x too with seam_x)
   int cell[Dim];
   bool inside = true;
   bool wrapped = false;                   // some row index wraps on a periodic y or z axis
+  bool seam_x = false;                    // not inside only because the x stencils wrap (scatter_seam_x)
 
   WindowWeights(const GridShape<Dim>& grid, double inv_h, const std::array<double, Dim>& x) {
     alignas(32) double cells[4 * groups], firsts[4 * groups];
@@ -382,11 +383,17 @@ struct WindowWeights {
     for (int a = 0; a < Dim; ++a) {
       cell[a] = static_cast<int>(cells[2 * a]);
       if (cell[a] >= 1 && cell[a] + 4 <= grid.n[a]) continue;
-      if (a > 0 && grid.periodic[a] && grid.n[a] >= 4) wrapped = true;  // nodes -1 .. n + 1: one wrap
+      const bool wraps = grid.periodic[a] && grid.n[a] >= 4;  // nodes -1 .. n + 1: one wrap
+      if (a > 0 && wraps) wrapped = true;
+      else if (a == 0 && wraps) seam_x = true;
       else inside = false;
     }
-    if (!inside || !wrapped) return;
-    for (int k = 2; k < 2 * Dim; ++k) {
+    if (seam_x) {
+      seam_x = inside;  // every other axis inside or wrapped
+      inside = false;
+    }
+    if (!seam_x && (!inside || !wrapped)) return;
+    for (int k = seam_x ? 0 : 2; k < 2 * Dim; ++k) {
       const int n = grid.n[k / 2];
       for (int o = 0; o < W; ++o) {
         const int i = first[k] + o;
@@ -437,6 +444,38 @@ struct WindowWeights {
         const std::size_t plane = o + row<Wrapped>(ch, 2, oz);
         const double az = qp + cp[2] * t[oz][k2], wz = w[oz][k2];
         for (int oy = 0; oy < W; ++oy) row_of(plane + row<Wrapped>(ch, 1, oy), w[oy][k1] * wz, az + cp[1] * t[oy][k1]);
+      }
+    }
+  }
+
+  // scatter() where the x stencil wraps on a periodic x axis: each row's W nodes one by one at
+  // their wrapped indices, with the lanes' arithmetic (so KernelWeights::scatter's bits).
+  void scatter_seam_x(const ChannelLayout<Dim>& ch, double qp, const std::array<double, Dim>& cp, double* f,
+                      double* m) const {
+    static_assert(!Affine, "scatter reads the offsets");
+    const int k0 = ch.shift[0], k1 = 2 + ch.shift[1];
+    double wxo[W], c0dx[W];
+    std::size_t xi[W];
+    for (int o = 0; o < W; ++o) {
+      wxo[o] = wx[k0][o];
+      c0dx[o] = cp[0] * tx[k0][o];
+      xi[o] = static_cast<std::size_t>(node[o][k0]);
+    }
+    auto row_of = [&](std::size_t r, double wyz, double a) {
+      for (int o = 0; o < W; ++o) {
+        const double wt = wxo[o] * wyz;
+        m[r + xi[o]] += wt;
+        f[r + xi[o]] += wt * (a + c0dx[o]);
+      }
+    };
+    if constexpr (Dim == 2) {
+      for (int oy = 0; oy < W; ++oy) row_of(row<true>(ch, 1, oy), w[oy][k1], qp + cp[1] * t[oy][k1]);
+    } else {
+      const int k2 = 4 + ch.shift[2];
+      for (int oz = 0; oz < W; ++oz) {
+        const std::size_t plane = row<true>(ch, 2, oz);
+        const double az = qp + cp[2] * t[oz][k2], wz = w[oz][k2];
+        for (int oy = 0; oy < W; ++oy) row_of(plane + row<true>(ch, 1, oy), w[oy][k1] * wz, az + cp[1] * t[oy][k1]);
       }
     }
   }
@@ -836,6 +875,10 @@ void particles_to_grid(const GridShape<Dim>& g, const std::vector<Particle<Dim>>
         for (int ch = 0; ch < nch; ++ch) window.template scatter<false>(layout[ch], p.q[ch], p.c[ch], f[ch], m[ch]);
       return;
     }
+    if (window.seam_x) {
+      for (int ch = 0; ch < nch; ++ch) window.scatter_seam_x(layout[ch], p.q[ch], p.c[ch], f[ch], m[ch]);
+      return;
+    }
     const KernelWeights<Dim, K, false> k(g, inv_h, p.x);
     for (int ch = 0; ch < nch; ++ch) {
       if (k.cut) k.template scatter<true>(layout[ch], p.q[ch], p.c[ch], f[ch], m[ch]);
@@ -914,9 +957,9 @@ class VelocitySampler {
       const int a = k / 2 < Dim ? k / 2 : 0;  // spare lanes: axis 0
       const int s = k % 2;
       // Both nodes of the stencil inside the array, without a wrap: 0 <= first <= dims - 2;
-      // on a periodic y or z axis (the seam path) -1 <= first <= n - 1, each node wrapped once.
+      // on a periodic axis (the seam path) -1 <= first <= n - 1, each node wrapped once.
       const int dims = g.n[a] + (s == 0 && !g.periodic[a] ? 1 : 0);
-      const bool wraps = a > 0 && g.periodic[a] && g.n[a] >= 2;
+      const bool wraps = g.periodic[a] && g.n[a] >= 2;
       last_[k] = dims - 2;
       seam_first_[k] = wraps ? -1 : 0;
       seam_last_[k] = wraps ? dims - 1 : dims - 2;
@@ -992,21 +1035,19 @@ class VelocitySampler {
     for (int c = 0; c < Dim; ++c) {
       const ChannelLayout<Dim>& l = layout_[c];
       const double* q = data_[c];
-      if constexpr (Wrapped) q += node0[l.shift[0]];
-      else
+      if constexpr (!Wrapped)
         for (int a = 0; a < Dim; ++a) q += static_cast<std::size_t>(node0[2 * a + l.shift[a]]) * l.stride[a];
-      // Offsets of node 0 and node 1 along axis a >= 1 from q.
+      // Offsets of node 0 and node 1 along axis a from q (along x with !Wrapped: 0 and 1).
       std::size_t off[Dim][2] = {};
       double f[Dim];
       for (int a = 0; a < Dim; ++a) {
         const int k = 2 * a + l.shift[a];
         f[a] = frac[k];
-        if (a == 0) continue;
         off[a][0] = Wrapped ? static_cast<std::size_t>(node0[k]) * l.stride[a] : 0;
         off[a][1] = Wrapped ? static_cast<std::size_t>(node1[k]) * l.stride[a] : l.stride[a];
       }
       u[c] = linear_sum<Dim>(f, [&](int dx, int dy, int dz) MPAPIC_INLINE {
-        std::size_t n = static_cast<std::size_t>(dx) + off[1][dy];
+        std::size_t n = off[0][dx] + off[1][dy];
         if constexpr (Dim == 3) n += off[2][dz];
         (void)dz;
         return q[n];
@@ -1015,7 +1056,7 @@ class VelocitySampler {
     return u;
   }
 
-  // On a periodic y or z seam (x inside): the nodes wrapped, the same sums; else the general path.
+  // On a periodic seam: the nodes wrapped, the same sums; else the general path.
   std::array<double, Dim> at_seam(const std::array<double, Dim>& x) const {
     alignas(32) double frac[4 * groups];
     int node0[4 * groups], node1[4 * groups];
@@ -1036,7 +1077,7 @@ class VelocitySampler {
     return sum<true>(node0, node1, frac);
   }
 
-  // Near a side (walls: the kept nodes renormalised) or on a periodic x seam (wrapped indices).
+  // Near a non-periodic side (walls: the kept nodes renormalised).
   std::array<double, Dim> at_general(const std::array<double, Dim>& x) const {
     const KernelWeights<Dim, LinearKernel, false> k(g_, inv_h_, x);
     std::array<double, Dim> u;

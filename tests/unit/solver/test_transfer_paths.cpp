@@ -2,7 +2,7 @@
 // (solver/apic_transfer.md "Window rows"): P2G through WindowWeights adds the same bits as
 // KernelWeights, G2P agrees to round-off, and the advection's VelocitySampler gives the
 // bits of KernelWeights::value_whole, also for particles on a periodic seam (rows wrapped
-// along y and z) and next to a wall. Four particles in lanes (FourWeights, the sampler on
+// along y and z, nodes wrapped along x) and next to a wall. Four particles in lanes (FourWeights, the sampler on
 // lanes) give each particle the bits of the one-particle formulas.
 #include <gtest/gtest.h>
 
@@ -15,12 +15,13 @@
 namespace mpapic {
 namespace {
 
-// x bounded by walls, y (and z) periodic: both kinds of side, and the seams of y and z.
+// x bounded by walls, y (and z) periodic: both kinds of side, and the seams of y and z;
+// periodic_x: every axis periodic (the x seam too).
 template <int Dim>
-GridShape<Dim> mixed_box(int n) {
+GridShape<Dim> mixed_box(int n, bool periodic_x = false) {
   std::array<bool, Dim> periodic;
   periodic.fill(true);
-  periodic[0] = false;
+  periodic[0] = periodic_x;
   return test_support::unit_grid<Dim>(n, -0.25, periodic);
 }
 
@@ -63,15 +64,16 @@ std::vector<StaggeredField<Dim>> channel_fields(const GridShape<Dim>& g) {
 template <int Dim>
 int seam_cell(const GridShape<Dim>& g, const int* cell) {
   int seams = 0;
-  for (int a = 1; a < Dim; ++a) seams += cell[a] == 0 || cell[a] >= g.n[a] - 2;
+  for (int a = 0; a < Dim; ++a) seams += g.periodic[a] && (cell[a] == 0 || cell[a] >= g.n[a] - 2);
   return seams;
 }
 
-// P2G: the window rows (wrapped on y, z) add, node by node, what KernelWeights adds.
-// Fails if a wrapped row lands on the wrong sample or a weight differs in a bit.
+// P2G: the window rows (wrapped on y, z; on x node by node, scatter_seam_x) add, node by
+// node, what KernelWeights adds. Fails if a wrapped row lands on the wrong sample or a
+// weight differs in a bit.
 template <int Dim>
-void check_scatter_bits() {
-  const auto g = mixed_box<Dim>(Dim == 2 ? 12 : 8);
+void check_scatter_bits(bool periodic_x = false) {
+  const auto g = mixed_box<Dim>(Dim == 2 ? 12 : 8, periodic_x);
   auto fields = channel_fields<Dim>(g);
   const double inv_h = 1.0 / g.h;
   std::vector<StaggeredField<Dim>> f_fast, m_fast, f_node, m_node;
@@ -81,11 +83,12 @@ void check_scatter_bits() {
   }
   f_node = f_fast;
   m_node = m_fast;
-  int seam_windows = 0;
+  int seam_windows = 0, seam_x = 0;
   for (const auto& x : positions<Dim>(g)) {
     const WindowWeights<Dim, QuadraticKernel, false> window(g, inv_h, x);
     const KernelWeights<Dim, QuadraticKernel, false> k(g, inv_h, x);
     if (window.inside) seam_windows += window.wrapped;
+    seam_x += window.seam_x;
     for (std::size_t c = 0; c < fields.size(); ++c) {
       const auto layout = ChannelLayout<Dim>::of(fields[c]);
       const double q = 0.5 + 0.1 * c;
@@ -93,6 +96,7 @@ void check_scatter_bits() {
       for (int a = 0; a < Dim; ++a) cp[a] = 0.3 - 0.2 * a + 0.05 * c;
       if (window.inside && window.wrapped) window.template scatter<true>(layout, q, cp, f_fast[c].data.data(), m_fast[c].data.data());
       else if (window.inside) window.template scatter<false>(layout, q, cp, f_fast[c].data.data(), m_fast[c].data.data());
+      else if (window.seam_x) window.scatter_seam_x(layout, q, cp, f_fast[c].data.data(), m_fast[c].data.data());
       else if (k.cut) k.template scatter<true>(layout, q, cp, f_fast[c].data.data(), m_fast[c].data.data());
       else k.template scatter<false>(layout, q, cp, f_fast[c].data.data(), m_fast[c].data.data());
       if (k.cut) k.template scatter<true>(layout, q, cp, f_node[c].data.data(), m_node[c].data.data());
@@ -100,6 +104,7 @@ void check_scatter_bits() {
     }
   }
   EXPECT_GT(seam_windows, 0) << "no particle on a periodic seam took the window path";
+  if (periodic_x) EXPECT_GT(seam_x, 0) << "no particle on the x seam took scatter_seam_x";
   for (std::size_t c = 0; c < fields.size(); ++c)
     for (std::size_t l = 0; l < fields[c].size(); ++l) {
       ASSERT_EQ(m_fast[c].data[l], m_node[c].data[l]) << "channel " << c << " sample " << l;
@@ -137,8 +142,8 @@ void check_gather_round_off() {
 
 // Advection's linear samples: the bits of value_whole, seams included (wrapped rows).
 template <int Dim>
-void check_velocity_sampler_bits() {
-  const auto g = mixed_box<Dim>(Dim == 2 ? 12 : 8);
+void check_velocity_sampler_bits(bool periodic_x = false) {
+  const auto g = mixed_box<Dim>(Dim == 2 ? 12 : 8, periodic_x);
   auto v = make_face_velocity<Dim>(g);
   std::array<const StaggeredField<Dim>*, Dim> vp;
   for (int a = 0; a < Dim; ++a) {
@@ -234,11 +239,15 @@ void check_four_lanes_bits() {
 
 TEST(TransferPaths, WindowScatterAddsTheBitsOfKernelWeights2D) { check_scatter_bits<2>(); }
 TEST(TransferPaths, WindowScatterAddsTheBitsOfKernelWeights3D) { check_scatter_bits<3>(); }
+TEST(TransferPaths, WindowScatterAddsTheBitsOfKernelWeightsOnAnXSeam2D) { check_scatter_bits<2>(true); }
+TEST(TransferPaths, WindowScatterAddsTheBitsOfKernelWeightsOnAnXSeam3D) { check_scatter_bits<3>(true); }
 TEST(TransferPaths, WindowGatherMatchesGatherWholeQuadratic2D) { check_gather_round_off<2, QuadraticKernel>(); }
 TEST(TransferPaths, WindowGatherMatchesGatherWholeLinear3D) { check_gather_round_off<3, LinearKernel>(); }
 TEST(TransferPaths, WindowGatherMatchesGatherWholeQuadratic3D) { check_gather_round_off<3, QuadraticKernel>(); }
 TEST(TransferPaths, VelocitySamplerGivesTheBitsOfTheLinearStencil2D) { check_velocity_sampler_bits<2>(); }
 TEST(TransferPaths, VelocitySamplerGivesTheBitsOfTheLinearStencil3D) { check_velocity_sampler_bits<3>(); }
+TEST(TransferPaths, VelocitySamplerGivesTheBitsOfTheLinearStencilOnAnXSeam2D) { check_velocity_sampler_bits<2>(true); }
+TEST(TransferPaths, VelocitySamplerGivesTheBitsOfTheLinearStencilOnAnXSeam3D) { check_velocity_sampler_bits<3>(true); }
 TEST(TransferPaths, FourLanesGiveEachParticleItsBitsQuadratic2D) { check_four_lanes_bits<2, QuadraticKernel>(); }
 TEST(TransferPaths, FourLanesGiveEachParticleItsBitsLinear2D) { check_four_lanes_bits<2, LinearKernel>(); }
 TEST(TransferPaths, FourLanesGiveEachParticleItsBitsQuadratic3D) { check_four_lanes_bits<3, QuadraticKernel>(); }
