@@ -109,13 +109,14 @@ double rotation_dot(const GridShape<Dim>& g, const Microrotation<Dim>& a, const 
 template <int Dim>
 struct ExchangeWorkspace {
   Microrotation<Dim> curl_v, w_new;
+  Microrotation<Dim> laplacian;  // -lap w of the explicit scheme; stays 0 while gamma = 0
   FaceVelocity<Dim> curl_w;
   void fit(const GridShape<Dim>& g) {
-    if (curl_v[0].dims != g.dims(GridShape<Dim>::edge_staggering(0)) || curl_v[0].size() == 0) {
-      curl_v = make_microrotation<Dim>(g);
-      w_new = make_microrotation<Dim>(g);
-      curl_w = make_face_velocity<Dim>(g);
-    }
+    if (curl_v[0].dims == g.dims(GridShape<Dim>::edge_staggering(0))) return;
+    curl_v = make_microrotation<Dim>(g);
+    w_new = make_microrotation<Dim>(g);
+    laplacian = make_microrotation<Dim>(g);
+    curl_w = make_face_velocity<Dim>(g);
   }
 };
 
@@ -140,7 +141,7 @@ ExchangeBudget exchange_on_grid(const GridShape<Dim>& g, const GridConstraints<D
   // Every entry of w_new is written below: fixed ones keep w's value.
   Microrotation<Dim>& w_new = ws.w_new;
   if (mp.scheme == ExchangeScheme::explicit_euler) {
-    Microrotation<Dim> lap = make_microrotation<Dim>(g);  // -lap w, for gamma > 0
+    Microrotation<Dim>& lap = ws.laplacian;
     if (mp.gamma > 0) negative_laplacian(g, w, lap);
     for (int r = 0; r < NW; ++r) {
       const auto count = static_cast<long>(w[r].size());

@@ -29,21 +29,7 @@ inline RowThreads row_threads(bool large, bool team) {
   return team ? RowThreads::team : (large ? RowThreads::fork : RowThreads::one);
 }
 
-// Rows r = 0 .. rows - 1, each through for_each_in (kernels.hpp: AVX2 where the CPU has it),
-// so `one` and what it inlines are compiled into both versions.
-template <class F>
-void for_each_row(std::size_t rows, RowThreads threads, F& one) {
-  const auto n = static_cast<std::ptrdiff_t>(rows);
-  if (threads == RowThreads::team) {
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t r = 0; r < n; ++r) for_each_in(static_cast<std::size_t>(r), static_cast<std::size_t>(r) + 1, one);
-    return;
-  }
-#pragma omp parallel for schedule(static) if (threads == RowThreads::fork)
-  for (std::ptrdiff_t r = 0; r < n; ++r) for_each_in(static_cast<std::size_t>(r), static_cast<std::size_t>(r) + 1, one);
-}
-
-// f(i) for i = 0 .. n - 1, the same three ways.
+// f(i) for i = 0 .. n - 1, run as `threads` says.
 template <class F>
 void for_each_entry(std::size_t n, RowThreads threads, F&& f) {
   const auto count = static_cast<std::ptrdiff_t>(n);
@@ -54,6 +40,13 @@ void for_each_entry(std::size_t n, RowThreads threads, F&& f) {
   }
 #pragma omp parallel for schedule(static) if (threads == RowThreads::fork)
   for (std::ptrdiff_t i = 0; i < count; ++i) f(static_cast<std::size_t>(i));
+}
+
+// Rows r = 0 .. rows - 1, each through for_each_in (kernels.hpp: AVX2 where the CPU has it),
+// so `one` and what it inlines are compiled into both versions.
+template <class F>
+void for_each_row(std::size_t rows, RowThreads threads, F& one) {
+  for_each_entry(rows, threads, [&](std::size_t r) MPAPIC_INLINE { for_each_in(r, r + 1, one); });
 }
 
 // Per-side Dirichlet (p = 0 ghost) flags: [axis][0] min side, [axis][1] max side.
@@ -124,10 +117,9 @@ class PoissonLevel {
     return d;
   }
 
-  // out = A x. team: called by every thread of the enclosing parallel region (for_each_row);
-  // the vectors are then already sized.
-  void apply(const std::vector<double>& x, std::vector<double>& out, bool team = false) const {
-    if (!team) out.resize(cells_);
+  // out = A x
+  void apply(const std::vector<double>& x, std::vector<double>& out) const {
+    out.resize(cells_);
     const double* xc = x.data();
     double* o = out.data();
     for_rows([&](const Row& row) MPAPIC_INLINE {
@@ -135,9 +127,10 @@ class PoissonLevel {
                 [&](std::size_t c, const Lanes4& nb, double d) MPAPIC_INLINE {
                   store_lanes(o + c, d * load_lanes(xc + c) - nb);
                 });
-    }, team);
+    });
   }
   // r = b - A x, 0 on cells without unknown so that values there never reach coarser levels.
+  // team: called by every thread of the enclosing parallel region (for_each_row), r sized.
   void residual(const std::vector<double>& b, const std::vector<double>& x, std::vector<double>& r,
                 bool team = false) const {
     if (!team) r.resize(cells_);

@@ -117,7 +117,6 @@ TEST(MimeticCurl, CurlOfTaylorGreenIsSecondOrder) {
   EXPECT_GT(std::log2(err[0] / err[1]), 1.9);
 }
 
-// 3D sign check: the curl of the ABC field is the field itself (Beltrami), on x-edges.
 // Every sample of both curls is its stencil, the differences of the neighbouring samples with
 // the side's ghost (no-slip 2 u_wall - u, inflow -u, slip u) or the periodic wrap where a
 // neighbour lies beyond the array (curl_*_at, sample by sample). The curls' row loops take a
@@ -167,6 +166,7 @@ TEST(MimeticCurl, EverySampleIsItsStencil3D) {
   check_stencils<3>({false, false, true}, {S::inflow, S::outflow, S::no_slip, S::no_slip, S::periodic, S::periodic});
 }
 
+// 3D sign check: the curl of the ABC field is the field itself (Beltrami), on x-edges.
 TEST(MimeticCurl, CurlOfAbcIsItself3D) {
   const int n = 32;
   GridShape<3> g;

@@ -2,8 +2,8 @@
 // (solver/apic_transfer.md "Window rows"): P2G through WindowWeights adds the same bits as
 // KernelWeights, G2P agrees to round-off, and the advection's VelocitySampler gives the
 // bits of KernelWeights::value_whole, also for particles on a periodic seam (rows wrapped
-// along y and z, nodes wrapped along x) and next to a wall. Four particles in lanes (FourWeights, the sampler on
-// lanes) give each particle the bits of the one-particle formulas.
+// along y and z, nodes wrapped along x) and next to a wall. Four particles in lanes
+// (FourWeights, the sampler on lanes) give each particle the bits of the one-particle formulas.
 #include <gtest/gtest.h>
 
 #include <cmath>
