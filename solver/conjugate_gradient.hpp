@@ -85,6 +85,17 @@ inline double dot(const std::vector<double>& a, const std::vector<double>& b) {
   return blocked_sum(a.size(), four, one);
 }
 
+// to = from, in parallel above the threshold: a serial copy would also pull both vectors
+// into the calling thread's cache, and the other thread would fetch its rows back.
+inline void copy(const std::vector<double>& from, std::vector<double>& to) {
+  to.resize(from.size());
+  const auto n = static_cast<std::ptrdiff_t>(from.size());
+  const double* f = from.data();
+  double* t = to.data();
+#pragma omp parallel for schedule(static) if (n > parallel_threshold)
+  for (std::ptrdiff_t i = 0; i < n; ++i) t[i] = f[i];
+}
+
 inline void remove_mean(std::vector<double>& v) {
   if (v.empty()) return;
   const auto n = static_cast<std::ptrdiff_t>(v.size());
@@ -117,7 +128,7 @@ CgResult conjugate_gradient_projected(ApplyA&& apply_a, ApplyM&& apply_m, Projec
   const std::size_t n = b_in.size();
   x.resize(n, 0.0);
   std::vector<double>& b = work.b;
-  b = b_in;
+  copy(b_in, b);
   project_null(b);
   const double b_norm = std::sqrt(dot(b, b));
   if (b_norm == 0.0) {
@@ -146,7 +157,7 @@ CgResult conjugate_gradient_projected(ApplyA&& apply_a, ApplyM&& apply_m, Projec
   }
   apply_m(r, z);
   project_null(z);
-  p = z;
+  copy(z, p);
   double rz = dot(r, z);
   const auto nn = static_cast<std::ptrdiff_t>(n);
   double* xd = x.data();

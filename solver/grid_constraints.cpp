@@ -132,6 +132,9 @@ GridConstraints<Dim> build_constraints(const Case& c, const GridShape<Dim>& g) {
       }
     }
   }
+  for (int a = 0; a < Dim; ++a)
+    for (std::size_t l = 0; l < k.face_fixed[a].size(); ++l)
+      if (k.face_fixed[a][l]) k.fixed_faces[a].push_back(l);
   return k;
 }
 

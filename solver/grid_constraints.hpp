@@ -29,11 +29,13 @@ struct GridConstraints {
   std::array<std::vector<int>, Dim> face_obstacle;  // nearest obstacle (-1: none)
   bool any_solid = false;
 
-  // Imposes the prescribed face values on v.
+  std::array<std::vector<std::size_t>, Dim> fixed_faces;  // the faces face_fixed marks, in order
+
+  // Imposes the prescribed face values on v (through the list: a scan of every face would
+  // also pull v into the calling thread's cache each step).
   void impose(FaceVelocity<Dim>& v) const {
     for (int a = 0; a < Dim; ++a)
-      for (std::size_t i = 0; i < v[a].size(); ++i)
-        if (face_fixed[a][i]) v[a].data[i] = face_value[a].data[i];
+      for (std::size_t i : fixed_faces[a]) v[a].data[i] = face_value[a].data[i];
   }
 };
 

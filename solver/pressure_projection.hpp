@@ -96,6 +96,7 @@ class PressureProjection {
   const PoissonLevel<Dim>& level0() const { return multigrid_ ? multigrid_->finest() : *level_; }
   void check_velocity(const std::array<StaggeredField<Dim>, Dim>& v, const char* what) const;
   void find_floating_regions();
+  std::vector<double> region_means(const std::vector<double>& v) const;
   // Face index of the face on the max side of cell i along axis a (wraps on periodic axes).
   Index<Dim> upper_face(Index<Dim> i, int a) const {
     i[a] += 1;
@@ -214,34 +215,45 @@ void PressureProjection<Dim>::find_floating_regions() {
   }
 }
 
+// The mean of v over each floating region. One region (the common case: a periodic or
+// closed box) sums in fixed blocks (cg_vector::blocked_sum: the bits do not depend on the
+// thread count, and both threads read their own rows); cells outside it add 0.
+template <int Dim>
+std::vector<double> PressureProjection<Dim>::region_means(const std::vector<double>& v) const {
+  std::vector<double> mean(region_size_.size(), 0.0);
+  if (region_size_.size() == 1) {
+    const double* x = v.data();
+    if (region_size_[0] == v.size()) {  // every cell
+      mean[0] = cg_vector::blocked_sum(
+          v.size(), [&](std::size_t c) MPAPIC_INLINE { return load_lanes(x + c); }, [&](std::size_t c) MPAPIC_INLINE { return x[c]; });
+    } else {
+      const int* region = region_.data();
+      auto in = [&](std::size_t c) MPAPIC_INLINE { return region[c] == 0 ? x[c] : 0.0; };
+      mean[0] = cg_vector::blocked_sum(
+          v.size(), [&](std::size_t c) MPAPIC_INLINE { return Lanes4{in(c), in(c + 1), in(c + 2), in(c + 3)}; }, in);
+    }
+  } else {
+    for (std::size_t c = 0; c < v.size(); ++c)
+      if (region_[c] >= 0) mean[region_[c]] += v[c];
+  }
+  for (std::size_t r = 0; r < mean.size(); ++r) mean[r] /= static_cast<double>(region_size_[r]);
+  return mean;
+}
+
 template <int Dim>
 void PressureProjection<Dim>::remove_null_space(std::vector<double>& v) const {
   if (region_size_.empty()) return;
+  const std::vector<double> mean = region_means(v);
   const auto n = static_cast<std::ptrdiff_t>(v.size());
-  if (region_size_.size() == 1 && region_size_[0] == v.size()) {  // one region, every cell (periodic)
-    cg_vector::remove_mean(v);
-    return;
-  }
   if (region_size_.size() == 1) {
-    // The region's sum in fixed blocks (cg_vector::blocked_sum: the bits do not depend on
-    // the thread count); cells outside it add 0.
-    const double* x = v.data();
-    const int* region = region_.data();
-    auto in = [&](std::size_t c) MPAPIC_INLINE { return region[c] == 0 ? x[c] : 0.0; };
-    const double s = cg_vector::blocked_sum(
-        v.size(), [&](std::size_t c) MPAPIC_INLINE { return Lanes4{in(c), in(c + 1), in(c + 2), in(c + 3)}; }, in);
-    const double mean = s / static_cast<double>(region_size_[0]);
+    const bool every_cell = region_size_[0] == v.size();
 #pragma omp parallel for schedule(static) if (n > cg_vector::parallel_threshold)
     for (std::ptrdiff_t c = 0; c < n; ++c)
-      if (region_[c] == 0) v[c] -= mean;
+      if (every_cell || region_[c] == 0) v[c] -= mean[0];
     return;
   }
-  std::vector<double> sum(region_size_.size(), 0.0);
   for (std::ptrdiff_t c = 0; c < n; ++c)
-    if (region_[c] >= 0) sum[region_[c]] += v[c];
-  for (std::size_t r = 0; r < sum.size(); ++r) sum[r] /= static_cast<double>(region_size_[r]);
-  for (std::ptrdiff_t c = 0; c < n; ++c)
-    if (region_[c] >= 0) v[c] -= sum[region_[c]];
+    if (region_[c] >= 0) v[c] -= mean[region_[c]];
 }
 
 template <int Dim>
@@ -377,21 +389,16 @@ ProjectionStats PressureProjection<Dim>::project(std::array<StaggeredField<Dim>,
     double* bd = b.data();
     const double* diag = A.diag().data();
     double max_before = 0;
-#pragma omp simd reduction(max : max_before)
-    for (std::size_t c = 0; c < b.size(); ++c) {
+    const auto n = static_cast<std::ptrdiff_t>(b.size());
+#pragma omp parallel for simd schedule(static) reduction(max : max_before) if (n > cg_vector::parallel_threshold)
+    for (std::ptrdiff_t c = 0; c < n; ++c) {
       max_before = std::max(max_before, std::abs(bd[c]));
       bd[c] = diag[c] > 0 ? -bd[c] : 0.0;  // A phi = -div; no unknown: nothing a pressure can do
     }
     stats.max_divergence_before = max_before;
   }
-  if (!region_size_.empty()) {
-    std::vector<double> mean(region_size_.size(), 0.0);
-    for (std::size_t c = 0; c < b.size(); ++c)
-      if (region_[c] >= 0) mean[region_[c]] += b[c];
-    for (std::size_t r = 0; r < mean.size(); ++r)
-      stats.incompatible_divergence = std::max(stats.incompatible_divergence,
-                                               std::abs(mean[r] / static_cast<double>(region_size_[r])));
-  }
+  const std::vector<double> mean = region_means(b);
+  for (double m : mean) stats.incompatible_divergence = std::max(stats.incompatible_divergence, std::abs(m));
 
   // Warm start from the previous solution (consecutive steps have similar pressures),
   // unless zero is the better guess (a field that is already nearly divergence-free).

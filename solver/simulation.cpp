@@ -182,8 +182,7 @@ template <int Dim>
 double Simulation<Dim>::choose_dt(double next_output) const {
   double vmax = particle_speed2_max();
   for (int a = 0; a < Dim; ++a)
-    for (std::size_t l = 0; l < v_[a].size(); ++l)
-      if (constraints_.face_fixed[a][l]) vmax = std::max(vmax, v_[a].data[l] * v_[a].data[l]);
+    for (std::size_t l : constraints_.fixed_faces[a]) vmax = std::max(vmax, v_[a].data[l] * v_[a].data[l]);
   for (int side = 0; side < 2 * Dim; ++side)  // a lid moves the fluid next to it
     if (constraints_.sides.type[side] == SideType::no_slip)
       for (double u : constraints_.sides.wall_velocity[side]) vmax = std::max(vmax, u * u);
@@ -268,10 +267,18 @@ void Simulation<Dim>::extrapolate_empty_faces(const std::vector<StaggeredField<D
     unknown_.clear();
     const double* m = mass[c].data.data();
     const std::uint8_t* fixed = c < static_cast<std::size_t>(Dim) ? constraints_.face_fixed[c].data() : nullptr;
-    for (std::size_t l = 0; l < f.size(); ++l) {
+    // The scan in parallel (each thread its own rows: a serial one would pull the masses
+    // into one core's cache), the list only where a face is missing (walls, solids, inflow).
+    const auto n = static_cast<std::ptrdiff_t>(f.size());
+    std::ptrdiff_t missing = 0;
+#pragma omp parallel for schedule(static) reduction(+ : missing) if (n > cg_vector::parallel_threshold)
+    for (std::ptrdiff_t l = 0; l < n; ++l) {
       known[l] = m[l] > 0 || (fixed && fixed[l]);
-      if (!known[l]) unknown_.push_back(l);
+      missing += !known[l];
     }
+    if (missing == 0) continue;
+    for (std::size_t l = 0; l < f.size(); ++l)
+      if (!known[l]) unknown_.push_back(l);
     for (int layer = 0; layer < 4 && !unknown_.empty(); ++layer) {
       fresh_.clear();
       fresh_value_.clear();
@@ -395,14 +402,22 @@ void Simulation<Dim>::project(double dt, StepReport& r) {
                                                   case_.pressure.max_iterations);
   r.pressure_iterations = st.iterations;
   const auto& phi = projection_->phi();
-  if (incremental_splitting())  // pressure_ holds the previous step's, which the predictor applied
-    for (std::size_t l = 0; l < pressure_.size(); ++l)
-      pressure_.data[l] += phi.data[l] / dt + (rotational ? rotational_[l] : 0.0);
-  else
-    for (std::size_t l = 0; l < pressure_.size(); ++l) pressure_.data[l] = phi.data[l] / dt;
+  // These loops in parallel, each thread on its own rows (as the projection's): serial ones
+  // would pull the fields into one core's cache for the next phase's threads to fetch back.
+  const bool incremental = incremental_splitting();  // pressure_ holds the previous step's, which the predictor applied
+  const auto cells = static_cast<std::ptrdiff_t>(pressure_.size());
+#pragma omp parallel for schedule(static) if (cells > cg_vector::parallel_threshold)
+  for (std::ptrdiff_t l = 0; l < cells; ++l) {
+    if (incremental) pressure_.data[l] += phi.data[l] / dt + (rotational ? rotational_[l] : 0.0);
+    else pressure_.data[l] = phi.data[l] / dt;
+  }
   double vmax = 0;
-  for (int a = 0; a < Dim; ++a)
-    for (double u : v_[a].data) vmax = std::max(vmax, std::abs(u));
+  for (int a = 0; a < Dim; ++a) {
+    const double* u = v_[a].data.data();
+    const auto n = static_cast<std::ptrdiff_t>(v_[a].size());
+#pragma omp parallel for simd schedule(static) reduction(max : vmax) if (n > cg_vector::parallel_threshold)
+    for (std::ptrdiff_t l = 0; l < n; ++l) vmax = std::max(vmax, std::abs(u[l]));
+  }
   r.max_divergence = vmax > 0 ? st.max_divergence_after * grid_.h / vmax : 0.0;
   if (case_.obstacles.empty()) return;
   // Pressure force on each solid: p times the closed part of each cut cell's faces,
@@ -815,15 +830,17 @@ void Simulation<Dim>::seed_cell(const Index<Dim>& cell, bool inflow, int side) {
 
 namespace {
 
-// sum_l weight_l f_l^2 (vectorised: the order of the partial sums is the compiler's).
+// sum_l weight_l f_l^2 in fixed blocks (the same bits on any thread count), in parallel:
+// a serial sum would also pull every field into one core's cache after each phase, and the
+// next phase's other thread would fetch its rows back from there.
 inline double weighted_square_sum(const std::vector<double>& weight, const std::vector<double>& f) {
   const double* w = weight.data();
   const double* x = f.data();
-  const std::size_t n = f.size();
-  double e = 0;
-#pragma omp simd reduction(+ : e)
-  for (std::size_t l = 0; l < n; ++l) e += w[l] * x[l] * x[l];
-  return e;
+  return cg_vector::blocked_sum(
+      f.size(), [&](std::size_t l) MPAPIC_INLINE {
+        const Lanes4 v = load_lanes(x + l);
+        return load_lanes(w + l) * v * v;
+      }, [&](std::size_t l) MPAPIC_INLINE { return w[l] * x[l] * x[l]; });
 }
 
 }  // namespace
