@@ -72,6 +72,12 @@ void expect_same_state(const Simulation<Dim>& a, const Simulation<Dim>& b) {
     EXPECT_TRUE(same_bits(a.microrotation()[r].data, b.microrotation()[r].data)) << "microrotation " << r;
   EXPECT_TRUE(same_bits(a.pressure().data, b.pressure().data)) << "pressure";
   EXPECT_TRUE(a.budget().injection == b.budget().injection && a.budget().dissipation == b.budget().dissipation);
+  // The phases' energy changes are sums over the grid run in parallel: fixed blocks, so the
+  // same bits on any thread count (a thread-dependent reduction would fail here).
+  EXPECT_TRUE(a.budget().kinetic == b.budget().kinetic) << a.budget().kinetic << " vs " << b.budget().kinetic;
+  for (int p = 0; p < static_cast<int>(Phase::count); ++p)
+    EXPECT_TRUE(a.budget().change[p] == b.budget().change[p])
+        << phase_names[p] << ": " << a.budget().change[p] << " vs " << b.budget().change[p];
 }
 
 template <int Dim>
