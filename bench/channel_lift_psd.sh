@@ -3,9 +3,12 @@
 # Chorin, control-volume force) and OpenFOAM on the case's body-fitted O-grid, nu_t = 0,
 # t = 0..END, one after the other (the machine is shared); then scripts/force_summary.py
 # of both over t = FROM..END: St, c_D, c_L and the c_L power spectral density above the
-# third shedding harmonic (Kaiser-windowed periodogram of the raw c_L). Writes OUT/psd.md.
+# third shedding harmonic (Kaiser-windowed periodogram of the raw c_L), and the CPU seconds
+# of each run (/usr/bin/time). Writes OUT/psd.md.
 # Cost: APIC ~470 s CPU to t = 6, OpenFOAM ~80 s CPU per simulated second.
 # Usage: bench/channel_lift_psd.sh OUT [--set k=v ...]   (extra sets go to APIC only)
+#   D/40 with reflection (solver/validation.md, 2026-12-22): END=5 FROM=3 bench/channel_lift_psd.sh OUT
+#     --set domain.cells=[880,164] --set apic.splitting=reflection --set time.cfl=1.15
 #   MPAPIC=build/apps/mpapic END=6 FROM=3
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -34,6 +37,12 @@ fi
     echo
     echo '```'
     /usr/bin/python3 scripts/force_summary.py "$OUT/$r/forces.csv" --from "$FROM" --to "$END"
+    # CPU of the whole run (user + system of the command and its children), issue
+    # "fidelity"'s condition "in at most the time OpenFOAM takes for the same case".
+    if [ -f "$OUT/$r.time" ]; then
+      awk -F': ' '/User time/ {u = $2} /System time/ {s = $2} /Elapsed/ {w = $2}
+                 END {printf "CPU s (t = 0..END) %.1f   (user %.1f + system %.1f; wall %s)\n", u + s, u, s, w}' "$OUT/$r.time"
+    fi
     echo '```'
     echo
   done
