@@ -96,7 +96,9 @@ class PressureProjection {
   const PoissonLevel<Dim>& level0() const { return multigrid_ ? multigrid_->finest() : *level_; }
   void check_velocity(const std::array<StaggeredField<Dim>, Dim>& v, const char* what) const;
   void find_floating_regions();
-  std::vector<double> region_means(const std::vector<double>& v) const;
+  // The mean of v over each floating region, into region_mean_ (sized once: the null-space
+  // removal calls this every CG iteration).
+  const std::vector<double>& region_means(const std::vector<double>& v) const;
   // Face index of the face on the max side of cell i along axis a (wraps on periodic axes).
   Index<Dim> upper_face(Index<Dim> i, int a) const {
     i[a] += 1;
@@ -119,6 +121,7 @@ class PressureProjection {
   // Fluid regions that no Dirichlet side reaches: region id per cell (-1 elsewhere).
   std::vector<int> region_;
   std::vector<std::size_t> region_size_;
+  mutable std::vector<double> region_mean_;
 };
 
 // ---------------------------------------------------------------------------------------
@@ -219,8 +222,9 @@ void PressureProjection<Dim>::find_floating_regions() {
 // closed box) sums in fixed blocks (cg_vector::blocked_sum: the bits do not depend on the
 // thread count, and both threads read their own rows); cells outside it add 0.
 template <int Dim>
-std::vector<double> PressureProjection<Dim>::region_means(const std::vector<double>& v) const {
-  std::vector<double> mean(region_size_.size(), 0.0);
+const std::vector<double>& PressureProjection<Dim>::region_means(const std::vector<double>& v) const {
+  std::vector<double>& mean = region_mean_;
+  mean.assign(region_size_.size(), 0.0);
   if (region_size_.size() == 1) {
     const double* x = v.data();
     if (region_size_[0] == v.size()) {  // every cell
@@ -243,7 +247,7 @@ std::vector<double> PressureProjection<Dim>::region_means(const std::vector<doub
 template <int Dim>
 void PressureProjection<Dim>::remove_null_space(std::vector<double>& v) const {
   if (region_size_.empty()) return;
-  const std::vector<double> mean = region_means(v);
+  const std::vector<double>& mean = region_means(v);
   const auto n = static_cast<std::ptrdiff_t>(v.size());
   if (region_size_.size() == 1) {
     const bool every_cell = region_size_[0] == v.size();
@@ -397,8 +401,7 @@ ProjectionStats PressureProjection<Dim>::project(std::array<StaggeredField<Dim>,
     }
     stats.max_divergence_before = max_before;
   }
-  const std::vector<double> mean = region_means(b);
-  for (double m : mean) stats.incompatible_divergence = std::max(stats.incompatible_divergence, std::abs(m));
+  for (double m : region_means(b)) stats.incompatible_divergence = std::max(stats.incompatible_divergence, std::abs(m));
 
   // Warm start from the previous solution (consecutive steps have similar pressures),
   // unless zero is the better guess (a field that is already nearly divergence-free).
