@@ -4,11 +4,13 @@
 # t = 0..END, one after the other (the machine is shared); then scripts/force_summary.py
 # of both over t = FROM..END: St, c_D, c_L and the c_L power spectral density above the
 # third shedding harmonic (Kaiser-windowed periodogram of the raw c_L), and the CPU seconds
-# of each run (/usr/bin/time). Writes OUT/psd.md.
+# of each run (/usr/bin/time). Writes OUT/psd.md and OUT/forces.png (c_D, c_L and the c_L
+# PSDs of both runs).
 # Cost: APIC ~470 s CPU to t = 6, OpenFOAM ~80 s CPU per simulated second.
 # Usage: bench/channel_lift_psd.sh OUT [--set k=v ...]   (extra sets go to APIC only)
-#   D/40 with reflection (solver/validation.md, 2026-12-22): END=5 FROM=3 bench/channel_lift_psd.sh OUT
-#     --set domain.cells=[880,164] --set apic.splitting=reflection --set time.cfl=1.15
+#   D/40 with reflection, inside OpenFOAM's CPU time (solver/validation.md, 2026-12-22):
+#     END=5 FROM=3 bench/channel_lift_psd.sh OUT --set domain.cells=[880,164]
+#     --set apic.splitting=reflection --set time.cfl=2.4
 #   MPAPIC=build/apps/mpapic END=6 FROM=3
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -48,3 +50,5 @@ fi
   done
 } > "$OUT/psd.md"
 cat "$OUT/psd.md"
+/usr/bin/python3 scripts/force_summary.py "APIC=$OUT/apic/forces.csv" "OpenFOAM body-fitted=$OUT/openfoam/forces.csv" \
+  --from "$FROM" --to "$END" --plot "$OUT/forces.png" | tail -1

@@ -24,17 +24,24 @@ White noise gives the band's own value (printed beside it, near -f_c / f_Nyquist
 period-2 mode -1, a differenced white measurement noise (dM / dt of a noisy M) -0.5, a noise
 correlated over several steps a positive value.
 
-usage: force_summary.py RUN/forces.csv [--obstacle cylinder] [--from 4] [--to T] [--window 0.02]
-       [--length 0.1] [--velocity 1.0] [--force shared|surface|cv] [--psd-fmax 100]
+usage: force_summary.py [LABEL=]RUN/forces.csv ... [--obstacle cylinder] [--from 4] [--to T]
+       [--window 0.02] [--length 0.1] [--velocity 1.0] [--force shared|surface|cv]
+       [--psd-fmax 100] [--plot FIGURE.png]
        force_summary.py --self-test   (the PSD's normalisation and leakage on synthetic signals)
 
 --force: which columns. shared (default): <o>_cd, <o>_cl, what both solvers write (for APIC the
 measurement apic.force selects); surface / cv: the APIC solver's surface force
 (<o>_cd_surface; <o>_cd in files that lack it) or its control-volume force (<o>_cd_cv:
 solver/control_volume_force.md).
+
+Several files (e.g. apic=A/forces.csv openfoam=B/openfoam/forces.csv) are summarised one
+after the other under "== LABEL" headers; --plot draws them together: c_D and c_L over the
+window (raw, and for APIC's noisy signal the filtered curve) and the c_L PSDs, with the
+third-harmonic line where the floor's band starts.
 """
 import argparse
 import csv
+import os
 import sys
 
 import numpy as np
@@ -166,15 +173,116 @@ def self_test():
         good = abs(r1 - want) < 0.05
         ok = ok and good
         print("lag-1 autocorrelation, %s noise: %.3f (want %.3f +- 0.05)%s" % (name, r1, want, "" if good else "  FAILED"))
+    # Reading a forces.csv and drawing it: a shedding signal at St 0.295 (D 0.1, U 1) with
+    # c_D = 3.2 + 0.03 sin(2 w t) must read back St within 0.5 % and c_D max 3.23, and two
+    # labelled files must make one figure.
+    import argparse as _argparse
+    import tempfile
+    with tempfile.TemporaryDirectory() as d:
+        t4 = np.arange(0, 5, 0.002)
+        path = os.path.join(d, "forces.csv")
+        with open(path, "w") as out:
+            out.write("time,cylinder_fx,cylinder_fy,cylinder_cd,cylinder_cl\n")
+            for ti in t4:
+                cd4, cl4 = 3.2 + 0.03 * np.sin(4 * np.pi * f_l * ti), np.sin(2 * np.pi * f_l * ti)
+                out.write("%.6f,0,0,%.9f,%.9f\n" % (ti, cd4, cl4))
+        a = _argparse.Namespace(force="shared", obstacle="cylinder", window=0.02, t0=3.0, t1=5.0, length=0.1,
+                                velocity=1.0, psd_fmax=100.0)
+        s4 = Series("synthetic", path, a)
+        figure = os.path.join(d, "forces.png")
+        plot([s4, Series("again", path, a)], a, figure)
+        good = abs(s4.st / 0.295 - 1) < 5e-3 and abs(s4.cd.max() - 3.23) < 1e-4 and os.path.getsize(figure) > 10000
+        ok = ok and good
+        print("forces.csv read back: St %.4f (want 0.295), c_D max %.4f (want 3.23), figure %d bytes%s"
+              % (s4.st, s4.cd.max(), os.path.getsize(figure), "" if good else "  FAILED"))
     print("self-test", "passed" if ok else "FAILED")
     return 0 if ok else 1
+
+
+class Series:
+    """One forces.csv over the window: the raw and filtered coefficients and the lift PSD."""
+
+    def __init__(self, label, path, a):
+        rows = list(csv.DictReader(open(path)))
+        if not rows:
+            raise SystemExit("%s: no rows" % path)
+        t = np.array([float(r["time"]) for r in rows])
+        suffix = {"shared": "", "cv": "_cv", "surface": "_surface"}[a.force]
+        if a.obstacle + "_cd" not in rows[0]:
+            raise SystemExit("%s: no column %s_cd (obstacles: %s)" % (path, a.obstacle, ", ".join(
+                k[:-3] for k in rows[0] if k.endswith("_cd"))))
+        if suffix and a.obstacle + "_cd" + suffix not in rows[0]:
+            if a.force != "surface":
+                raise SystemExit("%s: no column %s_cd%s" % (path, a.obstacle, suffix))
+            suffix = ""  # a run from before the APIC solver wrote both: <o>_cd is the surface force
+        cd = np.array([float(r[a.obstacle + "_cd" + suffix]) for r in rows])
+        cl = np.array([float(r[a.obstacle + "_cl" + suffix]) for r in rows])
+        cd_f, cl_f = moving_average(t, cd, a.window), moving_average(t, cl, a.window)
+        m = (t >= a.t0) & (t <= a.t1)
+        if m.sum() < 4:
+            raise SystemExit("%s: %d samples in t = %g..%g" % (path, m.sum(), a.t0, a.t1))
+        self.label, self.t, self.cd, self.cl, self.cd_f, self.cl_f = label, t[m], cd[m], cl[m], cd_f[m], cl_f[m]
+        # Strouhal: mean period between upward zero crossings of the filtered lift (minus its mean).
+        s = self.cl_f - self.cl_f.mean()
+        tm = self.t
+        up = [tm[i] + (tm[i + 1] - tm[i]) * (-s[i]) / (s[i + 1] - s[i]) for i in range(len(s) - 1) if s[i] < 0 <= s[i + 1]]
+        self.periods = max(len(up) - 1, 0)
+        self.period = np.diff(up).mean() if len(up) >= 2 else float("nan")  # one period is enough for f_L
+        self.st = a.length / (a.velocity * self.period)
+        self.f, self.psd = lift_psd(tm, self.cl)
+
+    def summary(self, a):
+        tm, n = self.t, len(self.t)
+        lines = ["samples %d, t in [%.3f, %.3f], %d lift periods" % (n, tm[0], tm[-1], self.periods),
+                 "St            %.4f" % self.st,
+                 "c_D max       raw %.4f   filtered %.4f" % (self.cd.max(), self.cd_f.max()),
+                 "c_D mean      %.4f   (raw std %.4f, filtered std %.4f)" % (self.cd.mean(), self.cd.std(), self.cd_f.std()),
+                 "c_L max       raw %.4f   filtered %.4f" % (self.cl.max(), self.cl_f.max()),
+                 "c_L amplitude filtered %.4f" % (0.5 * (self.cl_f.max() - self.cl_f.min())),
+                 "c_L PSD       %d samples, uniform dt %.4g, df %.4g, Nyquist %.4g, Kaiser beta %g periodogram"
+                 % (n, (tm[-1] - tm[0]) / (n - 1), self.f[1] - self.f[0], self.f[-1], KAISER_BETA)]
+        if np.isfinite(self.period):
+            lines += psd_summary(self.f, self.psd, 1.0 / self.period, a.psd_fmax)
+            kc = lag1_cut(n, tm[0], tm[-1], 1.0 / self.period)
+            r1, white = lag1_autocorrelation(self.cl, kc)
+            lines.append("c_L lag-1 autocorrelation (per step, above %.4g): %.3f   (white noise in that band: %.3f)"
+                         % (kc / (tm[-1] - tm[0]) * (n - 1) / n, r1, white))
+        return lines
+
+
+def plot(series, a, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(3, 1, figsize=(9, 10))
+    for k, s in enumerate(series):
+        colour = "C%d" % k
+        ax[0].plot(s.t, s.cd, color=colour, lw=0.6, alpha=0.5 if len(series) > 1 else 1)
+        ax[0].plot(s.t, s.cd_f, color=colour, lw=1.4, label="%s (max %.3f filtered)" % (s.label, s.cd_f.max()))
+        ax[1].plot(s.t, s.cl, color=colour, lw=0.6, alpha=0.5 if len(series) > 1 else 1)
+        ax[1].plot(s.t, s.cl_f, color=colour, lw=1.4, label="%s (St %.4f)" % (s.label, s.st))
+        ax[2].loglog(s.f[1:], s.psd[1:], color=colour, lw=0.8, label=s.label)
+        if np.isfinite(s.period):
+            ax[2].axvline(3.5 / s.period, color=colour, ls=":", lw=0.8)
+    ax[0].set_ylabel("c_D (thin: raw, thick: %.3g moving average)" % a.window)
+    ax[1].set_ylabel("c_L")
+    ax[1].set_xlabel("t")
+    ax[2].set_xlabel("f (1 / time); dotted: 3.5 f_L, where the floor's band starts")
+    ax[2].set_ylabel("c_L PSD")
+    ax[2].axvline(a.psd_fmax, color="grey", ls="--", lw=0.8)
+    for x in ax:
+        x.grid(True, alpha=0.3)
+        x.legend(fontsize=8)
+    ax[0].set_title("%s: forces over t = %.3g..%.3g (%s force)" % (a.obstacle, series[0].t[0], series[0].t[-1], a.force))
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
 
 
 def main():
     if sys.argv[1:] == ["--self-test"]:
         raise SystemExit(self_test())
     ap = argparse.ArgumentParser()
-    ap.add_argument("forces")
+    ap.add_argument("forces", nargs="+", help="forces.csv, or LABEL=forces.csv")
     ap.add_argument("--obstacle", default="cylinder")
     ap.add_argument("--from", dest="t0", type=float, default=4.0)
     ap.add_argument("--to", dest="t1", type=float, default=float("inf"))
@@ -183,39 +291,21 @@ def main():
     ap.add_argument("--velocity", type=float, default=1.0)
     ap.add_argument("--force", choices=["shared", "surface", "cv"], default="shared")
     ap.add_argument("--psd-fmax", type=float, default=100.0, help="top of the lift PSD's band (1 / time)")
+    ap.add_argument("--plot", metavar="FIGURE.png", help="draw c_D, c_L and the c_L PSD of every file")
     a = ap.parse_args()
-    rows = list(csv.DictReader(open(a.forces)))
-    t = np.array([float(r["time"]) for r in rows])
-    suffix = {"shared": "", "cv": "_cv", "surface": "_surface"}[a.force]
-    if suffix and a.obstacle + "_cd" + suffix not in rows[0]:
-        if a.force != "surface":
-            raise SystemExit("%s: no column %s_cd%s" % (a.forces, a.obstacle, suffix))
-        suffix = ""  # a run from before the APIC solver wrote both: <o>_cd is the surface force
-    cd = np.array([float(r[a.obstacle + "_cd" + suffix]) for r in rows])
-    cl = np.array([float(r[a.obstacle + "_cl" + suffix]) for r in rows])
-    cd_f, cl_f = moving_average(t, cd, a.window), moving_average(t, cl, a.window)
-    m = (t >= a.t0) & (t <= a.t1)
-    tm, clm = t[m], cl_f[m]
-    # Strouhal: mean period between upward zero crossings of the filtered lift (minus its mean).
-    s = clm - clm.mean()
-    up = [tm[i] + (tm[i + 1] - tm[i]) * (-s[i]) / (s[i + 1] - s[i]) for i in range(len(s) - 1) if s[i] < 0 <= s[i + 1]]
-    period = np.diff(up).mean() if len(up) >= 2 else float("nan")  # one period is enough for f_L
-    st = a.length / (a.velocity * period)
-    print("samples %d, t in [%.3f, %.3f], %d lift periods" % (m.sum(), tm[0], tm[-1], max(len(up) - 1, 0)))
-    print("St            %.4f" % st)
-    print("c_D max       raw %.4f   filtered %.4f" % (cd[m].max(), cd_f[m].max()))
-    print("c_D mean      %.4f   (raw std %.4f, filtered std %.4f)" % (cd[m].mean(), cd[m].std(), cd_f[m].std()))
-    print("c_L max       raw %.4f   filtered %.4f" % (cl[m].max(), cl_f[m].max()))
-    print("c_L amplitude filtered %.4f" % (0.5 * (cl_f[m].max() - cl_f[m].min())))
-    f, psd = lift_psd(tm, cl[m])
-    print("c_L PSD       %d samples, uniform dt %.4g, df %.4g, Nyquist %.4g, Kaiser beta %g periodogram"
-          % (m.sum(), (tm[-1] - tm[0]) / (m.sum() - 1), f[1] - f[0], f[-1], KAISER_BETA))
-    if np.isfinite(period):
-        print("\n".join(psd_summary(f, psd, 1.0 / period, a.psd_fmax)))
-        kc = lag1_cut(m.sum(), tm[0], tm[-1], 1.0 / period)
-        r1, white = lag1_autocorrelation(cl[m], kc)
-        print("c_L lag-1 autocorrelation (per step, above %.4g): %.3f   (white noise in that band: %.3f)"
-              % (kc / (tm[-1] - tm[0]) * (m.sum() - 1) / m.sum(), r1, white))
+    series = []
+    for arg in a.forces:
+        label, path = arg.split("=", 1) if "=" in arg and not os.path.exists(arg) else (arg, arg)
+        if not os.path.isfile(path):
+            raise SystemExit("%s: no such file" % path)
+        series.append(Series(label, path, a))
+    for s in series:
+        if len(series) > 1:
+            print("== %s" % s.label)
+        print("\n".join(s.summary(a)))
+    if a.plot:
+        plot(series, a, a.plot)
+        print("figure: %s" % a.plot)
 
 
 if __name__ == "__main__":

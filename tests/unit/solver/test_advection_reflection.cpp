@@ -45,5 +45,24 @@ TEST(AdvectionReflection, BeatsChorinAtHalfTheStep) {
   EXPECT_LT(-reflection1.projection, 0.25 * -chorin05.projection);
 }
 
+// The reflection's projection loss is second order in dt (Chorin's is first), so a step
+// twice as long costs little: at CFL 2 (two passes of CFL 1, the work of one Chorin step at
+// CFL 1) it still loses less than Chorin at CFL 0.5, which does twice that work. channel_2d
+// at D/40 relies on this (solver/validation.md, 2026-12-22: St and c_D max move by < 0.3 %
+// from CFL 1.15 to 2.8). Measured: reflection CFL 2, 6 steps, A(1) = 1.0005, projection
+// dE / E0 = -3.51e-3 against -1.04e-3 in 11 steps at CFL 1: observed order 2.0.
+TEST(AdvectionReflection, AtTwiceTheStepStillBeatsChorinAtHalfIt) {
+  const Result chorin1 = run("chorin", 1.0), chorin05 = run("chorin", 0.5);
+  const Result reflection1 = run("reflection", 1.0), reflection2 = run("reflection", 2.0);
+  const double order = std::log(reflection2.projection / reflection1.projection) /
+                       std::log(static_cast<double>(reflection1.steps) / static_cast<double>(reflection2.steps));
+  std::printf("reflection CFL 2: A %.6f, projection dE/E0 %.3e, %ld steps; order of the projection loss %.2f\n",
+              reflection2.amplitude, reflection2.projection, reflection2.steps, order);
+  EXPECT_LT(2 * reflection2.steps, chorin1.steps + 2);  // at most the work of Chorin at CFL 1
+  EXPECT_GT(order, 1.7);
+  EXPECT_LT(std::abs(1 - reflection2.amplitude), 0.5 * (1 - chorin05.amplitude));
+  EXPECT_LT(-reflection2.projection, 0.5 * -chorin05.projection);
+}
+
 }  // namespace
 }  // namespace mpapic
