@@ -34,21 +34,20 @@ if [ ! -f "$OUT/openfoam/forces.csv" ]; then
   /usr/bin/time -v "$MPAPIC" foam "$CASE" --out "$OUT" --quiet "${common[@]}" 2> "$OUT/openfoam.time"
 fi
 {
+  echo "## APIC and OpenFOAM (t = $FROM..$END)"
+  echo
+  echo '```'
+  # Both summaries and the figure from one read of each forces.csv.
+  /usr/bin/python3 scripts/force_summary.py "apic=$OUT/apic/forces.csv" "openfoam=$OUT/openfoam/forces.csv" \
+    --from "$FROM" --to "$END" --plot "$OUT/forces.png"
+  # CPU of the whole run (user + system of the command and its children), issue
+  # "fidelity"'s condition "in at most the time OpenFOAM takes for the same case".
   for r in apic openfoam; do
-    echo "## $r (t = $FROM..$END)"
-    echo
-    echo '```'
-    /usr/bin/python3 scripts/force_summary.py "$OUT/$r/forces.csv" --from "$FROM" --to "$END"
-    # CPU of the whole run (user + system of the command and its children), issue
-    # "fidelity"'s condition "in at most the time OpenFOAM takes for the same case".
     if [ -f "$OUT/$r.time" ]; then
-      awk -F': ' '/User time/ {u = $2} /System time/ {s = $2} /Elapsed/ {w = $2}
-                 END {printf "CPU s (t = 0..END) %.1f   (user %.1f + system %.1f; wall %s)\n", u + s, u, s, w}' "$OUT/$r.time"
+      awk -F': ' -v r="$r" -v e="$END" '/User time/ {u = $2} /System time/ {s = $2} /Elapsed/ {w = $2}
+                 END {printf "%s CPU s (t = 0..%s) %.1f   (user %.1f + system %.1f; wall %s)\n", r, e, u + s, u, s, w}' "$OUT/$r.time"
     fi
-    echo '```'
-    echo
   done
+  echo '```'
 } > "$OUT/psd.md"
 cat "$OUT/psd.md"
-/usr/bin/python3 scripts/force_summary.py "APIC=$OUT/apic/forces.csv" "OpenFOAM body-fitted=$OUT/openfoam/forces.csv" \
-  --from "$FROM" --to "$END" --plot "$OUT/forces.png" | tail -1

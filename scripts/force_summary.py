@@ -176,7 +176,6 @@ def self_test():
     # Reading a forces.csv and drawing it: a shedding signal at St 0.295 (D 0.1, U 1) with
     # c_D = 3.2 + 0.03 sin(2 w t) must read back St within 0.5 % and c_D max 3.23, and two
     # labelled files must make one figure.
-    import argparse as _argparse
     import tempfile
     with tempfile.TemporaryDirectory() as d:
         t4 = np.arange(0, 5, 0.002)
@@ -186,7 +185,7 @@ def self_test():
             for ti in t4:
                 cd4, cl4 = 3.2 + 0.03 * np.sin(4 * np.pi * f_l * ti), np.sin(2 * np.pi * f_l * ti)
                 out.write("%.6f,0,0,%.9f,%.9f\n" % (ti, cd4, cl4))
-        a = _argparse.Namespace(force="shared", obstacle="cylinder", window=0.02, t0=3.0, t1=5.0, length=0.1,
+        a = argparse.Namespace(force="shared", obstacle="cylinder", window=0.02, t0=3.0, t1=5.0, length=0.1,
                                 velocity=1.0, psd_fmax=100.0)
         s4 = Series("synthetic", path, a)
         figure = os.path.join(d, "forces.png")
@@ -255,11 +254,12 @@ def plot(series, a, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(3, 1, figsize=(9, 10))
+    raw_alpha = 0.5 if len(series) > 1 else 1  # the raw curves under the filtered ones
     for k, s in enumerate(series):
         colour = "C%d" % k
-        ax[0].plot(s.t, s.cd, color=colour, lw=0.6, alpha=0.5 if len(series) > 1 else 1)
+        ax[0].plot(s.t, s.cd, color=colour, lw=0.6, alpha=raw_alpha)
         ax[0].plot(s.t, s.cd_f, color=colour, lw=1.4, label="%s (max %.3f filtered)" % (s.label, s.cd_f.max()))
-        ax[1].plot(s.t, s.cl, color=colour, lw=0.6, alpha=0.5 if len(series) > 1 else 1)
+        ax[1].plot(s.t, s.cl, color=colour, lw=0.6, alpha=raw_alpha)
         ax[1].plot(s.t, s.cl_f, color=colour, lw=1.4, label="%s (St %.4f)" % (s.label, s.st))
         ax[2].loglog(s.f[1:], s.psd[1:], color=colour, lw=0.8, label=s.label)
         if np.isfinite(s.period):
