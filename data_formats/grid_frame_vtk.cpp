@@ -187,6 +187,11 @@ void require_arrays_match_extent(const std::filesystem::path& file, vtkXMLImageD
   };
   long long whole[6];
   extent_of(image, "WholeExtent", whole);
+  auto extent_text = [](const long long* x) {
+    std::string t;
+    for (int k = 0; k < 6; ++k) t += (k ? " " : "") + std::to_string(x[k]);
+    return t;
+  };
 
   const std::uintmax_t file_size = std::filesystem::file_size(file);
   const std::string header_type = attribute_of(root, "header_type");
@@ -264,6 +269,13 @@ void require_arrays_match_extent(const std::filesystem::path& file, vtkXMLImageD
     }
   };
   check_arrays_in(image->FindNestedElementWithName("FieldData"), 0);
+  // One Piece over the whole extent, as a serial writer (ours, ParaView's) makes: points a
+  // smaller piece leaves out would read as zeros, and VTK 9.1 leaks the arrays of such a
+  // piece when its data fail to decode. A partitioned data set is a .pvti, not one .vti.
+  int pieces = 0;
+  for (int i = 0; i < image->GetNumberOfNestedElements(); ++i) pieces += name_of(image->GetNestedElement(i)) == "Piece";
+  if (pieces != 1)
+    throw std::runtime_error(where + "ImageData: expected one Piece, found " + std::to_string(pieces));
   for (int i = 0; i < image->GetNumberOfNestedElements(); ++i) {
     vtkXMLDataElement* piece = image->GetNestedElement(i);
     if (name_of(piece) != "Piece") continue;
@@ -271,8 +283,9 @@ void require_arrays_match_extent(const std::filesystem::path& file, vtkXMLImageD
     extent_of(piece, "Extent", x);
     std::uint64_t points = 1, cells = 1;
     for (int a = 0; a < 3; ++a) {
-      if (x[2 * a] < whole[2 * a] || x[2 * a + 1] > whole[2 * a + 1])
-        throw std::runtime_error(where + "Piece Extent: expected inside the WholeExtent");
+      if (x[2 * a] != whole[2 * a] || x[2 * a + 1] != whole[2 * a + 1])
+        throw std::runtime_error(where + "Piece Extent: expected equal to the WholeExtent (" + extent_text(whole) + "), got " +
+                                 extent_text(x));
       points *= std::uint64_t(x[2 * a + 1] - x[2 * a] + 1);
       cells *= std::uint64_t(std::max(x[2 * a + 1] - x[2 * a], 1LL));
       if (points > (1ULL << 31)) throw std::runtime_error(where + "Piece Extent: more than 2^31 points");

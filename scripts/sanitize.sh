@@ -2,8 +2,8 @@
 # CI's sanitizer pass (called by scripts/test.sh): an ASan + UBSan build (preset `sanitize`)
 # of mpapic and the unit tests only, then the unit suite, the bad-input corpus
 # (tests/integration/bad_input.sh), a sample of the bad-case generator over the shipped
-# cases, and the libFuzzer targets for a bounded time (scripts/fuzz.sh).
-# Any sanitizer report fails the pass. MPAPIC_FUZZ_SECONDS sets the time per fuzz target,
+# cases, and the libFuzzer targets for a fixed number of inputs (scripts/fuzz.sh).
+# Any sanitizer report fails the pass. MPAPIC_FUZZ_RUNS sets the inputs per fuzz target,
 # MPAPIC_GENERATOR_SAMPLE the generator's sample per case (40).
 set -euo pipefail
 cd "$(dirname "$0")/.."

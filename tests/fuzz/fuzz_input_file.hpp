@@ -9,12 +9,31 @@
 
 namespace mpapic::fuzz {
 
-// A file holding the input, under $TMPDIR, named with the extension the reader expects;
-// removed when this goes out of scope.
+// A directory of this process under $TMPDIR whose name has the same length in every run:
+// the readers' messages quote the path, and a path that varied (the PID's digits) changed
+// the coverage libFuzzer steers by, so a seeded gate run explored differently each time.
+inline const std::filesystem::path& input_directory() {
+  struct Directory {
+    std::filesystem::path path;
+    Directory() {
+      std::string name = (std::filesystem::temp_directory_path() / "mpapic_fuzz_XXXXXX").string();
+      path = ::mkdtemp(name.data()) ? std::filesystem::path(name) : std::filesystem::temp_directory_path();
+    }
+    ~Directory() {
+      std::error_code ec;
+      if (path != std::filesystem::temp_directory_path()) std::filesystem::remove_all(path, ec);
+    }
+  };
+  static const Directory d;
+  return d.path;
+}
+
+// The input as a file named with the extension the reader expects; removed when this goes
+// out of scope.
 class InputFile {
  public:
-  InputFile(const std::uint8_t* data, std::size_t size, const std::string& extension) {
-    path_ = std::filesystem::temp_directory_path() / ("mpapic_fuzz_" + std::to_string(::getpid()) + extension);
+  InputFile(const std::uint8_t* data, std::size_t size, const std::string& extension)
+      : path_(input_directory() / ("input" + extension)) {
     std::FILE* f = std::fopen(path_.c_str(), "wb");
     if (f) {
       std::fwrite(data, 1, size, f);

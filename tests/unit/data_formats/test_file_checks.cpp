@@ -209,7 +209,7 @@ TEST(VtkReaders, EveryVtkDataModeReadsAndACorruptBlockCountInEachIsRefused) {
 
 // Found by fuzzing (each made VTK allocate gigabytes or leak): a control character where
 // the newline before the appended data's '_' was (VTK then reads the data 4 bytes early),
-// an array tag whose format attribute was lost, and a Piece larger than the WholeExtent.
+// an array tag whose format attribute was lost, and a Piece other than the WholeExtent.
 TEST(VtkReaders, FuzzedTagsAreRefusedBeforeVtkReads) {
   const fs::path d = fresh_dir("tags");
   write_vti(small_frame(4), d / "good.vti");
@@ -227,7 +227,16 @@ TEST(VtkReaders, FuzzedTagsAreRefusedBeforeVtkReads) {
   refused(t, "f.vti: array \"velocity\": format: expected ascii, binary or appended");
   t = good;
   t.replace(t.find("<Piece Extent=\"0 3 0 3 0 0\""), 28, "<Piece Extent=\"0 6 0 3 0 0\"");
-  refused(t, "f.vti: Piece Extent: expected inside the WholeExtent");
+  refused(t, "f.vti: Piece Extent: expected equal to the WholeExtent (0 3 0 3 0 0), got 0 6 0 3 0 0");
+  // A piece short of the WholeExtent: VTK would read the missing row as zeros (and leak when
+  // the piece's data then fail to decode; found by the CI fuzz pass on 2026-12-22).
+  t = good;
+  t.replace(t.find("WholeExtent=\"0 3 0 3 0 0\""), 25, "WholeExtent=\"0 3 0 4 0 0\"");
+  refused(t, "f.vti: Piece Extent: expected equal to the WholeExtent (0 3 0 4 0 0), got 0 3 0 3 0 0");
+  t = good;
+  const std::size_t piece = t.find("    <Piece"), end = t.find("</Piece>") + 9;
+  t.insert(end, t.substr(piece, end - piece));
+  refused(t, "f.vti: ImageData: expected one Piece, found 2");
 }
 
 // check's reference reader: 1e400 (json out_of_range) and a directory aborted (exit 134);
