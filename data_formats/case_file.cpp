@@ -409,7 +409,8 @@ void read_sections(TableReader& root, Case& c) {
     a.splitting = r.choice<Splitting>("splitting", a.splitting, {{"chorin", Splitting::chorin},
                                                                   {"reflection", Splitting::reflection},
                                                                   {"incremental", Splitting::incremental},
-                                                                  {"rotational", Splitting::rotational}});
+                                                                  {"rotational", Splitting::rotational},
+                                                                  {"incremental-reflection", Splitting::incremental_reflection}});
     a.force = r.choice<ForceMeasure>("force", a.force, {{"surface", ForceMeasure::surface}, {"control-volume", ForceMeasure::control_volume}});
     r.finish();
   }

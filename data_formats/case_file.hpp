@@ -87,8 +87,10 @@ enum class Advection { rk2, rk3 };
 // and `rotational` are Chorin's step with the previous pressure gradient in the predictor
 // (Goda 1979; rotational: p += -nu div u*, Timmermans, Minev & van de Vosse 1996): the
 // projection solves for the increment, so the viscous solve's no-slip survives it
-// (solver/pressure_projection.md "Incremental splitting").
-enum class Splitting { chorin, reflection, incremental, rotational };
+// (solver/pressure_projection.md "Incremental splitting"). `incremental-reflection` is
+// the reflection's two passes, each with its own previous pressure in the predictor and the
+// whole impulse reflected (solver/advection_reflection.md "With the increment").
+enum class Splitting { chorin, reflection, incremental, rotational, incremental_reflection };
 // Which measurement of the force on an obstacle forces.csv's shared columns (<o>_fx ..
 // <o>_cl, what compare reads) carry: the momentum the grid phases exchange with the cut
 // cells (surface), or the momentum balance of a box around the body (control volume,

@@ -66,7 +66,7 @@ StepReport Simulation<Dim>::advance(double dt) {
     momentum_start = control_volume_->momentum(v_);
     convection_start = control_volume_->flux(v_, w_, pressure_, true, false, false);
   }
-  if (case_.apic.splitting == Splitting::reflection) {
+  if (reflection_splitting()) {
     // Advection-reflection (solver/advection_reflection.md): the first half step's pressure
     // impulse is applied twice (projection, then reflection), so it weighs 2 in the step's
     // force and pressure; the second half's once.
@@ -107,7 +107,7 @@ void Simulation<Dim>::substep(double h_t, bool reflect, double dt, StepReport& r
   if (transport_pending_) {
     // After a reflection (a reflection step's second pass follows its first) the reflected
     // field is carried (G2P of v_), the projected one carries.
-    const bool reflected = case_.apic.splitting == Splitting::reflection && !reflect;
+    const bool reflected = reflection_splitting() && !reflect;
     move_particles(h_t, reflected ? &divergence_free_ : nullptr);
     if (reflected) v_ = divergence_free_;  // P2G extrapolates unreached faces from v_
     transport_pending_ = false;
@@ -122,6 +122,14 @@ void Simulation<Dim>::substep(double h_t, bool reflect, double dt, StepReport& r
   record(Phase::body_force, energy, body_forced());
   if (exchange && !on_particles) exchange_grid(h_t);
   record(Phase::exchange, energy, exchange && !on_particles);
+  // The two passes of incremental-reflection solve different problems (pressures of
+  // opposite signs, advection_reflection.md): each predicts with its own of the last step.
+  const bool pass_pressures = case_.apic.splitting == Splitting::incremental_reflection;
+  std::vector<double>& pass_pressure = pass_pressure_[reflect ? 0 : 1];
+  if (pass_pressures) {
+    if (pass_pressure.size() != pressure_.size()) pass_pressure.assign(pressure_.size(), 0.0);
+    pressure_.data = pass_pressure;
+  }
   if (incremental_splitting()) {
     // The predictor carries the last step's pressure, so the viscous solve's no-slip is
     // not undone by a projection that would otherwise apply all of it afterwards.
@@ -131,8 +139,14 @@ void Simulation<Dim>::substep(double h_t, bool reflect, double dt, StepReport& r
   apply_viscosity(h_t, part);
   record(Phase::viscosity, energy, viscous());
   const std::vector<Vec3d> viscous = part.force;
-  if (reflect) before_projection_ = v_;  // the same sizes every step: no reallocation
+  if (reflect) {
+    before_projection_ = v_;  // the same sizes every step: no reallocation
+    // The reflection turns the pass's whole impulse, the predictor's dt grad p too:
+    // u* + dt grad p is the field before any pressure acted.
+    if (pass_pressures) projection_->subtract_gradient(before_projection_, constraints_.closing_velocity, pressure_.data, -h_t);
+  }
   project(h_t, part);
+  if (pass_pressures) pass_pressure = pressure_.data;
   // The projection's impulse phi, applied once more by the reflection.
   const double weight = (reflect ? 2.0 : 1.0) * h_t / dt;
   if (reflect) {
@@ -394,7 +408,7 @@ void Simulation<Dim>::project(double dt, StepReport& r) {
   // Reflection's two projections a step solve different problems (the half step's and the
   // reflected field's): each warm-starts from its own pass of the last step, which the
   // other pass's solution is not (channel_2d D/30: 24.4 -> 21.0 iterations a step).
-  if (case_.apic.splitting == Splitting::reflection) {
+  if (reflection_splitting()) {
     if (other_pass_warm_start_.size() != projection_->phi().size()) other_pass_warm_start_.assign(projection_->phi().size(), 0.0);
     std::swap(projection_->warm_start(), other_pass_warm_start_);
   }

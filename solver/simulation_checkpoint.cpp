@@ -56,6 +56,8 @@ void Simulation<Dim>::save_state(Checkpoint& c) const {
   c.arrays["grid/pressure"] = pressure_.data;
   c.arrays["grid/projection_warm_start"] = projection_->phi().data;
   if (!other_pass_warm_start_.empty()) c.arrays["grid/projection_warm_start_other_pass"] = other_pass_warm_start_;
+  for (int k = 0; k < 2; ++k)
+    if (!pass_pressure_[k].empty()) c.arrays["grid/pass_pressure_" + std::to_string(k)] = pass_pressure_[k];
   c.arrays["budget/values"] = {budget_.kinetic, budget_.microrotation, budget_.injection, budget_.dissipation};
   c.arrays["budget/change"] = std::vector<double>(budget_.change.begin(), budget_.change.end());
   c.arrays["phase_seconds"] = std::vector<double>(seconds_.begin(), seconds_.end());
@@ -97,6 +99,12 @@ void Simulation<Dim>::restore_state(const Checkpoint& c) {
   other_pass_warm_start_.clear();
   if (c.arrays.count("grid/projection_warm_start_other_pass"))
     other_pass_warm_start_ = array_of(c, "grid/projection_warm_start_other_pass", projection_->phi().size());
+  // Written by incremental-reflection runs after their first step; absent, the predictor starts from p = 0.
+  for (int k = 0; k < 2; ++k) {
+    const std::string key = "grid/pass_pressure_" + std::to_string(k);
+    pass_pressure_[k].clear();
+    if (c.arrays.count(key)) pass_pressure_[k] = array_of(c, key, pressure_.size());
+  }
   const auto& b = array_of(c, "budget/values", 4);
   budget_.kinetic = b[0];
   budget_.microrotation = b[1];

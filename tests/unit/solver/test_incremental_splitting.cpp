@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "solver/simulation.hpp"
 #include "solver_test_cases.hpp"
@@ -57,6 +59,11 @@ Profile run(const std::string& splitting, double cfl) {
   return p;
 }
 
+void show(const std::vector<std::pair<const char*, Profile>>& profiles) {
+  for (const auto& [name, p] : profiles)
+    std::printf("%-32s max error %.3e, wall slip %+.3e, %ld steps\n", name, p.max_error, p.wall_slip, p.steps);
+}
+
 // Measured (32 x 16, nu = 0.1, t = 12): max error / wall slip of Chorin 4.10e-2 / 4.10e-2
 // at CFL 1 and 2.30e-2 / 2.29e-2 at CFL 0.5; incremental 3.33e-3 / 3.32e-3 and
 // 3.43e-3 / 3.39e-3; rotational 3.33e-3 / 3.31e-3.
@@ -64,14 +71,8 @@ TEST(IncrementalSplitting, SteadyPoiseuilleKeepsNoSlipAtAnyStep) {
   const Profile chorin1 = run("chorin", 1.0), chorin05 = run("chorin", 0.5);
   const Profile incremental1 = run("incremental", 1.0), rotational1 = run("rotational", 1.0);
   const Profile incremental05 = run("incremental", 0.5);
-  auto show = [](const char* name, const Profile& p) {
-    std::printf("%-18s max error %.3e, wall slip %+.3e, %ld steps\n", name, p.max_error, p.wall_slip, p.steps);
-  };
-  show("chorin CFL 1", chorin1);
-  show("chorin CFL 0.5", chorin05);
-  show("incremental CFL 1", incremental1);
-  show("incremental CFL 0.5", incremental05);
-  show("rotational CFL 1", rotational1);
+  show({{"chorin CFL 1", chorin1}, {"chorin CFL 0.5", chorin05}, {"incremental CFL 1", incremental1},
+        {"incremental CFL 0.5", incremental05}, {"rotational CFL 1", rotational1}});
   // Chorin's slip is first order in dt: dt G = 8 nu U dt at dt = cfl h / U.
   const double dt1 = 1.0 / 16 / u_max;
   EXPECT_GT(chorin1.wall_slip, 0.5 * 8 * nu * u_max * dt1);
@@ -85,20 +86,44 @@ TEST(IncrementalSplitting, SteadyPoiseuilleKeepsNoSlipAtAnyStep) {
   EXPECT_LT(rotational1.max_error, 0.1 * chorin1.max_error);
 }
 
+// The reflection's passes slip as Chorin's do, and the reflection hands the first pass's slip
+// to the second transport doubled; each pass with its own previous pressure in the predictor
+// keeps the no-slip at any dt, as the incremental step does. Measured (32 x 16, t = 12):
+// max error / wall slip of reflection 1.04e-2 / 1.03e-2 at CFL 1 and 7.44e-3 / 7.43e-3 at
+// CFL 0.5; incremental-reflection 3.50e-3 / 3.44e-3 and 3.65e-3 / 3.58e-3.
+TEST(IncrementalSplitting, IncrementalReflectionKeepsNoSlipAtAnyStep) {
+  const Profile reflection1 = run("reflection", 1.0), reflection05 = run("reflection", 0.5);
+  const Profile incremental1 = run("incremental-reflection", 1.0), incremental05 = run("incremental-reflection", 0.5);
+  show({{"reflection CFL 1", reflection1}, {"reflection CFL 0.5", reflection05},
+        {"incremental-reflection CFL 1", incremental1}, {"incremental-reflection CFL 0.5", incremental05}});
+  // The reflection's slip falls with the step (0.72 of it at half the step: part of the
+  // error is the spatial one below).
+  EXPECT_LT(reflection05.wall_slip, 0.8 * reflection1.wall_slip);
+  // With the increment: the spatial error only (Chorin's incremental step leaves 3.3e-3),
+  // the same at both steps, a third of the reflection's at CFL 1 and half of it at CFL 0.5.
+  EXPECT_LT(incremental1.max_error, 0.4 * reflection1.max_error);
+  EXPECT_LT(incremental05.max_error, 0.6 * reflection05.max_error);
+  EXPECT_NEAR(incremental1.max_error, incremental05.max_error, 0.1 * incremental05.max_error);
+  EXPECT_NEAR(incremental1.wall_slip, incremental05.wall_slip, 0.1 * std::abs(incremental05.wall_slip));
+}
+
+// The periodic Taylor-Green vortex at viscosity nu, t = 2, 32^2: the velocity at the end.
+FaceVelocity<2> taylor_green_velocity(const std::string& splitting, double nu) {
+  const Case c = test_cases::taylor_green(2, 32, "graphics", nu, 0.0, 1.0, 0.0, 2.0,
+                                          {"apic.splitting=" + splitting, "pressure.tolerance=1e-12",
+                                           "viscosity.tolerance=1e-12"});
+  Simulation<2> s(c);
+  while (s.time() < c.time.end - 1e-12) s.advance(s.choose_dt(c.time.end));
+  EXPECT_GT(s.step_index(), 5);
+  return s.velocity();
+}
+
 // Without walls the predictor's gradient is removed again by the projection (the periodic
 // viscous operator commutes with the gradient): the viscous Taylor-Green vortex, whose
 // pressure is far from zero, gives Chorin's velocity to the tolerance of the pressure and
 // viscous solves.
 TEST(IncrementalSplitting, ChangesNothingWithoutWalls) {
-  auto velocity = [](const std::string& splitting) {
-    const Case c = test_cases::taylor_green(2, 32, "graphics", 0.05, 0.0, 1.0, 0.0, 2.0,
-                                            {"apic.splitting=" + splitting, "pressure.tolerance=1e-12",
-                                             "viscosity.tolerance=1e-12"});
-    Simulation<2> s(c);
-    while (s.time() < c.time.end - 1e-12) s.advance(s.choose_dt(c.time.end));
-    EXPECT_GT(s.step_index(), 5);
-    return s.velocity();
-  };
+  auto velocity = [](const std::string& splitting) { return taylor_green_velocity(splitting, 0.05); };
   const auto chorin = velocity("chorin"), incremental = velocity("incremental"), rotational = velocity("rotational");
   double diff = 0, diff_rot = 0, norm = 0;
   for (int a = 0; a < 2; ++a)
@@ -111,6 +136,30 @@ TEST(IncrementalSplitting, ChangesNothingWithoutWalls) {
   EXPECT_GT(norm, 0.5);
   EXPECT_LT(diff, 1e-8 * norm);
   EXPECT_LT(diff_rot, 1e-8 * norm);
+}
+
+// The same for the reflection on the inviscid vortex: the passes' pressures are far from
+// zero and of opposite signs, so a pass that predicted with the other's, or a reflection of
+// the increment only (projecting the predictor's impulse away), would leave the reflection's
+// velocity. (With viscosity the predictor's gradient passes through the viscous solve, and
+// the field the reflection turns differs from the reflection's by a gradient of order
+// dt^2 nu lap p, which the second pass's projection takes out again.)
+TEST(IncrementalSplitting, IncrementalReflectionIsTheReflectionWithoutWalls) {
+  auto velocity = [](const std::string& splitting) { return taylor_green_velocity(splitting, 0.0); };
+  const auto chorin = velocity("chorin");
+  const auto reflection = velocity("reflection"), incremental_reflection = velocity("incremental-reflection");
+  double diff_refl = 0, moved = 0, norm = 0;
+  for (int a = 0; a < 2; ++a)
+    for (std::size_t l = 0; l < reflection[a].size(); ++l) {
+      diff_refl = std::max(diff_refl, std::abs(incremental_reflection[a].data[l] - reflection[a].data[l]));
+      moved = std::max(moved, std::abs(reflection[a].data[l] - chorin[a].data[l]));
+    }
+  for (int a = 0; a < 2; ++a)
+    for (double x : reflection[a].data) norm = std::max(norm, std::abs(x));
+  std::printf("max |incremental-reflection - reflection| %.3e (|reflection - chorin| %.3e), max |v| %.3f\n", diff_refl,
+              moved, norm);
+  EXPECT_GT(moved, 1e3 * diff_refl);
+  EXPECT_LT(diff_refl, 1e-8 * norm);
 }
 
 }  // namespace

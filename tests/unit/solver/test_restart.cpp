@@ -110,6 +110,8 @@ TEST(Restart, AChannelRestoredFromItsCheckpointContinuesBitForBit) {
 // The incremental splitting's predictor reads the last step's pressure: the checkpoint's.
 TEST(Restart, AnIncrementalSplittingRunContinuesBitForBit) {
   check_restart<2>(small_channel({"apic.splitting=rotational"}), 9, 11, "channel_rotational");
+  // Each of the two passes predicts with its own last pressure: both in the checkpoint.
+  check_restart<2>(small_channel({"apic.splitting=incremental-reflection"}), 9, 11, "channel_incremental_reflection");
 }
 
 TEST(Restart, A3DMicropolarRunRestoredFromItsCheckpointContinuesBitForBit) {
