@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
@@ -276,24 +277,21 @@ void require_arrays_match_extent(const std::filesystem::path& file, vtkXMLImageD
   for (int i = 0; i < image->GetNumberOfNestedElements(); ++i) pieces += name_of(image->GetNestedElement(i)) == "Piece";
   if (pieces != 1)
     throw std::runtime_error(where + "ImageData: expected one Piece, found " + std::to_string(pieces));
-  for (int i = 0; i < image->GetNumberOfNestedElements(); ++i) {
-    vtkXMLDataElement* piece = image->GetNestedElement(i);
-    if (name_of(piece) != "Piece") continue;
-    long long x[6];
-    extent_of(piece, "Extent", x);
-    std::uint64_t points = 1, cells = 1;
-    for (int a = 0; a < 3; ++a) {
-      if (x[2 * a] != whole[2 * a] || x[2 * a + 1] != whole[2 * a + 1])
-        throw std::runtime_error(where + "Piece Extent: expected equal to the WholeExtent (" + extent_text(whole) + "), got " +
-                                 extent_text(x));
-      points *= std::uint64_t(x[2 * a + 1] - x[2 * a] + 1);
-      cells *= std::uint64_t(std::max(x[2 * a + 1] - x[2 * a], 1LL));
-      if (points > (1ULL << 31)) throw std::runtime_error(where + "Piece Extent: more than 2^31 points");
-    }
-    check_arrays_in(piece->FindNestedElementWithName("PointData"), points);
-    check_arrays_in(piece->FindNestedElementWithName("CellData"), cells);
-    check_arrays_in(piece->FindNestedElementWithName("FieldData"), 0);
+  vtkXMLDataElement* piece = image->FindNestedElementWithName("Piece");
+  long long x[6];
+  extent_of(piece, "Extent", x);
+  if (!std::equal(x, x + 6, whole))
+    throw std::runtime_error(where + "Piece Extent: expected equal to the WholeExtent (" + extent_text(whole) + "), got " +
+                             extent_text(x));
+  std::uint64_t points = 1, cells = 1;
+  for (int a = 0; a < 3; ++a) {
+    points *= std::uint64_t(x[2 * a + 1] - x[2 * a] + 1);
+    cells *= std::uint64_t(std::max(x[2 * a + 1] - x[2 * a], 1LL));
+    if (points > (1ULL << 31)) throw std::runtime_error(where + "Piece Extent: more than 2^31 points");
   }
+  check_arrays_in(piece->FindNestedElementWithName("PointData"), points);
+  check_arrays_in(piece->FindNestedElementWithName("CellData"), cells);
+  check_arrays_in(piece->FindNestedElementWithName("FieldData"), 0);
 }
 
 }  // namespace
