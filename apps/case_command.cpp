@@ -19,6 +19,7 @@ void add_case_command(CLI::App& app) {
   cmd->add_option("--set", opt->overrides, "override a key: --set micropolar.nu_t=0.02");
   returns_code(cmd, [opt] {
     Case c = load_case(opt->file, opt->overrides);
+    print_case_notes(c);
     std::cout << "# " << c.name << " (" << c.domain.dim << "D, " << c.domain.cells[0];
     for (int a = 1; a < c.domain.dim; ++a) std::cout << " x " << c.domain.cells[a];
     std::cout << " cells, h = " << c.domain.h() << ")\n" << c.resolved_toml << "\n";

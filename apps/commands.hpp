@@ -3,6 +3,9 @@
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <iostream>
+
+#include "data_formats/case_file.hpp"
 
 namespace mpapic::apps {
 void add_case_command(CLI::App& app);  // mpapic case CASE.toml [--set k=v]: validate and print
@@ -22,5 +25,11 @@ inline void returns_code(CLI::App* cmd, std::function<int()> body) {
     const int code = body();
     if (code != 0) throw CLI::RuntimeError(code);  // main returns it
   });
+}
+
+// The case reader's notes (an old key name it still read), one line each on stderr: the
+// case runs as it meant, and the user learns what to write instead.
+inline void print_case_notes(const Case& c) {
+  for (const std::string& note : c.notes) std::cerr << "note: " << note << "\n";
 }
 }  // namespace mpapic::apps

@@ -65,6 +65,7 @@ void add_pair_command(CLI::App& app) {
     rq.command.insert(rq.command.end(), {"--nu-t", nus});
     if (opt->local.jobs > 1) rq.command.insert(rq.command.end(), {"--jobs", std::to_string(opt->local.jobs)});
     const batch::PairPlan plan = batch::plan_pair(rq);
+    print_case_notes(plan.base);
     if (opt->executor == "slurm") return batch::run_slurm(plan, opt->slurm);
     return batch::run_local(plan, opt->local);
   });

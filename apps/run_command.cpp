@@ -25,7 +25,9 @@ void add_run_command(CLI::App& app) {
                 "continue the run in --out from its checkpoint.h5 (same CASE and --set); exit 4 means SIGTERM/SIGINT "
                 "stopped a run after writing one");
   returns_code(cmd, [opt] {
-    return run_case(load_case(opt->file, opt->overrides), RunOptions{opt->out, opt->quiet, opt->restart});
+    const Case c = load_case(opt->file, opt->overrides);
+    print_case_notes(c);
+    return run_case(c, RunOptions{opt->out, opt->quiet, opt->restart});
   });
 }
 

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "data_formats/exit_code.hpp"
 #include "data_formats/file_write.hpp"
 #include "data_formats/provenance.hpp"
 #include "openfoam_cases/foam_run.hpp"
@@ -49,9 +50,12 @@ std::string clock_text(double seconds) {
 
 std::string failure_text(int exit_code, int signal, const std::string& describe) {
   if (signal) return describe;
-  if (exit_code == 2) return "exit 2 (bad input)";
-  if (exit_code == 3) return "exit 3 (blow-up)";
-  if (exit_code == 4) return "exit 4 (interrupted; checkpoint written, `mpapic run ... --restart` continues)";
+  const auto code = static_cast<ExitCode>(exit_code);
+  if (code == ExitCode::bad_input || code == ExitCode::blow_up)
+    return "exit " + std::to_string(exit_code) + " (" + exit_code_name(exit_code) + ")";
+  if (code == ExitCode::interrupted)
+    return "exit " + std::to_string(exit_code) + " (" + exit_code_name(exit_code) +
+           "; checkpoint written, `mpapic run ... --restart` continues)";
   return describe;
 }
 

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "batch/child_process.hpp"
+#include "data_formats/exit_code.hpp"
 #include "batch/local_executor.hpp"
 #include "data_formats/file_write.hpp"
 
@@ -40,15 +41,18 @@ std::string read_text(const fs::path& p) {
   return s.str();
 }
 
-// Runs a Slurm client command; its output lines, or CaseError naming it when it fails.
+// Runs a Slurm client command; its output lines, or std::runtime_error naming it when it fails.
 std::vector<std::string> slurm_command(const std::vector<std::string>& argv) {
   std::vector<std::string> lines;
   const ChildResult r = run_child(argv, {}, [&](const std::string& l) { lines.push_back(l); });
   if (!r.ok()) {
     std::string out;
     for (const auto& l : lines) out += "\n  " + l;
-    if (r.exit_code == 127) throw CaseError(argv[0] + " cannot be started: is Slurm installed (slurm-client) and on PATH?" + out);
-    throw CaseError(command_line(argv).substr(1) + ": " + r.describe() + out);
+    // A Slurm client that fails is a failed external tool (exit 1), not bad input: jobs may
+    // already be queued by the time sbatch refuses one.
+    if (r.exit_code == 127)
+      throw std::runtime_error(argv[0] + " cannot be started: is Slurm installed (slurm-client) and on PATH?" + out);
+    throw std::runtime_error(command_line(argv).substr(1) + ": " + r.describe() + out);
   }
   return lines;
 }
@@ -76,7 +80,7 @@ std::string submit(const fs::path& script, const std::vector<std::string>& extra
   argv.insert(argv.end(), extra.begin(), extra.end());
   argv.push_back(script.string());
   const auto lines = slurm_command(argv);
-  if (lines.empty()) throw CaseError("sbatch " + script.string() + ": no job id printed");
+  if (lines.empty()) throw std::runtime_error("sbatch " + script.string() + ": no job id printed");
   const std::string id = lines.back().substr(0, lines.back().find(';'));
   return id;
 }
@@ -291,7 +295,7 @@ int slurm_status(const fs::path& run) {
   std::fflush(stdout);
   if (finished && fs::exists(run / "report" / "index.html"))
     std::cout << "[pair] report: " << fs::absolute(run / "report" / "index.html").lexically_normal().string() << "\n";
-  if (!finished) return q.empty() ? 1 : 5;
+  if (!finished) return exit_status(q.empty() ? ExitCode::failed : ExitCode::running);
   if (!p["failed"].empty()) {
     std::string list;
     for (const auto& f : p["failed"]) list += (list.empty() ? "" : ", ") + f.get<std::string>();

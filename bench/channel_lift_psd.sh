@@ -10,7 +10,7 @@
 # Usage: bench/channel_lift_psd.sh OUT [--set k=v ...]   (extra sets go to APIC only)
 #   D/40 with incremental-reflection, inside OpenFOAM's CPU time (solver/validation.md,
 #     2026-12-22): END=5 FROM=3 bench/channel_lift_psd.sh OUT --set domain.cells=[880,164]
-#     --set apic.splitting=incremental-reflection --set time.cfl=2.8
+#     --set apic.splitting=reflection --set apic.predictor=incremental --set time.cfl=2.8
 #   MPAPIC=build/apps/mpapic END=6 FROM=3
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -35,7 +35,7 @@ VARIANTS=(
   "ppc16|apic.particles_per_cell=16"
   "linear|apic.kernel=linear"
   "cfl0.25|time.cfl=0.25"
-  "incremental|apic.splitting=incremental"
+  "incremental|apic.predictor=incremental"
   "reflection|apic.splitting=reflection"
   "base|"
   "seed2|apic.seed=2"

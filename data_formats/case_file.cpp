@@ -123,12 +123,17 @@ class TableReader {
   bool has(const std::string& key) { known_.insert(key); return t_.contains(key); }
   std::string path(const std::string& key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
 
+  // Where `key` was given: file:line, or the --set that set it.
+  std::string location(const std::string& key) const {
+    const toml::node* n = t_.get(key);
+    if (override_origin && override_origin->count(path(key))) return override_origin->at(path(key));
+    return n ? where(n->source(), file_) : where(t_.source(), file_);
+  }
+
   [[noreturn]] void fail(const std::string& key, const std::string& expected) const {
     const toml::node* n = t_.get(key);
-    std::string loc = n ? where(n->source(), file_) : where(t_.source(), file_);
-    if (override_origin && override_origin->count(path(key))) loc = override_origin->at(path(key));
     std::string got = n ? ", got " + describe(*n) : " (missing)";
-    throw CaseError(loc + ": " + path(key) + ": expected " + expected + got);
+    throw CaseError(location(key) + ": " + path(key) + ": expected " + expected + got);
   }
 
   double number(const std::string& key, std::optional<double> def, const std::string& expected = "a number",
@@ -365,6 +370,30 @@ void read_domain(TableReader& root, Case& c) {
   r.finish();
 }
 
+// apic.splitting and apic.predictor, the two choices of the pressure-transport splitting.
+// An old five-way name of apic.splitting sets both, with a note; beside it apic.predictor
+// would say the predictor twice, so it is refused.
+void read_splitting(TableReader& r, ApicSpec& a, std::vector<std::string>& notes) {
+  const toml::node* n = r.raw().get("splitting");
+  const std::optional<std::string> given = n ? n->value_exact<std::string>() : std::nullopt;
+  for (const auto& old : old_splitting_names()) {
+    if (!given || *given != old.name) continue;
+    r.has("splitting");
+    if (r.has("predictor"))
+      r.fail("predictor", std::string("no apic.predictor beside apic.splitting = \"") + old.name +
+                              "\", the old name that sets it (write apic.splitting = \"" +
+                              enum_name(splitting_names(), old.splitting) + "\" and apic.predictor)");
+    a.splitting = old.splitting;
+    a.predictor = old.predictor;
+    notes.push_back(r.location("splitting") + ": apic.splitting = \"" + old.name +
+                    "\" is the old name of apic.splitting = \"" + enum_name(splitting_names(), old.splitting) +
+                    "\" with apic.predictor = \"" + enum_name(pressure_predictor_names(), old.predictor) + "\"");
+    return;
+  }
+  a.splitting = r.choice<Splitting>("splitting", a.splitting, splitting_names());
+  a.predictor = r.choice<PressurePredictor>("predictor", a.predictor, pressure_predictor_names());
+}
+
 void read_sections(TableReader& root, Case& c) {
   const int dim = c.domain.dim;
   if (const toml::table* t = root.table("case")) {
@@ -406,11 +435,7 @@ void read_sections(TableReader& root, Case& c) {
     a.particles_per_cell = r.bounded("particles_per_cell", a.particles_per_cell, 1, 64);
     a.seed = static_cast<std::uint64_t>(r.integer("seed", 1, "an integer >= 0", [](auto v) { return v >= 0; }));
     a.advection = r.choice<Advection>("advection", a.advection, {{"rk2", Advection::rk2}, {"rk3", Advection::rk3}});
-    a.splitting = r.choice<Splitting>("splitting", a.splitting, {{"chorin", Splitting::chorin},
-                                                                  {"reflection", Splitting::reflection},
-                                                                  {"incremental", Splitting::incremental},
-                                                                  {"rotational", Splitting::rotational},
-                                                                  {"incremental-reflection", Splitting::incremental_reflection}});
+    read_splitting(r, a, c.notes);
     a.force = r.choice<ForceMeasure>("force", a.force, {{"surface", ForceMeasure::surface}, {"control-volume", ForceMeasure::control_volume}});
     r.finish();
   }

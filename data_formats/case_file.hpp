@@ -57,11 +57,14 @@ inline const std::vector<std::pair<const char*, ExchangeScheme>>& exchange_schem
       {"crank-nicolson", ExchangeScheme::crank_nicolson}};
   return names;
 }
-inline const char* exchange_scheme_name(ExchangeScheme s) {
-  for (const auto& [name, value] : exchange_scheme_names())
-    if (value == s) return name;
+// The case-file name of `value` in one of the name tables.
+template <class E>
+const char* enum_name(const std::vector<std::pair<const char*, E>>& names, E value) {
+  for (const auto& [name, e] : names)
+    if (e == value) return name;
   return "?";
 }
+inline const char* exchange_scheme_name(ExchangeScheme s) { return enum_name(exchange_scheme_names(), s); }
 enum class ExchangeOn { grid, particle };
 enum class WallMicrorotation { no_spin, half_vorticity, rigid };
 
@@ -79,18 +82,45 @@ struct MicropolarSpec {
 
 enum class Kernel { linear, quadratic };
 enum class Advection { rk2, rk3 };
-// Pressure-transport splitting of one step: Chorin's (advect dt, project), whose projection
-// removes energy in proportion to dt, or advection-reflection (Zehnder, Narain &
-// Thomaszewski 2018: advect dt/2, project and reflect, advect dt/2, project): 8x less
-// projection loss at CFL 1 on the vortex sheet (solver/validation.md). Default Chorin until
-// the CI references are regenerated under reflection (solver/validation.md). `incremental`
-// and `rotational` are Chorin's step with the previous pressure gradient in the predictor
-// (Goda 1979; rotational: p += -nu div u*, Timmermans, Minev & van de Vosse 1996): the
-// projection solves for the increment, so the viscous solve's no-slip survives it
-// (solver/pressure_projection.md "Incremental splitting"). `incremental-reflection` is
-// the reflection's two passes, each with its own previous pressure in the predictor and the
-// whole impulse reflected (solver/advection_reflection.md "With the increment").
-enum class Splitting { chorin, reflection, incremental, rotational, incremental_reflection };
+// Two independent choices make the pressure-transport splitting of one step.
+// `splitting`: Chorin's one pass (advect dt, project), whose projection removes energy in
+// proportion to dt, or advection-reflection (Zehnder, Narain & Thomaszewski 2018: advect
+// dt/2, project and reflect, advect dt/2, project): 8x less projection loss at CFL 1 on the
+// vortex sheet (solver/validation.md, solver/advection_reflection.md).
+enum class Splitting { chorin, reflection };
+// `predictor`: what each pass's predictor carries of the last pressure. `none`: nothing,
+// the projection solves for the whole pressure. `incremental` (Goda 1979) and `rotational`
+// (p += -nu div u*, Timmermans, Minev & van de Vosse 1996): the previous pressure gradient
+// acts before the viscous solve and the projection solves for the increment, so the
+// viscous solve's no-slip survives it (solver/pressure_projection.md "Incremental
+// splitting"). Under reflection each pass predicts with its own last pressure and the
+// whole impulse is reflected (solver/advection_reflection.md "With the increment").
+enum class PressurePredictor { none, incremental, rotational };
+// Case-file names of both choices, and the five names apic.splitting had before the
+// predictor was a key of its own (still read, with a note): one table each.
+inline const std::vector<std::pair<const char*, Splitting>>& splitting_names() {
+  static const std::vector<std::pair<const char*, Splitting>> names = {{"chorin", Splitting::chorin},
+                                                                       {"reflection", Splitting::reflection}};
+  return names;
+}
+inline const std::vector<std::pair<const char*, PressurePredictor>>& pressure_predictor_names() {
+  static const std::vector<std::pair<const char*, PressurePredictor>> names = {
+      {"none", PressurePredictor::none}, {"incremental", PressurePredictor::incremental},
+      {"rotational", PressurePredictor::rotational}};
+  return names;
+}
+struct OldSplittingName {
+  const char* name;
+  Splitting splitting;
+  PressurePredictor predictor;
+};
+inline const std::vector<OldSplittingName>& old_splitting_names() {
+  static const std::vector<OldSplittingName> names = {
+      {"incremental", Splitting::chorin, PressurePredictor::incremental},
+      {"rotational", Splitting::chorin, PressurePredictor::rotational},
+      {"incremental-reflection", Splitting::reflection, PressurePredictor::incremental}};
+  return names;
+}
 // Which measurement of the force on an obstacle forces.csv's shared columns (<o>_fx ..
 // <o>_cl, what compare reads) carry: the momentum the grid phases exchange with the cut
 // cells (surface), or the momentum balance of a box around the body (control volume,
@@ -103,6 +133,7 @@ struct ApicSpec {
   std::uint64_t seed = 1;
   Advection advection = Advection::rk2;
   Splitting splitting = Splitting::chorin;
+  PressurePredictor predictor = PressurePredictor::none;
   ForceMeasure force = ForceMeasure::surface;
 };
 
@@ -231,6 +262,9 @@ struct Case {
   std::map<std::string, std::pair<double, double>> benchmark;  // published intervals
   std::vector<std::string> overrides;  // the --set strings applied, in order
   std::string resolved_toml;           // the case after overrides, as TOML (for provenance)
+  // What was read but would better be written otherwise (an old key name), each naming
+  // file:line or the --set; the commands print them, the case still runs.
+  std::vector<std::string> notes;
 };
 
 // Reads, applies `overrides` ("key=value", value in TOML syntax or a bare word for a

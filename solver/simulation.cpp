@@ -122,9 +122,9 @@ void Simulation<Dim>::substep(double h_t, bool reflect, double dt, StepReport& r
   record(Phase::body_force, energy, body_forced());
   if (exchange && !on_particles) exchange_grid(h_t);
   record(Phase::exchange, energy, exchange && !on_particles);
-  // The two passes of incremental-reflection solve different problems (pressures of
-  // opposite signs, advection_reflection.md): each predicts with its own of the last step.
-  const bool pass_pressures = case_.apic.splitting == Splitting::incremental_reflection;
+  // The two passes of a reflection step solve different problems (pressures of opposite
+  // signs, advection_reflection.md): with a predictor each predicts with its own of the last step.
+  const bool pass_pressures = reflection_splitting() && incremental_splitting();
   std::vector<double>& pass_pressure = pass_pressure_[reflect ? 0 : 1];
   if (pass_pressures) {
     if (pass_pressure.size() != pressure_.size()) pass_pressure.assign(pressure_.size(), 0.0);
@@ -399,7 +399,7 @@ template <int Dim>
 void Simulation<Dim>::project(double dt, StepReport& r) {
   // Rotational form: p^{n+1} = p^n + phi / dt - nu div u*, which keeps the pressure's wall
   // trace consistent with the viscous stress (Guermond, Minev & Shen 2006).
-  const bool rotational = case_.apic.splitting == Splitting::rotational;
+  const bool rotational = case_.apic.predictor == PressurePredictor::rotational;
   if (rotational) {
     projection_->divergence_into(v_, constraints_.closing_velocity, rotational_);
     const double nu_v = viscosity_phase_nu(case_.micropolar, case_.fluid.nu);

@@ -161,13 +161,8 @@ class Simulation {
   // solid is a call. false: remove it.
   MPAPIC_INLINE inline bool fix_particle(Particle<Dim>& p, double inv_h) const;  // inv_h = 1 / h
   void push_out_of_solid(Particle<Dim>& p) const;
-  bool incremental_splitting() const {
-    return case_.apic.splitting == Splitting::incremental || case_.apic.splitting == Splitting::rotational ||
-           case_.apic.splitting == Splitting::incremental_reflection;
-  }
-  bool reflection_splitting() const {
-    return case_.apic.splitting == Splitting::reflection || case_.apic.splitting == Splitting::incremental_reflection;
-  }
+  bool incremental_splitting() const { return case_.apic.predictor != PressurePredictor::none; }
+  bool reflection_splitting() const { return case_.apic.splitting == Splitting::reflection; }
   bool may_remove() const;  // some side's fix-up removes particles (inflow, outflow)
   void remove_flagged();
   void sort_particles();
@@ -192,9 +187,9 @@ class Simulation {
   Microrotation<Dim> w_;
   StaggeredField<Dim> pressure_;
   StaggeredField<Dim> pressure_sum_;  // the step's pressure impulse / dt, summed over its projections
-  std::vector<double> rotational_;     // splitting "rotational": -nu div v* before the projection (reused)
+  std::vector<double> rotational_;     // predictor "rotational": -nu div v* before the projection (reused)
   std::vector<double> other_pass_warm_start_;  // splitting "reflection": the other pass's last phi
-  // splitting "incremental-reflection": each pass's pressure of the last step, its predictor's
+  // reflection with a predictor: each pass's pressure of the last step, its predictor's
   std::array<std::vector<double>, 2> pass_pressure_;
   FaceVelocity<Dim> fraction_, solid_velocity_;
   ExchangeWorkspace<Dim> exchange_work_;  // the grid exchange's arrays, kept across steps

@@ -99,7 +99,7 @@ void Simulation<Dim>::restore_state(const Checkpoint& c) {
   other_pass_warm_start_.clear();
   if (c.arrays.count("grid/projection_warm_start_other_pass"))
     other_pass_warm_start_ = array_of(c, "grid/projection_warm_start_other_pass", projection_->phi().size());
-  // Written by incremental-reflection runs after their first step; absent, the predictor starts from p = 0.
+  // Written by reflection runs with a predictor after their first step; absent, the predictor starts from p = 0.
   for (int k = 0; k < 2; ++k) {
     const std::string key = "grid/pass_pressure_" + std::to_string(k);
     pass_pressure_[k].clear();

@@ -127,3 +127,6 @@ set_tests_properties(bad_input PROPERTIES LABELS "integration;bad_input" TIMEOUT
 # scripts/force_summary.py (St, c_D, the lift PSD, the figure) against synthetic signals.
 add_test(NAME force_summary_self_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/force_summary.py --self-test)
 set_tests_properties(force_summary_self_test PROPERTIES PASS_REGULAR_EXPRESSION "self-test passed")
+# Exit statuses where commands meet them (a refused sbatch is 1; old splitting names: a note, or 2).
+add_test(NAME exit_codes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
+set_tests_properties(exit_codes PROPERTIES LABELS integration TIMEOUT 120)

@@ -322,3 +322,45 @@ radius = 0.1
   EXPECT_NE(e.find("obstacle[0].radius: expected an obstacle smaller than the domain"), std::string::npos) << e;
   EXPECT_NE(error_of(with_obstacle, {"obstacle.0.center=[1.0,0.05]"}).find("obstacle[0].center"), std::string::npos);
 }
+
+// apic.splitting (transport: one pass or reflection) and apic.predictor (none,
+// incremental, rotational) are two keys; the three old names that combined them still
+// read as exactly that combination, with a note naming the line, and beside
+// apic.predictor an old name is refused (it would say the predictor twice).
+TEST(CaseFile, SplittingAndPredictorAreTwoKeysAndTheOldNamesAreAliases) {
+  const Case plain = parse_case(minimal, "s.toml");
+  EXPECT_EQ(plain.apic.splitting, Splitting::chorin);
+  EXPECT_EQ(plain.apic.predictor, PressurePredictor::none);
+  EXPECT_TRUE(plain.notes.empty());
+  const Case both = parse_case(minimal + "[apic]\nsplitting = \"reflection\"\npredictor = \"rotational\"\n", "s.toml");
+  EXPECT_EQ(both.apic.splitting, Splitting::reflection);
+  EXPECT_EQ(both.apic.predictor, PressurePredictor::rotational);
+  EXPECT_TRUE(both.notes.empty());
+  for (const auto& old : old_splitting_names()) {
+    const Case c = parse_case(minimal + "[apic]\nsplitting = \"" + old.name + "\"\n", "s.toml");
+    EXPECT_EQ(c.apic.splitting, old.splitting) << old.name;
+    EXPECT_EQ(c.apic.predictor, old.predictor) << old.name;
+    ASSERT_EQ(c.notes.size(), 1u) << old.name;
+    EXPECT_NE(c.notes[0].find("s.toml:12: apic.splitting = \"" + std::string(old.name) + "\" is the old name of"),
+              std::string::npos)
+        << c.notes[0];
+    const Case set = parse_case(minimal, "s.toml", {std::string("apic.splitting=") + old.name});
+    EXPECT_EQ(set.apic.predictor, old.predictor) << old.name;
+    ASSERT_EQ(set.notes.size(), 1u);
+    EXPECT_NE(set.notes[0].find("--set apic.splitting="), std::string::npos) << set.notes[0];
+  }
+  const Case incremental_reflection = parse_case(minimal + "[apic]\nsplitting = \"incremental-reflection\"\n", "s.toml");
+  EXPECT_NE(incremental_reflection.notes[0].find("apic.splitting = \"reflection\" with apic.predictor = \"incremental\""),
+            std::string::npos)
+      << incremental_reflection.notes[0];
+  std::string e = error_of(minimal + "[apic]\nsplitting = \"incremental\"\npredictor = \"rotational\"\n");
+  EXPECT_NE(e.find("bad.toml:13: apic.predictor: expected no apic.predictor beside apic.splitting = \"incremental\""),
+            std::string::npos)
+      << e;
+  e = error_of(minimal + "[apic]\nsplitting = \"chorn\"\n");
+  EXPECT_NE(e.find("apic.splitting: expected one of \"chorin\", \"reflection\", got the string \"chorn\""),
+            std::string::npos)
+      << e;
+  e = error_of(minimal + "[apic]\npredictor = \"goda\"\n");
+  EXPECT_NE(e.find("apic.predictor: expected one of \"none\", \"incremental\", \"rotational\""), std::string::npos) << e;
+}

@@ -21,13 +21,19 @@ namespace {
 
 constexpr double nu = 0.1, u_max = 1.0;
 
-Case channel(const std::string& splitting, double cfl) {
+// apic.splitting and apic.predictor.
+struct Scheme {
+  const char* splitting;
+  const char* predictor;
+};
+
+Case channel(Scheme scheme, double cfl) {
   std::ostringstream s;
   s << "[case]\nname = \"poiseuille\"\n"
     << "[domain]\ndim = 2\norigin = [0.0, 0.0]\nsize = [2.0, 1.0]\ncells = [32, 16]\n"
     << "boundary = { x_min = \"inflow\", x_max = \"outflow\", y_min = \"no-slip\", y_max = \"no-slip\" }\n"
     << "[fluid]\nnu = " << nu << "\n[micropolar]\nnu_t = 0.0\n"
-    << "[apic]\nsplitting = \"" << splitting << "\"\n"
+    << "[apic]\nsplitting = \"" << scheme.splitting << "\"\npredictor = \"" << scheme.predictor << "\"\n"
     << "[inflow]\nprofile = \"parabolic\"\nmax_velocity = " << u_max << "\n"
     << "[time]\nend = 12.0\noutput_interval = 12.0\ncfl = " << cfl << "\n"
     << "[initial]\ntype = \"uniform\"\nvelocity = " << 2 * u_max / 3 << "\n";
@@ -42,8 +48,8 @@ struct Profile {
 
 // By t = 12 the slowest transient, exp(-pi^2 nu t), is down to 7e-6: what is left is the
 // scheme's steady state.
-Profile run(const std::string& splitting, double cfl) {
-  const Case c = channel(splitting, cfl);
+Profile run(Scheme scheme, double cfl) {
+  const Case c = channel(scheme, cfl);
   Simulation<2> s(c);
   while (s.time() < c.time.end - 1e-12) s.advance(s.choose_dt(c.time.end));
   const auto& g = s.grid();
@@ -68,9 +74,9 @@ void show(const std::vector<std::pair<const char*, Profile>>& profiles) {
 // at CFL 1 and 2.30e-2 / 2.29e-2 at CFL 0.5; incremental 3.33e-3 / 3.32e-3 and
 // 3.43e-3 / 3.39e-3; rotational 3.33e-3 / 3.31e-3.
 TEST(IncrementalSplitting, SteadyPoiseuilleKeepsNoSlipAtAnyStep) {
-  const Profile chorin1 = run("chorin", 1.0), chorin05 = run("chorin", 0.5);
-  const Profile incremental1 = run("incremental", 1.0), rotational1 = run("rotational", 1.0);
-  const Profile incremental05 = run("incremental", 0.5);
+  const Profile chorin1 = run({"chorin", "none"}, 1.0), chorin05 = run({"chorin", "none"}, 0.5);
+  const Profile incremental1 = run({"chorin", "incremental"}, 1.0), rotational1 = run({"chorin", "rotational"}, 1.0);
+  const Profile incremental05 = run({"chorin", "incremental"}, 0.5);
   show({{"chorin CFL 1", chorin1}, {"chorin CFL 0.5", chorin05}, {"incremental CFL 1", incremental1},
         {"incremental CFL 0.5", incremental05}, {"rotational CFL 1", rotational1}});
   // Chorin's slip is first order in dt: dt G = 8 nu U dt at dt = cfl h / U.
@@ -90,12 +96,16 @@ TEST(IncrementalSplitting, SteadyPoiseuilleKeepsNoSlipAtAnyStep) {
 // to the second transport doubled; each pass with its own previous pressure in the predictor
 // keeps the no-slip at any dt, as the incremental step does. Measured (32 x 16, t = 12):
 // max error / wall slip of reflection 1.04e-2 / 1.03e-2 at CFL 1 and 7.44e-3 / 7.43e-3 at
-// CFL 0.5; incremental-reflection 3.50e-3 / 3.44e-3 and 3.65e-3 / 3.58e-3.
+// CFL 0.5; incremental-reflection 3.50e-3 / 3.44e-3 and 3.65e-3 / 3.58e-3; the rotational
+// predictor under reflection 3.51e-3 / 3.44e-3 at CFL 1.
 TEST(IncrementalSplitting, IncrementalReflectionKeepsNoSlipAtAnyStep) {
-  const Profile reflection1 = run("reflection", 1.0), reflection05 = run("reflection", 0.5);
-  const Profile incremental1 = run("incremental-reflection", 1.0), incremental05 = run("incremental-reflection", 0.5);
+  const Profile reflection1 = run({"reflection", "none"}, 1.0), reflection05 = run({"reflection", "none"}, 0.5);
+  const Profile incremental1 = run({"reflection", "incremental"}, 1.0);
+  const Profile incremental05 = run({"reflection", "incremental"}, 0.5);
+  const Profile rotational1 = run({"reflection", "rotational"}, 1.0);
   show({{"reflection CFL 1", reflection1}, {"reflection CFL 0.5", reflection05},
-        {"incremental-reflection CFL 1", incremental1}, {"incremental-reflection CFL 0.5", incremental05}});
+        {"incremental-reflection CFL 1", incremental1}, {"incremental-reflection CFL 0.5", incremental05},
+        {"rotational-reflection CFL 1", rotational1}});
   // The reflection's slip falls with the step (0.72 of it at half the step: part of the
   // error is the spatial one below).
   EXPECT_LT(reflection05.wall_slip, 0.8 * reflection1.wall_slip);
@@ -105,12 +115,15 @@ TEST(IncrementalSplitting, IncrementalReflectionKeepsNoSlipAtAnyStep) {
   EXPECT_LT(incremental05.max_error, 0.6 * reflection05.max_error);
   EXPECT_NEAR(incremental1.max_error, incremental05.max_error, 0.1 * incremental05.max_error);
   EXPECT_NEAR(incremental1.wall_slip, incremental05.wall_slip, 0.1 * std::abs(incremental05.wall_slip));
+  // The rotational predictor under reflection (the two keys combine freely): the same no-slip.
+  EXPECT_LT(rotational1.max_error, 0.4 * reflection1.max_error);
 }
 
 // The periodic Taylor-Green vortex at viscosity nu, t = 2, 32^2: the velocity at the end.
-FaceVelocity<2> taylor_green_velocity(const std::string& splitting, double nu) {
+FaceVelocity<2> taylor_green_velocity(Scheme scheme, double nu) {
   const Case c = test_cases::taylor_green(2, 32, "graphics", nu, 0.0, 1.0, 0.0, 2.0,
-                                          {"apic.splitting=" + splitting, "pressure.tolerance=1e-12",
+                                          {std::string("apic.splitting=") + scheme.splitting,
+                                           std::string("apic.predictor=") + scheme.predictor, "pressure.tolerance=1e-12",
                                            "viscosity.tolerance=1e-12"});
   Simulation<2> s(c);
   while (s.time() < c.time.end - 1e-12) s.advance(s.choose_dt(c.time.end));
@@ -123,8 +136,9 @@ FaceVelocity<2> taylor_green_velocity(const std::string& splitting, double nu) {
 // pressure is far from zero, gives Chorin's velocity to the tolerance of the pressure and
 // viscous solves.
 TEST(IncrementalSplitting, ChangesNothingWithoutWalls) {
-  auto velocity = [](const std::string& splitting) { return taylor_green_velocity(splitting, 0.05); };
-  const auto chorin = velocity("chorin"), incremental = velocity("incremental"), rotational = velocity("rotational");
+  auto velocity = [](Scheme scheme) { return taylor_green_velocity(scheme, 0.05); };
+  const auto chorin = velocity({"chorin", "none"}), incremental = velocity({"chorin", "incremental"});
+  const auto rotational = velocity({"chorin", "rotational"});
   double diff = 0, diff_rot = 0, norm = 0;
   for (int a = 0; a < 2; ++a)
     for (std::size_t l = 0; l < chorin[a].size(); ++l) {
@@ -145,9 +159,9 @@ TEST(IncrementalSplitting, ChangesNothingWithoutWalls) {
 // the field the reflection turns differs from the reflection's by a gradient of order
 // dt^2 nu lap p, which the second pass's projection takes out again.)
 TEST(IncrementalSplitting, IncrementalReflectionIsTheReflectionWithoutWalls) {
-  auto velocity = [](const std::string& splitting) { return taylor_green_velocity(splitting, 0.0); };
-  const auto chorin = velocity("chorin");
-  const auto reflection = velocity("reflection"), incremental_reflection = velocity("incremental-reflection");
+  auto velocity = [](Scheme scheme) { return taylor_green_velocity(scheme, 0.0); };
+  const auto chorin = velocity({"chorin", "none"});
+  const auto reflection = velocity({"reflection", "none"}), incremental_reflection = velocity({"reflection", "incremental"});
   double diff_refl = 0, moved = 0, norm = 0;
   for (int a = 0; a < 2; ++a)
     for (std::size_t l = 0; l < reflection[a].size(); ++l) {

@@ -107,11 +107,11 @@ TEST(Restart, AChannelRestoredFromItsCheckpointContinuesBitForBit) {
   check_restart<2>(small_channel(), 9, 11, "channel");  // 9: not a multiple of the sorting cadence
 }
 
-// The incremental splitting's predictor reads the last step's pressure: the checkpoint's.
+// A pressure predictor reads the last step's pressure: the checkpoint's.
 TEST(Restart, AnIncrementalSplittingRunContinuesBitForBit) {
-  check_restart<2>(small_channel({"apic.splitting=rotational"}), 9, 11, "channel_rotational");
+  check_restart<2>(small_channel({"apic.predictor=rotational"}), 9, 11, "channel_rotational");
   // Each of the two passes predicts with its own last pressure: both in the checkpoint.
-  check_restart<2>(small_channel({"apic.splitting=incremental-reflection"}), 9, 11, "channel_incremental_reflection");
+  check_restart<2>(small_channel({"apic.splitting=reflection", "apic.predictor=incremental"}), 9, 11, "channel_incremental_reflection");
 }
 
 TEST(Restart, A3DMicropolarRunRestoredFromItsCheckpointContinuesBitForBit) {
