@@ -19,6 +19,7 @@
 
 #include "data_formats/case_geometry.hpp"
 #include "data_formats/checkpoint.hpp"
+#include "data_formats/exit_code.hpp"
 #include "data_formats/file_write.hpp"
 #include "data_formats/force_coefficients.hpp"
 #include "data_formats/provenance.hpp"
@@ -196,102 +197,137 @@ void cut_back_to_checkpoint(const std::filesystem::path& out, const Checkpoint& 
   write_pvd(pvd, out / "fields.pvd");
 }
 
+// ---------------------------------------------------------------------------------------
+// What watches the time loop, in the manner of OpenFOAM's function objects: the loop
+// advances the simulation and tells each of these; none of them changes the flow.
+
+using json = nlohmann::json;
+
+// probes.csv and forces.csv, a row per step: velocity, pressure and microrotation at each
+// probe; each obstacle's force and coefficients as the OpenFOAM side writes them
+// (data_formats/time_series_csv.hpp), then both of the solver's force measurements by name
+// (apic.force picks the shared one).
 template <int Dim>
-int run_dim(const Case& c, const RunOptions& opt) {
-  namespace fs = std::filesystem;
-  using json = nlohmann::json;
-  const auto wall_start = std::chrono::steady_clock::now();
-  Checkpoint restart;
-  if (opt.restart) restart = read_restart_checkpoint(c, opt.out);
-  else prepare_output(opt.out);
-  Simulation<Dim> sim(c);
-  if (opt.restart) {
-    try {
-      sim.restore_state(restart);
-    } catch (const std::runtime_error& e) {
-      throw PathError(checkpoint_file(opt.out).string() + ": " + e.what());
+class SeriesFiles {
+ public:
+  SeriesFiles(const Case& c, const std::filesystem::path& out, bool append)
+      : c_(c), probes_file_(out / "probes.csv"), forces_file_(out / "forces.csv") {
+    const auto mode = append ? std::ios::app : std::ios::out;
+    probes_.open(probes_file_, mode);
+    forces_.open(forces_file_, mode);
+    check();
+    if (!append) {
+      probes_ << csv_header_line(probes_csv_columns(c, true));
+      std::vector<std::string> force_columns = forces_csv_columns(c);
+      for (auto& col : apic_force_columns(c)) force_columns.push_back(std::move(col));
+      forces_ << csv_header_line(force_columns);
     }
+    flush();
   }
-  constexpr int NW = Simulation<Dim>::NW;
 
-  const fs::path probes_file = opt.out / "probes.csv", forces_file = opt.out / "forces.csv";
-  std::vector<PvdEntry> pvd;
-  if (opt.restart) cut_back_to_checkpoint(opt.out, restart, pvd);
-  const auto mode = opt.restart ? std::ios::app : std::ios::out;
-  std::ofstream probes(probes_file, mode), forces(forces_file, mode);
-  check_stream(probes, probes_file);
-  check_stream(forces, forces_file);
-  // Columns and c_D, c_L as the OpenFOAM side writes them (data_formats/time_series_csv.hpp),
-  // then both of the solver's force measurements by name (apic.force picks the shared one).
-  if (!opt.restart) {
-    probes << csv_header_line(probes_csv_columns(c, true));
-    std::vector<std::string> force_columns = forces_csv_columns(c);
-    for (auto& col : apic_force_columns(c)) force_columns.push_back(std::move(col));
-    forces << csv_header_line(force_columns);
+  void after_step(const Simulation<Dim>& sim, const StepReport& r) {
+    std::vector<double> row;
+    for (const auto& p : c_.probes) {
+      std::array<double, Dim> x;
+      for (int a = 0; a < Dim; ++a) x[a] = p.position[a];
+      for (int a = 0; a < Dim; ++a) row.push_back(sample_linear<Dim>(sim.grid(), sim.velocity()[a], x));
+      row.push_back(sample_linear<Dim>(sim.grid(), sim.pressure(), x));
+      for (int k = 0; k < Simulation<Dim>::NW; ++k) row.push_back(sample_linear<Dim>(sim.grid(), sim.microrotation()[k], x));
+    }
+    probes_ << csv_row_line(sim.time(), row);
+    row.clear();
+    const bool cv = c_.apic.force == ForceMeasure::control_volume;
+    for (std::size_t k = 0; k < c_.obstacles.size(); ++k)
+      append_force_values(row, c_, c_.obstacles[k], cv ? r.force_control_volume[k] : r.force[k]);
+    for (std::size_t k = 0; k < c_.obstacles.size(); ++k)
+      append_apic_force_values(row, c_, c_.obstacles[k], r.force_control_volume[k], r.force[k]);
+    forces_ << csv_row_line(sim.time(), row);
   }
-  probes.flush();
-  forces.flush();
-  check_stream(probes, probes_file);
-  check_stream(forces, forces_file);
+  // On the disk, checked: before a frame, and before a checkpoint records the lengths.
+  void flush() {
+    probes_.flush();
+    forces_.flush();
+    check();
+  }
+  void save(Checkpoint& cp) {
+    flush();
+    cp.integers["run/probes_bytes"] = {static_cast<std::int64_t>(probes_.tellp())};
+    cp.integers["run/forces_bytes"] = {static_cast<std::int64_t>(forces_.tellp())};
+  }
+  void close() {
+    probes_.close();
+    forces_.close();
+    check();
+  }
 
-  json run;
-  run["case"] = c.name;
-  run["case_toml"] = c.resolved_toml;
-  run["overrides"] = c.overrides;
-  run["version"] = mpapic::version;
-  run["git_revision"] = mpapic::git_revision;
-  run["host"] = host_name();
-  run["build_flags"] = std::string(mpapic::build_compiler) + ", " + mpapic::build_flags;
-  run["cpu_model"] = cpu_model();
-  run["threads"] = omp_get_max_threads();
-  for (const char* var : {"OMP_WAIT_POLICY", "GOMP_SPINCOUNT"})
-    run[var] = std::getenv(var) ? std::getenv(var) : "";
-  run["start_time"] = iso_time(std::time(nullptr));
-  run["dimension"] = Dim;
-  run["cells"] = std::vector<int>(c.domain.cells.begin(), c.domain.cells.begin() + Dim);
-  run["h"] = c.domain.h();
-  run["frames"] = json::array();
-  run["status"] = "running";
-  long pressure_sum = 0;
-  int pressure_max = 0;
-  double max_divergence = 0, wall_before = 0;  // wall_before: the seconds of the runs a restart continues
-  int frame = 0;
-  if (opt.restart) {
-    // run.json as it was at the checkpoint (its frames are the ones kept), plus this restart.
-    const fs::path file = checkpoint_file(opt.out);
-    const json before = json::parse(restart.attributes.at("run/json"), nullptr, false);
+ private:
+  // A failed write stops the run.
+  void check() const {
+    check_stream(probes_, probes_file_);
+    check_stream(forces_, forces_file_);
+  }
+  const Case& c_;
+  std::filesystem::path probes_file_, forces_file_;
+  std::ofstream probes_, forces_;
+};
+
+// run.json (data_formats/run_json.md): provenance, a record per frame, the loop's counters
+// and the status. Rewritten atomically at the start, after every frame and at the end, so
+// its frames are the complete ones and a killed run says "running".
+template <int Dim>
+class RunRecord {
+ public:
+  RunRecord(const Case& c, const std::filesystem::path& out, std::chrono::steady_clock::time_point wall_start)
+      : out_(out), wall_start_(wall_start) {
+    doc_["case"] = c.name;
+    doc_["case_toml"] = c.resolved_toml;
+    doc_["overrides"] = c.overrides;
+    doc_["version"] = mpapic::version;
+    doc_["git_revision"] = mpapic::git_revision;
+    doc_["host"] = host_name();
+    doc_["build_flags"] = std::string(mpapic::build_compiler) + ", " + mpapic::build_flags;
+    doc_["cpu_model"] = cpu_model();
+    doc_["threads"] = omp_get_max_threads();
+    for (const char* var : {"OMP_WAIT_POLICY", "GOMP_SPINCOUNT"}) doc_[var] = std::getenv(var) ? std::getenv(var) : "";
+    doc_["start_time"] = iso_time(std::time(nullptr));
+    doc_["dimension"] = Dim;
+    doc_["cells"] = std::vector<int>(c.domain.cells.begin(), c.domain.cells.begin() + Dim);
+    doc_["h"] = c.domain.h();
+    doc_["frames"] = json::array();
+    doc_["status"] = "running";
+  }
+
+  // run.json as it was at the checkpoint (its frames are the ones kept), plus this restart.
+  void restore(const Checkpoint& cp, const Simulation<Dim>& sim, const std::filesystem::path& file) {
+    const json before = json::parse(cp.attributes.at("run/json"), nullptr, false);
     if (before.is_discarded() || !before.is_object()) throw PathError(file.string() + ": run/json is not a JSON object");
-    const json restarted = {{"start_time", run["start_time"]}, {"host", run["host"]}, {"threads", run["threads"]},
+    const json restarted = {{"start_time", doc_["start_time"]}, {"host", doc_["host"]}, {"threads", doc_["threads"]},
                             {"from_time", sim.time()}, {"from_step", sim.step_index()}};
-    run = before;
-    run["status"] = "running";
-    run["restarts"].push_back(restarted);
-    frame = static_cast<int>(checkpoint_integer(restart, "run/frame", file));
-    pressure_sum = checkpoint_integer(restart, "run/pressure_sum", file);
-    pressure_max = static_cast<int>(checkpoint_integer(restart, "run/pressure_max", file));
-    const auto& loop = restart.arrays["run/loop"];
-    if (loop.size() != 2) throw PathError(file.string() + ": no run/loop (max divergence, wall seconds)");
-    max_divergence = loop[0];
-    wall_before = loop[1];
+    doc_ = before;
+    doc_["status"] = "running";
+    doc_["restarts"].push_back(restarted);
+    pressure_sum_ = checkpoint_integer(cp, "run/pressure_sum", file);
+    pressure_max_ = static_cast<int>(checkpoint_integer(cp, "run/pressure_max", file));
+    const auto loop = cp.arrays.find("run/loop");
+    if (loop == cp.arrays.end() || loop->second.size() != 2)
+      throw PathError(file.string() + ": no run/loop (max divergence, wall seconds)");
+    max_divergence_ = loop->second[0];
+    wall_before_ = loop->second[1];
   }
 
-  // run.json is rewritten (atomically) at the start, after every frame and at the end:
-  // its frames are the complete ones, and a killed run says "running".
-  // Invalid UTF-8 (a name from --set) is replaced rather than ending the run unrecorded.
-  auto write_run_json = [&] {
-    write_text_file(opt.out / "run.json", run.dump(2, ' ', false, json::error_handler_t::replace) + "\n");
-  };
-  auto write_frame = [&](int k) {
-    const std::string name = frame_name(k);
-    write_vti(field_frame(sim), opt.out / name);
-    pvd.push_back({sim.time(), name});
-    write_pvd(pvd, opt.out / "fields.pvd");
+  void after_step(const StepReport& r) {
+    pressure_sum_ += r.pressure_iterations;
+    pressure_max_ = std::max(pressure_max_, r.pressure_iterations);
+    max_divergence_ = std::max(max_divergence_, r.max_divergence);
+  }
+
+  void add_frame(const Simulation<Dim>& sim, int k, const std::string& file) {
     const auto& b = sim.budget();
     json f;
     f["index"] = k;
     f["time"] = sim.time();
     f["step"] = sim.step_index();
-    f["file"] = name;
+    f["file"] = file;
     f["kinetic_energy"] = sim.kinetic_energy();
     f["microrotation_energy"] = sim.microrotation_energy();
     f["total_energy"] = sim.kinetic_energy() + sim.microrotation_energy();
@@ -301,163 +337,254 @@ int run_dim(const Case& c, const RunOptions& opt) {
     json ch;
     for (int p = 0; p < static_cast<int>(Phase::count); ++p) ch[phase_names[p]] = b.change[p];
     f["measured_change"] = ch;
-    f["particles"] = std::as_const(sim).particles().size();
-    run["frames"].push_back(f);
-    run["steps"] = sim.step_index();
-    run["end_time"] = sim.time();
-    run["particles"] = std::as_const(sim).particles().size();
-    run["transfer_channels"] = sim.transfer_channels();
-    write_run_json();
-  };
-  auto wall_seconds = [&] {
-    return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  };
-  // Everything a restart needs: the simulation's state, the loop's counters, how long
-  // probes.csv and forces.csv were, the frames' times and run.json as they are now. The
-  // streams are flushed first, so the lengths it records are on the disk.
-  auto write_run_checkpoint = [&] {
-    probes.flush();
-    forces.flush();
-    check_stream(probes, probes_file);
-    check_stream(forces, forces_file);
-    Checkpoint cp;
-    sim.save_state(cp);
-    cp.attributes["case_toml"] = c.resolved_toml;
-    cp.attributes["version"] = std::string(mpapic::version) + " (" + mpapic::git_revision + ")";
-    cp.attributes["run/json"] = run.dump(-1, ' ', false, json::error_handler_t::replace);
-    cp.integers["run/frame"] = {frame};
-    cp.integers["run/pressure_sum"] = {pressure_sum};
-    cp.integers["run/pressure_max"] = {pressure_max};
-    cp.integers["run/probes_bytes"] = {static_cast<std::int64_t>(probes.tellp())};
-    cp.integers["run/forces_bytes"] = {static_cast<std::int64_t>(forces.tellp())};
-    cp.arrays["run/loop"] = {max_divergence, wall_seconds()};
-    auto& times = cp.arrays["run/frame_times"];
-    for (const auto& e : pvd) times.push_back(e.time);
-    write_checkpoint(cp, checkpoint_file(opt.out));
-  };
-  auto finish = [&](const std::string& status, const std::string& message) {
-    const double wall = wall_seconds();
-    run["status"] = status;
-    if (!message.empty()) run["message"] = message;
-    run["steps"] = sim.step_index();
-    run["end_time"] = sim.time();
-    run["wall_seconds"] = wall;
+    f["particles"] = sim.particles().size();
+    doc_["frames"].push_back(f);
+    doc_["steps"] = sim.step_index();
+    doc_["end_time"] = sim.time();
+    doc_["particles"] = sim.particles().size();
+    doc_["transfer_channels"] = sim.transfer_channels();
+    write();
+  }
+
+  void finish(const Simulation<Dim>& sim, const std::string& status, const std::string& message) {
+    doc_["status"] = status;
+    if (!message.empty()) doc_["message"] = message;
+    doc_["steps"] = sim.step_index();
+    doc_["end_time"] = sim.time();
+    doc_["wall_seconds"] = wall_seconds();
     json ph;
     for (int p = 0; p < static_cast<int>(Phase::count); ++p) ph[phase_names[p]] = sim.phase_seconds()[p];
-    run["phase_seconds"] = ph;
-    run["pressure_iterations"] = {{"mean", sim.step_index() > 0 ? double(pressure_sum) / sim.step_index() : 0.0},
-                                  {"max", pressure_max}};
-    run["max_relative_divergence"] = max_divergence;
-    run["particles"] = std::as_const(sim).particles().size();
-    write_run_json();
-  };
+    doc_["phase_seconds"] = ph;
+    doc_["pressure_iterations"] = {
+        {"mean", sim.step_index() > 0 ? double(pressure_sum_) / sim.step_index() : 0.0}, {"max", pressure_max_}};
+    doc_["max_relative_divergence"] = max_divergence_;
+    doc_["particles"] = sim.particles().size();
+    write();
+  }
 
-  const bool tty = isatty(fileno(stdout));
-  auto last_print = std::chrono::steady_clock::now();
-  write_run_json();  // "running", before the first frame (a restart: its frames so far)
-  if (!opt.restart) write_frame(frame);
-  const double interval = c.time.output_interval, end = c.time.end;
-  double next_output = std::min(end, (frame + 1) * interval);
-  const double checkpoint_interval = c.time.checkpoint_interval;
-  // The first multiple of checkpoint_interval after now (a restart's checkpoint is behind it).
-  auto checkpoint_after = [&](double t) { return (std::floor(t / checkpoint_interval * (1 + 1e-12)) + 1) * checkpoint_interval; };
-  double next_checkpoint = checkpoint_interval > 0 ? checkpoint_after(sim.time()) : end * 2;
-  int last_iterations = 0;
+  // Invalid UTF-8 (a name from --set) is replaced rather than ending the run unrecorded.
+  void write() const {
+    write_text_file(out_ / "run.json", doc_.dump(2, ' ', false, json::error_handler_t::replace) + "\n");
+  }
+  void save(Checkpoint& cp) const {
+    cp.attributes["run/json"] = doc_.dump(-1, ' ', false, json::error_handler_t::replace);
+    cp.integers["run/pressure_sum"] = {pressure_sum_};
+    cp.integers["run/pressure_max"] = {pressure_max_};
+    cp.arrays["run/loop"] = {max_divergence_, wall_seconds()};
+  }
+  // This run's seconds and those of the runs a restart continues.
+  double wall_seconds() const {
+    return wall_before_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
+  }
+
+ private:
+  std::filesystem::path out_;
+  std::chrono::steady_clock::time_point wall_start_;
+  json doc_;
+  long pressure_sum_ = 0;
+  int pressure_max_ = 0;
+  double max_divergence_ = 0, wall_before_ = 0;
+};
+
+// fields_NNNNN.vti and the fields.pvd that lists them with their times.
+template <int Dim>
+class FieldFrames {
+ public:
+  explicit FieldFrames(const std::filesystem::path& out) : out_(out) {}
+  // A restart: the frames kept on the disk, the last one written at `frame`.
+  void restore(const Checkpoint& cp) {
+    cut_back_to_checkpoint(out_, cp, pvd_);
+    frame_ = static_cast<int>(checkpoint_integer(cp, "run/frame", checkpoint_file(out_)));
+  }
+  void write_first(const Simulation<Dim>& sim, RunRecord<Dim>& record) { write(sim, record, frame_); }
+  void write_next(const Simulation<Dim>& sim, RunRecord<Dim>& record) { write(sim, record, ++frame_); }
+  int frame() const { return frame_; }
+  void save(Checkpoint& cp) const {
+    cp.integers["run/frame"] = {frame_};
+    auto& times = cp.arrays["run/frame_times"];
+    for (const auto& e : pvd_) times.push_back(e.time);
+  }
+
+ private:
+  void write(const Simulation<Dim>& sim, RunRecord<Dim>& record, int k) {
+    const std::string name = frame_name(k);
+    write_vti(field_frame(sim), out_ / name);
+    pvd_.push_back({sim.time(), name});
+    write_pvd(pvd_, out_ / "fields.pvd");
+    record.add_frame(sim, k, name);
+  }
+  std::filesystem::path out_;
+  std::vector<PvdEntry> pvd_;
+  int frame_ = 0;
+};
+
+// When the loop stops to write: every output interval (dt is shortened to land on it) and
+// after the first step past each multiple of time.checkpoint_interval (dt is not).
+class OutputClock {
+ public:
+  OutputClock(const TimeSpec& t, int frame, double now)
+      : interval_(t.output_interval), end_(t.end), checkpoint_interval_(t.checkpoint_interval),
+        next_output_(std::min(end_, (frame + 1) * interval_)),
+        next_checkpoint_(checkpoint_interval_ > 0 ? checkpoint_after(now) : end_ * 2) {}
+  bool done(double t) const { return t >= end_ * (1 - 1e-12); }
+  double next_output() const { return next_output_; }
+  double end() const { return end_; }
+  double interval() const { return interval_; }
+  bool output_due(double t, int frame) {
+    if (std::abs(t - next_output_) > 1e-9 * std::max(1.0, end_)) return false;
+    next_output_ = std::min(end_, (frame + 2) * interval_);
+    return true;
+  }
+  bool checkpoint_due(double t) {
+    if (done(t) || t < next_checkpoint_ * (1 - 1e-12)) return false;
+    next_checkpoint_ = checkpoint_after(t);
+    return true;
+  }
+
+ private:
+  // The first multiple of checkpoint_interval after t (a restart's checkpoint is behind it).
+  double checkpoint_after(double t) const {
+    return (std::floor(t / checkpoint_interval_ * (1 + 1e-12)) + 1) * checkpoint_interval_;
+  }
+  double interval_, end_, checkpoint_interval_, next_output_, next_checkpoint_;
+};
+
+// The progress line: simulation time, steps per second, time left, pressure iterations;
+// redrawn on a terminal, a line every 10 s into a log.
+class Progress {
+ public:
+  Progress(bool quiet, std::chrono::steady_clock::time_point wall_start)
+      : quiet_(quiet), tty_(isatty(fileno(stdout))), wall_start_(wall_start), last_(wall_start) {}
+  template <int Dim>
+  void show(const Simulation<Dim>& sim, const StepReport& r, double end) {
+    const auto now = std::chrono::steady_clock::now();
+    const double since = std::chrono::duration<double>(now - last_).count();
+    if (quiet_ || !(tty_ ? since > 0.2 : since > 10.0)) return;
+    const double wall = std::chrono::duration<double>(now - wall_start_).count();
+    const double rate = sim.step_index() / wall, per_time = wall / std::max(sim.time(), 1e-300);
+    std::ostringstream line;
+    line << std::fixed << std::setprecision(4) << "t = " << sim.time() << " / " << end << "  step " << sim.step_index()
+         << "  " << std::setprecision(1) << rate << " steps/s  left " << std::setprecision(0)
+         << per_time * (end - sim.time()) << " s  pressure its " << r.pressure_iterations;
+    if (tty_) std::cout << "\r" << line.str() << "\033[K" << std::flush;
+    else std::cout << line.str() << "\n" << std::flush;
+    last_ = now;
+  }
+  // Ends a redrawn line before anything else is printed.
+  void close_line() const {
+    if (tty_ && !quiet_) std::cout << "\n";
+  }
+
+ private:
+  bool quiet_, tty_;
+  std::chrono::steady_clock::time_point wall_start_, last_;
+};
+
+// The step the simulation chose, refused as a blow-up when it is not finite, below the
+// floor, or too small to move the clock.
+template <int Dim>
+double checked_dt(Simulation<Dim>& sim, const OutputClock& clock) {
+  const double dt = sim.choose_dt(clock.next_output());
+  const double floor = dt_floor_fraction * clock.interval();
+  if (!std::isfinite(dt) || !(dt >= floor) || !(sim.time() + dt > sim.time())) {
+    std::ostringstream m;
+    m << "time step dt = " << dt << " at t = " << sim.time() << " (step " << sim.step_index() << ") is "
+      << (std::isfinite(dt) ? "below the floor " : "not finite; the floor is ") << floor << " (" << dt_floor_fraction
+      << " x time.output_interval): the fastest velocity on the grid, particles or "
+      << "walls (domain.wall_velocity, obstacle angular_velocity) is too large or not finite";
+    throw BlowUp(m.str());
+  }
+  return dt;
+}
+
+// Everything a restart needs: the simulation's state, the case, the loop's counters, how
+// long probes.csv and forces.csv were (flushed first, so the lengths are on the disk), the
+// frames' times and run.json as they are now.
+template <int Dim>
+void write_run_checkpoint(const Simulation<Dim>& sim, const Case& c, SeriesFiles<Dim>& series,
+                          const FieldFrames<Dim>& frames, const RunRecord<Dim>& record, const std::filesystem::path& out) {
+  Checkpoint cp;
+  series.save(cp);
+  sim.save_state(cp);
+  cp.attributes["case_toml"] = c.resolved_toml;
+  cp.attributes["version"] = std::string(mpapic::version) + " (" + mpapic::git_revision + ")";
+  record.save(cp);
+  frames.save(cp);
+  write_checkpoint(cp, checkpoint_file(out));
+}
+
+// ---------------------------------------------------------------------------------------
+// The run: set up (or pick up from a checkpoint), step to the end telling the observers,
+// and stop with the status run.json records.
+
+template <int Dim>
+int run_dim(const Case& c, const RunOptions& opt) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  Checkpoint restart;
+  if (opt.restart) restart = read_restart_checkpoint(c, opt.out);
+  else prepare_output(opt.out);
+  Simulation<Dim> sim(c);
+  RunRecord<Dim> record(c, opt.out, wall_start);
+  FieldFrames<Dim> frames(opt.out);
+  if (opt.restart) {
+    try {
+      sim.restore_state(restart);
+    } catch (const std::runtime_error& e) {
+      throw PathError(checkpoint_file(opt.out).string() + ": " + e.what());
+    }
+    frames.restore(restart);
+  }
+  SeriesFiles<Dim> series(c, opt.out, opt.restart);
+  if (opt.restart) record.restore(restart, sim, checkpoint_file(opt.out));
+  record.write();  // "running", before the first frame (a restart: its frames so far)
+  if (!opt.restart) frames.write_first(sim, record);
+
+  OutputClock clock(c.time, frames.frame(), sim.time());
+  Progress progress(opt.quiet, wall_start);
   StopSignals signals;
   try {
-    while (sim.time() < end * (1 - 1e-12)) {
-      const double dt = sim.choose_dt(next_output);
-      if (!std::isfinite(dt) || !(dt >= dt_floor_fraction * interval) || !(sim.time() + dt > sim.time())) {
-        std::ostringstream m;
-        m << "time step dt = " << dt << " at t = " << sim.time() << " (step " << sim.step_index() << ") is "
-          << (std::isfinite(dt) ? "below the floor " : "not finite; the floor is ") << dt_floor_fraction * interval
-          << " (" << dt_floor_fraction << " x time.output_interval): the fastest velocity on the grid, particles or "
-          << "walls (domain.wall_velocity, obstacle angular_velocity) is too large or not finite";
-        throw BlowUp(m.str());
+    while (!clock.done(sim.time())) {
+      const StepReport r = sim.advance(checked_dt(sim, clock));
+      record.after_step(r);
+      series.after_step(sim, r);
+      if (clock.output_due(sim.time(), frames.frame())) {
+        series.flush();
+        frames.write_next(sim, record);
       }
-      const StepReport r = sim.advance(dt);
-      pressure_sum += r.pressure_iterations;
-      pressure_max = std::max(pressure_max, r.pressure_iterations);
-      last_iterations = r.pressure_iterations;
-      max_divergence = std::max(max_divergence, r.max_divergence);
-      std::vector<double> row;
-      for (const auto& p : c.probes) {
-        std::array<double, Dim> x;
-        for (int a = 0; a < Dim; ++a) x[a] = p.position[a];
-        for (int a = 0; a < Dim; ++a) row.push_back(sample_linear<Dim>(sim.grid(), sim.velocity()[a], x));
-        row.push_back(sample_linear<Dim>(sim.grid(), sim.pressure(), x));
-        for (int r2 = 0; r2 < NW; ++r2) row.push_back(sample_linear<Dim>(sim.grid(), std::as_const(sim).microrotation()[r2], x));
-      }
-      probes << csv_row_line(sim.time(), row);
-      row.clear();
-      const bool cv = c.apic.force == ForceMeasure::control_volume;
-      for (std::size_t k = 0; k < c.obstacles.size(); ++k)
-        append_force_values(row, c, c.obstacles[k], cv ? r.force_control_volume[k] : r.force[k]);
-      for (std::size_t k = 0; k < c.obstacles.size(); ++k)
-        append_apic_force_values(row, c, c.obstacles[k], r.force_control_volume[k], r.force[k]);
-      forces << csv_row_line(sim.time(), row);
-      if (std::abs(sim.time() - next_output) <= 1e-9 * std::max(1.0, end)) {
-        probes.flush();
-        forces.flush();
-        check_stream(probes, probes_file);
-        check_stream(forces, forces_file);
-        write_frame(++frame);
-        next_output = std::min(end, (frame + 1) * interval);
-      }
-      // Checkpoints do not shorten dt: written after the first step past each multiple.
-      const bool done = sim.time() >= end * (1 - 1e-12);
-      if (!done && sim.time() >= next_checkpoint * (1 - 1e-12)) {
-        write_run_checkpoint();
-        next_checkpoint = checkpoint_after(sim.time());
-      }
-      if (stop_signal && !done) {
+      if (clock.checkpoint_due(sim.time())) write_run_checkpoint(sim, c, series, frames, record, opt.out);
+      if (stop_signal && !clock.done(sim.time())) {
         const int sig = stop_signal;
-        write_run_checkpoint();
-        if (tty && !opt.quiet) std::cout << "\n";
+        write_run_checkpoint(sim, c, series, frames, record, opt.out);
+        progress.close_line();
         std::ostringstream m;
         m << (sig == SIGTERM ? "SIGTERM" : "SIGINT") << " at t = " << sim.time() << " (step " << sim.step_index()
           << "): checkpoint written; continue with --restart";
         std::cerr << "interrupted: " << m.str() << "\n";
-        finish("interrupted", m.str());
+        record.finish(sim, "interrupted", m.str());
         return exit_interrupted;
       }
-      const auto now = std::chrono::steady_clock::now();
-      const double since = std::chrono::duration<double>(now - last_print).count();
-      if (!opt.quiet && (tty ? since > 0.2 : since > 10.0)) {
-        const double wall = std::chrono::duration<double>(now - wall_start).count();
-        const double rate = sim.step_index() / wall, per_time = wall / std::max(sim.time(), 1e-300);
-        std::ostringstream line;
-        line << std::fixed << std::setprecision(4) << "t = " << sim.time() << " / " << end << "  step "
-             << sim.step_index() << "  " << std::setprecision(1) << rate << " steps/s  left " << std::setprecision(0)
-             << per_time * (end - sim.time()) << " s  pressure its " << last_iterations;
-        if (tty) std::cout << "\r" << line.str() << "\033[K" << std::flush;
-        else std::cout << line.str() << "\n" << std::flush;
-        last_print = now;
-      }
+      progress.show(sim, r, clock.end());
     }
   } catch (const BlowUp& e) {
-    if (tty && !opt.quiet) std::cout << "\n";
+    progress.close_line();
     std::cerr << "error: " << e.what() << "\n";
-    finish("blowup", e.what());
-    return 3;
+    record.finish(sim, "blowup", e.what());
+    return exit_status(ExitCode::blow_up);
   } catch (const WriteError& e) {
-    if (tty && !opt.quiet) std::cout << "\n";
+    progress.close_line();
     try {
-      finish("write_failed", e.what());  // says so if run.json itself can still be written
+      record.finish(sim, "write_failed", e.what());  // says so if run.json itself can still be written
     } catch (const WriteError&) {
     }
     throw;  // exit 1, the file named
   }
-  if (tty && !opt.quiet) std::cout << "\n";
-  probes.close();
-  forces.close();
-  check_stream(probes, probes_file);
-  check_stream(forces, forces_file);
-  finish("completed", "");
+  progress.close_line();
+  series.close();
+  record.finish(sim, "completed", "");
   if (!opt.quiet)
-    std::cout << "done: " << sim.step_index() << " steps to t = " << sim.time() << ", " << frame + 1
+    std::cout << "done: " << sim.step_index() << " steps to t = " << sim.time() << ", " << frames.frame() + 1
               << " frames in " << opt.out.string() << "\n";
-  return 0;
+  return exit_status(ExitCode::done);
 }
 
 }  // namespace

@@ -21,7 +21,7 @@ struct RunOptions {
 
 // Exit status of `mpapic run` when SIGTERM or SIGINT stopped it: checkpoint.h5 written
 // after the step in progress, run.json "interrupted"; `--restart` continues.
-inline constexpr int exit_interrupted = 4;
+inline constexpr int exit_interrupted = 4;  // ExitCode::interrupted (data_formats/exit_code.hpp)
 
 // Exit status: 0 done, 3 blow-up (message on stderr; everything written so far kept),
 // exit_interrupted on SIGTERM/SIGINT. Checkpoints: every time.checkpoint_interval and on
