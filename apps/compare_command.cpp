@@ -28,12 +28,7 @@ void add_compare_command(CLI::App& app) {
     for (auto& t : opt->tests) o.tests.push_back(t);
     o.out = opt->out;
     if (!opt->case_file.empty()) o.case_file = opt->case_file;
-    o.command_line = "mpapic compare --ref " + opt->ref;
-    for (auto& t : opt->tests) o.command_line += " --test " + t;
-    o.command_line += " --out " + opt->out;
-    if (!opt->case_file.empty()) o.command_line += " --case " + opt->case_file;
     o.overrides = opt->overrides;
-    for (auto& s : opt->overrides) o.command_line += " --set " + s;
     o.progress = &std::cerr;
     // Anything compare cannot read is bad input (exit 2), whatever the exception says.
     try {

@@ -53,6 +53,7 @@ std::string cells_text(const std::array<int, 3>& c, int dim, const char* sep) {
 
 int run_converge(const Options& opt) {
   if (opt.levels < 2) throw CaseError("--levels: expected an integer >= 2 (3 for an observed order)");
+  json provenance = provenance_block();
   const Case base = load_case(opt.case_file, opt.overrides);
   const fs::path out = opt.out;
   fs::create_directories(out / "logs");
@@ -113,7 +114,8 @@ int run_converge(const Options& opt) {
   doc["nu_t"] = opt.nu_t;
   doc["refinement_ratio"] = 2;
   doc["reference"] = reference;
-  doc["written"] = utc_timestamp();
+  finish_provenance(provenance);
+  doc["provenance"] = provenance;
   doc["levels"] = levels;
   const bool all = compared.size() == levels.size();
   doc["metrics"] = all ? compare::convergence_table(compared) : json::array();

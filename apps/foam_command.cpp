@@ -17,6 +17,7 @@
 #include "apps/commands.hpp"
 #include "data_formats/case_file.hpp"
 #include "data_formats/file_write.hpp"
+#include "data_formats/provenance.hpp"
 #include "openfoam_cases/foam_case.hpp"
 #include "openfoam_cases/foam_run.hpp"
 #include "mpapic_version.hpp"
@@ -42,17 +43,7 @@ struct Options {
   std::vector<std::string> overrides;
   int np = 0;
   bool quiet = false, no_run = false;
-  std::string command_line;
 };
-
-// The command line as typed (for foam_run.json), from /proc: CLI11 does not keep argv.
-std::string command_line() {
-  std::ifstream in("/proc/self/cmdline", std::ios::binary);
-  std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), out;
-  for (char ch : all) out += ch == '\0' ? ' ' : ch;
-  while (!out.empty() && out.back() == ' ') out.pop_back();
-  return out;
-}
 
 // --csv-only DIR: forces.csv and probes.csv again from DIR/postProcessing, OpenFOAM not run.
 // The case file and --mesh must be those the case was written with (Allrun passes its
@@ -98,6 +89,7 @@ int rebuild_csv(const Options& opt) {
 }
 
 int run_foam(const Options& opt) {
+  nlohmann::json provenance = provenance_block();
   Case c;
   FoamOptions fo;
   try {
@@ -172,8 +164,6 @@ int run_foam(const Options& opt) {
     report["end_time"] = c.time.end;
     report["output_interval"] = c.time.output_interval;
     report["max_courant"] = c.openfoam.max_courant;
-    report["mpapic_version"] = std::string(mpapic::version) + " (" + mpapic::git_revision + ")";
-    report["command_line"] = opt.command_line;
     report["ran"] = !opt.no_run;
     if (!opt.no_run) {
       for (auto& st : fc.solve_steps) step(st);
@@ -182,6 +172,8 @@ int run_foam(const Options& opt) {
       if (!c.probes.empty()) say("  probes.csv: " + std::to_string(p) + " rows\n");
     }
     report["wall_seconds"] = wall;
+    finish_provenance(provenance);
+    report["provenance"] = provenance;
     write_text_file(dir / "foam_run.json", report.dump(2) + "\n");  // through a temporary, checked
     say(opt.no_run ? "  written (mesh and fields; --no-run: solver not started). Run it with " + (dir / "Allrun").string() + "\n"
                    : "  results in " + dir.string() + " (VTK/, forces.csv, probes.csv, foam_run.json)\n");
@@ -219,7 +211,6 @@ void add_foam_command(CLI::App& app) {
   returns_code(cmd, [opt, out, csv] {
     if (csv->count() > 0) return rebuild_csv(*opt);
     if (out->count() == 0) throw CLI::RequiredError("--out (or --csv-only DIR)");
-    opt->command_line = command_line();
     return run_foam(*opt);
   });
 }

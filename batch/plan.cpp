@@ -210,10 +210,7 @@ PairRecord::PairRecord(const PairPlan& plan) : file_(plan.run / "pair.json") {
   doc["case"] = fs::absolute(plan.case_file).lexically_normal().string();
   doc["case_name"] = plan.base.name;
   doc["overrides"] = plan.batch_sets;
-  std::string cmd;
-  for (const auto& a : plan.command) cmd += (cmd.empty() ? "" : " ") + a;
-  doc["command"] = cmd;
-  doc["started"] = utc_timestamp();
+  doc["provenance"] = provenance_block();
   doc["steps"] = nlohmann::json::array();
   doc["runs"] = nlohmann::json::array();
   for (const auto& r : plan.runs)
@@ -237,7 +234,7 @@ nlohmann::json& PairRecord::step(const std::string& name) {
 
 void PairRecord::finish(const std::vector<std::string>& failed) {
   doc["failed"] = failed;
-  doc["finished"] = utc_timestamp();
+  finish_provenance(doc["provenance"]);
   save();
 }
 

@@ -85,6 +85,11 @@ void prepare_run_folder(const PairPlan& plan);
 void record_foam_key(const PairPlan& plan);
 
 // RUN/pair.json, rewritten whole (through a temporary) after every change.
+// Whether a pair.json's batch has ended (PairRecord::finish stamps its provenance).
+inline bool pair_finished(const nlohmann::json& pair) {
+  return pair.contains("provenance") && pair["provenance"].contains("finished");
+}
+
 class PairRecord {
  public:
   explicit PairRecord(const PairPlan& plan);

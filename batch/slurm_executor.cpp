@@ -213,7 +213,7 @@ int run_slurm(const PairPlan& plan, const SlurmOptions& o) {
   }
   // The finish job did not run when the reference failed (afterok): finish here.
   const json done = json::parse(read_text(run / "pair.json"), nullptr, false);
-  if (done.is_discarded() || !done.contains("finished")) return finish_slurm(run);
+  if (done.is_discarded() || !pair_finished(done)) return finish_slurm(run);
   return slurm_status(run);
 }
 
@@ -280,7 +280,7 @@ int slurm_status(const fs::path& run) {
   const auto q = queued(job_ids(jobs));
   const json p = json::parse(read_text(run / "pair.json"), nullptr, false);
   if (p.is_discarded()) throw CaseError((run / "pair.json").string() + ": not JSON");
-  const bool finished = p.contains("finished");
+  const bool finished = pair_finished(p);
   std::cout << "[pair] " << run.string() << ": " << (finished ? "finished" : q.empty() ? "ended without its finish job" : "in Slurm") << "\n";
   for (const auto& [id, state] : q) std::cout << "  job " << id << " " << state << "\n";
   for (const auto& s : p["steps"]) {

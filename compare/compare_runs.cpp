@@ -625,6 +625,7 @@ void write_outputs(const json& doc, const Inputs& in, const Timeline& tl, const 
 }  // namespace
 
 void run_compare(const CompareOptions& opt) {
+  json provenance = provenance_block();
   Inputs in = open_inputs(opt);
   std::vector<std::vector<double>> run_times;
   for (auto& r : in.runs) run_times.push_back(r->times);
@@ -639,8 +640,7 @@ void run_compare(const CompareOptions& opt) {
   doc["schema"] = metrics_schema;
   doc["schema_version"] = metrics_schema_version;
   doc["case"] = {{"name", cs.name}, {"file", in.case_source}, {"dim", cs.domain.dim}};
-  doc["provenance"] = {{"version", mpapic::version}, {"git_revision", mpapic::git_revision}, {"time", utc_timestamp()},
-                       {"host", host_name()}, {"command", opt.command_line}};
+  doc["provenance"] = provenance;
   json size = json::array();
   for (int a = 0; a < 3; ++a) size.push_back(a < grid.dim ? grid.length(a) : 0.0);
   doc["grid"] = {{"dim", grid.dim}, {"cells", grid.n}, {"origin", grid.origin}, {"spacing", grid.h}, {"size", size},
@@ -678,6 +678,7 @@ void run_compare(const CompareOptions& opt) {
   doc["benchmark_checks"] = benchmark_checks(cs, doc, labels);
   doc["images"] = write_images(in, tl, ms, opt.out);
   doc["metrics"] = flat.map;
+  finish_provenance(doc["provenance"]);
 
   write_outputs(doc, in, tl, ms, std::move(spectrum_rows), opt.pdf_bins, opt.out);
   if (opt.progress)

@@ -23,7 +23,6 @@ struct CompareOptions {
   std::filesystem::path out;
   std::optional<std::filesystem::path> case_file;  // else the case recorded in a run.json
   std::vector<std::string> overrides;              // --set key=value on the case file
-  std::string command_line;                        // for provenance
   std::ostream* progress = nullptr;                // one line per frame
   int pdf_bins = 81;
   int vortex_min_area = 4;

@@ -4,7 +4,12 @@
 
 #include <ctime>
 #include <fstream>
+#include <iterator>
 #include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "mpapic_version.hpp"
 
 namespace mpapic {
 
@@ -35,5 +40,42 @@ inline std::string cpu_model() {
     }
   return "unknown";
 }
+
+// This process's command line from /proc/self/cmdline, its words joined by spaces (a word
+// with a space or a quote in it single-quoted), "" where there is none.
+inline std::string process_command_line() {
+  std::ifstream in("/proc/self/cmdline", std::ios::binary);
+  const std::string raw((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string line, word;
+  auto flush = [&] {
+    const bool quote = word.find_first_of(" '\"\t$") != std::string::npos;
+    if (!line.empty()) line.push_back(' ');
+    if (quote) line.push_back('\'');
+    line.append(word);
+    if (quote) line.push_back('\'');
+    word.clear();
+  };
+  for (char ch : raw) {
+    if (ch == '\0') flush();
+    else word += ch;
+  }
+  if (!word.empty()) flush();
+  return line;
+}
+
+// The one provenance block of every record mpapic writes (run.json, foam_run.json,
+// metrics.json, pair.json, convergence.json: the "provenance" key of each, the same keys in
+// the same spellings): version, git revision, build flags, host, CPU model, the command and
+// its start. finish_provenance adds the end. Keys: data_formats/metrics.md "provenance".
+inline nlohmann::json provenance_block() {
+  return {{"version", mpapic::version},
+          {"git_revision", mpapic::git_revision},
+          {"build_flags", std::string(mpapic::build_compiler) + ", " + mpapic::build_flags},
+          {"host", host_name()},
+          {"cpu_model", cpu_model()},
+          {"command", process_command_line()},
+          {"started", utc_timestamp()}};
+}
+inline void finish_provenance(nlohmann::json& block) { block["finished"] = utc_timestamp(); }
 
 }  // namespace mpapic

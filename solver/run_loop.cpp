@@ -52,12 +52,6 @@ double at_cell_centre(const GridShape<Dim>& g, const StaggeredField<Dim>& f, con
   return s / corners;
 }
 
-std::string iso_time(std::time_t t) {
-  char buf[64];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
-}
-
 std::string frame_name(int k) {
   std::ostringstream s;
   s << "fields_" << std::setw(5) << std::setfill('0') << k << ".vti";
@@ -282,14 +276,9 @@ class RunRecord {
     doc_["case"] = c.name;
     doc_["case_toml"] = c.resolved_toml;
     doc_["overrides"] = c.overrides;
-    doc_["version"] = mpapic::version;
-    doc_["git_revision"] = mpapic::git_revision;
-    doc_["host"] = host_name();
-    doc_["build_flags"] = std::string(mpapic::build_compiler) + ", " + mpapic::build_flags;
-    doc_["cpu_model"] = cpu_model();
+    doc_["provenance"] = provenance_block();
     doc_["threads"] = omp_get_max_threads();
     for (const char* var : {"OMP_WAIT_POLICY", "GOMP_SPINCOUNT"}) doc_[var] = std::getenv(var) ? std::getenv(var) : "";
-    doc_["start_time"] = iso_time(std::time(nullptr));
     doc_["dimension"] = Dim;
     doc_["cells"] = std::vector<int>(c.domain.cells.begin(), c.domain.cells.begin() + Dim);
     doc_["h"] = c.domain.h();
@@ -301,7 +290,8 @@ class RunRecord {
   void restore(const Checkpoint& cp, const Simulation<Dim>& sim, const std::filesystem::path& file) {
     const json before = json::parse(cp.attributes.at("run/json"), nullptr, false);
     if (before.is_discarded() || !before.is_object()) throw PathError(file.string() + ": run/json is not a JSON object");
-    const json restarted = {{"start_time", doc_["start_time"]}, {"host", doc_["host"]}, {"threads", doc_["threads"]},
+    // The first run's provenance stays; each restart's process is listed with its own.
+    const json restarted = {{"provenance", doc_["provenance"]}, {"threads", doc_["threads"]},
                             {"from_time", sim.time()}, {"from_step", sim.step_index()}};
     doc_ = before;
     doc_["status"] = "running";
@@ -348,6 +338,7 @@ class RunRecord {
 
   void finish(const Simulation<Dim>& sim, const std::string& status, const std::string& message) {
     doc_["status"] = status;
+    finish_provenance(doc_["provenance"]);
     if (!message.empty()) doc_["message"] = message;
     doc_["steps"] = sim.step_index();
     doc_["end_time"] = sim.time();

@@ -1031,8 +1031,9 @@ def provenance_section(d, script_args):
     body += "<h3>compare</h3>" + table(["key", "value"], [[html.escape(k), html.escape(str(v))] for k, v in prov.items()], "kv")
     if d.pair:
         p = d.pair
-        body += "<h3>pair batch</h3>" + table(["key", "value"], [[html.escape(k), html.escape(str(p.get(k, "")))] for k in
-                                                                 ("command", "case", "overrides", "started", "finished")], "kv")
+        pair_rows = [[k, p.get(k, "")] for k in ("case", "overrides")] + list((p.get("provenance") or {}).items())
+        body += "<h3>pair batch</h3>" + table(["key", "value"], [[html.escape(k), html.escape(str(v))] for k, v in pair_rows],
+                                              "kv")
         rows = []
         for s in p.get("steps", []):
             if s.get("name") == "report" and s.get("status") == "running":
@@ -1253,7 +1254,9 @@ def write_convergence_report(study_dir, script_args):
                       "log₂(d(2h)/d(h)) between successive levels.")
             + section("Observed order, Richardson estimate, GCI", metrics_html, "metrics", intro)
             + section("Provenance", table(["key", "value"], [[k, html.escape(str(c.get(k)))] for k in
-                                                              ("case", "case_file", "overrides", "nu_t", "written")]
+                                                              ("case", "case_file", "overrides", "nu_t")]
+                                          + [[html.escape(k), html.escape(str(v))]
+                                             for k, v in (c.get("provenance") or {}).items()]
                                           + [["report by", html.escape(" ".join(script_args))]], "kv"), "provenance"))
     nav = " ".join(f'<a href="#{a}">{t}</a>' for a, t in [("levels", "levels"), ("distance", "distance"),
                                                            ("metrics", "orders"), ("provenance", "provenance")])

@@ -26,6 +26,25 @@ assert m and m[0]["behaviour"] == "too few levels", m
 print("convergence.json ok")
 P
 grep -q "Distance from OpenFOAM per level" "$dir/study/report/index.html" || fail "no convergence report"
+# Every record a study writes carries one provenance block: the same keys, spelt the same,
+# naming this build (run.json, foam_run.json, metrics.json, pair.json, convergence.json).
+"$py" - "$dir/study" "$("$mpapic" --version)" <<'P' || exit 1
+import glob, json, os, sys
+study, version = sys.argv[1], sys.argv[2]
+level = sorted(glob.glob(os.path.join(study, "level0_*")))[0]
+files = [os.path.join(level, "apic_nut0", "run.json"), os.path.join(level, "openfoam", "foam_run.json"),
+         os.path.join(level, "compare", "metrics.json"), os.path.join(level, "pair.json"),
+         os.path.join(study, "convergence.json")]
+keys = {"version", "git_revision", "build_flags", "host", "cpu_model", "command", "started", "finished"}
+for f in files:
+    p = json.load(open(f)).get("provenance")
+    assert isinstance(p, dict), f"{f}: no provenance block"
+    assert set(p) == keys, f"{f}: provenance keys {sorted(p)}, expected {sorted(keys)}"
+    assert version == f"{p['version']} ({p['git_revision']})", (f, p, version)
+    assert p["started"] <= p["finished"], (f, p)
+    assert p["command"].split()[1] in ("run", "foam", "compare", "pair", "converge"), (f, p["command"])
+print("provenance ok in", len(files), "records")
+P
 "$mpapic" converge "$src/tests/integration/pair_ci/vortex_sheet_2d_ci.toml" --levels 1 --out "$dir/bad" >/dev/null 2>&1; code=$?
 [ $code -eq 2 ] || fail "--levels 1: exit $code"
 echo "ok"

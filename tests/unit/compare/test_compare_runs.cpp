@@ -159,7 +159,6 @@ TEST(CompareRuns, TaylorGreenPairAgainstKnownAnswers) {
   o.reference = root / "openfoam";
   o.tests = {root / "apic_nut0.05"};
   o.out = root / "compare";
-  o.command_line = "test";
   compare::run_compare(o);  // the case comes from the test run's run.json
 
   auto doc = read_metrics_json(root / "compare" / "metrics.json");
