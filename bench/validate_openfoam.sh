@@ -26,7 +26,7 @@ for np in $NPS; do
   python3 - "$run/openfoam" <<'PY' || status=1
 import csv, json, math, sys
 d = sys.argv[1]
-rows = list(csv.DictReader(open(d + "/forces.csv")))
+rows = list(csv.DictReader(l for l in open(d + "/forces.csv") if not l.startswith("#")))
 run = json.load(open(d + "/foam_run.json"))
 t = [float(r["time"]) for r in rows]; cd = [float(r["cylinder_cd"]) for r in rows]; cl = [float(r["cylinder_cl"]) for r in rows]
 last = [i for i in range(len(t)) if t[i] >= 5.0]   # the wake is periodic well before t = 5

@@ -1,4 +1,5 @@
 #include "data_formats/case_file.hpp"
+#include "data_formats/case_geometry.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -552,9 +553,12 @@ void read_obstacles(TableReader& root, Case& c) {
     for (double& x : o.axis) x /= len;
     o.angular_velocity = r.number("angular_velocity", 0.0);
     o.reference_length = o.shape == ObstacleShape::box ? o.size[1] : 2 * o.radius;
+    // The flow's own speed scale, so that a changed inflow.max_velocity keeps c_D right.
+    o.reference_velocity = c.inflow.given ? inflow_mean_speed(c) : 1.0;
     if (const toml::table* ref = r.table("reference")) {
       TableReader rr(*ref, prefix + ".reference", root.file());
-      o.reference_velocity = rr.positive("velocity", 1.0);
+      o.reference_velocity_given = rr.has("velocity");
+      o.reference_velocity = rr.positive("velocity", o.reference_velocity);
       o.reference_length = rr.positive("length", o.reference_length);
       rr.finish();
     }

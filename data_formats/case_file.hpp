@@ -196,7 +196,10 @@ struct ObstacleSpec {
   Vec3d size{0, 0, 0};       // box edge lengths
   Vec3d axis{0, 0, 1};       // cylinder axis and rotation axis (3D); z in 2D
   double angular_velocity = 0.0;  // rad/s about axis
-  double reference_velocity = 1.0;  // for c_D = 2 F / (rho U^2 L [* span])
+  // for c_D = 2 F / (rho U^2 L [* span]); default: the inflow's mean speed
+  // (inflow_mean_speed), 1 without an inflow side
+  double reference_velocity = 1.0;
+  bool reference_velocity_given = false;  // obstacle.reference.velocity was in the case
   double reference_length = 0.2;
 };
 

@@ -131,6 +131,12 @@ bool fluid_cell(const Case& c, const std::array<int, 3>& cell) {
   return solid_distance(c, cell_center(c.domain, cell)) > 0;
 }
 
+double inflow_mean_speed(const Case& c) {
+  if (c.inflow.profile != InflowProfile::parabolic) return c.inflow.max_velocity;
+  const int transverse = c.domain.dim - 1;
+  return c.inflow.max_velocity * std::pow(2.0, transverse) / std::pow(3.0, transverse);
+}
+
 Vec3d inflow_velocity(const Case& c, int side, const Vec3d& x) {
   const auto& d = c.domain;
   const int axis = side / 2;

@@ -29,5 +29,9 @@ bool fluid_cell(const Case& c, const std::array<int, 3>& cell);
 
 // Inflow velocity at x on side `side` (index into side_names), pointing into the domain.
 Vec3d inflow_velocity(const Case& c, int side, const Vec3d& x);
+// The mean of inflow_velocity's speed over the inflow side: inflow.max_velocity, times
+// (2/3)^(dim-1) for the parabolic profile (4 s (1 - s) averages 2/3 over each transverse
+// axis). The default reference velocity of the force coefficients.
+double inflow_mean_speed(const Case& c);
 
 }  // namespace mpapic

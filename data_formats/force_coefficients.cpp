@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <numbers>
+#include <sstream>
+
+#include "data_formats/time_series_csv.hpp"
 
 namespace mpapic {
 
@@ -28,6 +31,16 @@ double reference_area(const Case& c, const ObstacleSpec& o) {
 ForceCoefficients force_coefficients(const Case& c, const ObstacleSpec& o, const Vec3d& force) {
   const double q = 0.5 * c.fluid.density * o.reference_velocity * o.reference_velocity * reference_area(c, o);
   return {force[0] / q, force[1] / q};
+}
+
+std::string forces_csv_head(const Case& c, const std::vector<std::string>& columns) {
+  std::ostringstream s;
+  s.precision(12);
+  for (const auto& o : c.obstacles)
+    s << "# " << o.name << ": c_D, c_L = 2 F / (rho U^2 A) with U = " << o.reference_velocity << " ("
+      << (o.reference_velocity_given ? "obstacle.reference.velocity" : c.inflow.given ? "the inflow's mean" : "default")
+      << "), L = " << o.reference_length << ", A = " << reference_area(c, o) << ", rho = " << c.fluid.density << "\n";
+  return s.str() + csv_header_line(columns);
 }
 
 void append_force_values(std::vector<double>& row, const Case& c, const ObstacleSpec& o, const Vec3d& force) {

@@ -21,6 +21,11 @@ struct ForceCoefficients {
 // `force` on the obstacle: per unit depth in 2D, the whole force in 3D (density included).
 ForceCoefficients force_coefficients(const Case& c, const ObstacleSpec& o, const Vec3d& force);
 
+// forces.csv's first lines: one '#' line per obstacle stating the scale of its c_D and c_L
+// (U, L, A, rho and where U came from), then the header line of `columns` (which the
+// readers find their columns in by name; '#' lines are comments to them).
+std::string forces_csv_head(const Case& c, const std::vector<std::string>& columns);
+
 // The forces.csv values of one obstacle, in the order of forces_csv_columns
 // (time_series_csv.hpp): f_x, f_y[, f_z], c_D, c_L.
 void append_force_values(std::vector<double>& row, const Case& c, const ObstacleSpec& o, const Vec3d& force);

@@ -336,7 +336,7 @@ std::size_t write_forces_csv(const Case& c, const FoamCase& fc) {
       append_force_values(row, c, ob, {r[total] / depth, r[total + 1] / depth, r[total + 2] / depth});
     }
   }
-  std::string text = csv_header_line(forces_csv_columns(c));
+  std::string text = forces_csv_head(c, forces_csv_columns(c));
   std::size_t n = 0;
   const std::size_t width = c.obstacles.size() * (dim + 2);
   for (auto& [time, row] : rows) {

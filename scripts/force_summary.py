@@ -202,7 +202,8 @@ class Series:
     """One forces.csv over the window: the raw and filtered coefficients and the lift PSD."""
 
     def __init__(self, label, path, a):
-        rows = list(csv.DictReader(open(path)))
+        # '#' lines state the coefficients' scale (forces.csv's head); the header follows them.
+        rows = list(csv.DictReader(line for line in open(path) if not line.startswith("#")))
         if not rows:
             raise SystemExit("%s: no rows" % path)
         t = np.array([float(r["time"]) for r in rows])

@@ -214,7 +214,7 @@ class SeriesFiles {
       probes_ << csv_header_line(probes_csv_columns(c, true));
       std::vector<std::string> force_columns = forces_csv_columns(c);
       for (auto& col : apic_force_columns(c)) force_columns.push_back(std::move(col));
-      forces_ << csv_header_line(force_columns);
+      forces_ << forces_csv_head(c, force_columns);
     }
     flush();
   }

@@ -33,12 +33,14 @@ done
 check_csv() {
   local file=$1 header=$2
   [ -f "$file" ] || fail "no $file"
-  [ "$(head -1 "$file")" = "$header" ] || fail "$file header is '$(head -1 "$file")', expected '$header'"
+  # '#' lines first (forces.csv states its coefficients' scale), then the header.
+  [ "$(grep -v '^#' "$file" | head -1)" = "$header" ] || fail "$file header is '$(grep -v '^#' "$file" | head -1)', expected '$header'"
   awk -F, -v n="$(echo "$header" | awk -F, '{print NF}')" '
-    NR == 1 { next }
+    /^#/ { next }
+    !seen { seen = 1; next }
     { if (NF != n) { print "row " NR " has " NF " columns"; bad = 1; exit 1 }
       for (i = 1; i <= NF; i++) if ($i !~ /^-?[0-9.]+([eE][-+]?[0-9]+)?$/) { print "row " NR ": not a number: " $i; bad = 1; exit 1 }
-      if (NR > 2 && $1 <= prev) { print "time not increasing at row " NR; bad = 1; exit 1 }
+      if (rows > 0 && $1 <= prev) { print "time not increasing at row " NR; bad = 1; exit 1 }
       prev = $1; rows++ }
     END { if (!bad && rows < 2) { print "fewer than 2 rows"; exit 1 } }' "$file" || fail "$file does not parse"
 }

@@ -185,3 +185,43 @@ size = [0.4, 0.5, 0.6]
 
 }  // namespace
 }  // namespace mpapic::openfoam
+
+namespace mpapic::openfoam {
+namespace {
+
+// Without obstacle.reference.velocity the coefficients are scaled by the inflow's mean
+// speed, so a user who doubles inflow.max_velocity keeps c_D = 2 F / (rho U_mean^2 A): the
+// same force then gives a quarter of the coefficient. With U fixed at 1 (the old default)
+// c_D would not change and this fails. The shipped channels' means are the Schaefer-Turek
+// ones: 2/3 of 1.5 = 1 in 2D, 4/9 of 0.45 = 0.2 in 3D-1Z. forces.csv states the scale.
+TEST(ForceCoefficients, TheDefaultScaleIsTheInflowsMean) {
+  const fs::path cases = fs::path(MPAPIC_SOURCE_DIR) / "cases";
+  const Case c2 = load_case(cases / "channel_2d.toml");
+  const Case c3 = load_case(cases / "channel_3d.toml");
+  EXPECT_FALSE(c2.obstacles[0].reference_velocity_given);
+  EXPECT_NEAR(c2.obstacles[0].reference_velocity, 1.0, 1e-15);
+  EXPECT_NEAR(c3.obstacles[0].reference_velocity, 0.2, 1e-15);
+  const Case fast = load_case(cases / "channel_2d.toml", {"inflow.max_velocity=3.0"});
+  EXPECT_NEAR(fast.obstacles[0].reference_velocity, 2.0, 1e-15);
+  const Vec3d force{0.5, 0.1, 0};
+  const double cd = force_coefficients(c2, c2.obstacles[0], force).drag;
+  const double cd_fast = force_coefficients(fast, fast.obstacles[0], force).drag;
+  EXPECT_NEAR(cd_fast / cd, 0.25, 1e-14);
+  const Case uniform = load_case(cases / "channel_2d.toml", {"inflow.profile=\"uniform\""});
+  EXPECT_NEAR(uniform.obstacles[0].reference_velocity, 1.5, 1e-15);
+  // A given velocity is kept whatever the inflow.
+  const Case fixed = load_case(cases / "channel_2d.toml", {"obstacle.0.reference.velocity=0.7", "inflow.max_velocity=3.0"});
+  EXPECT_TRUE(fixed.obstacles[0].reference_velocity_given);
+  EXPECT_EQ(fixed.obstacles[0].reference_velocity, 0.7);
+  // No inflow: 1.
+  const Case sheet = load_case(cases / "vortex_sheet_2d.toml", {"obstacle.0.reference={ length = 0.2 }"});
+  EXPECT_EQ(sheet.obstacles[0].reference_velocity, 1.0);
+  const std::string head = forces_csv_head(fast, forces_csv_columns(fast));
+  EXPECT_NE(head.find("# cylinder: c_D, c_L = 2 F / (rho U^2 A) with U = 2 (the inflow's mean), L = 0.1, A = 0.1"),
+            std::string::npos)
+      << head;
+  EXPECT_NE(head.find("\ntime,cylinder_fx"), std::string::npos) << head;
+}
+
+}  // namespace
+}  // namespace mpapic::openfoam
