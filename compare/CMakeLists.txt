@@ -9,6 +9,7 @@ add_library(mpapic_compare
   time_average.cpp
   frame_measures.cpp
   energy_budget.cpp
+  restriction.cpp
   run_inputs.cpp
   convergence.cpp
   compare_runs.cpp

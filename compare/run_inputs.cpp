@@ -8,6 +8,7 @@
 #include <vtkUnstructuredGrid.h>
 
 #include "compare/resample.hpp"
+#include "compare/restriction.hpp"
 #include "data_formats/foam_vtk.hpp"
 #include "data_formats/grid_frame.hpp"
 #include "data_formats/json_file.hpp"
@@ -33,7 +34,8 @@ const SampledFrame& RunSeries::cached(std::size_t i) {
 
 namespace {
 
-// The APIC solver's output: fields.pvd + fields_NNNNN.vti on the case grid itself.
+// The APIC solver's output: fields.pvd + fields_NNNNN.vti on the case grid, or on a grid refined
+// by an integer ratio per axis and restricted onto it by cell averages (restriction.hpp).
 class GridSeries : public RunSeries {
  public:
   GridSeries(const fs::path& d, const SampleGrid& g) : grid_(g) {
@@ -47,11 +49,7 @@ class GridSeries : public RunSeries {
   SampledFrame load(std::size_t i) override {
     const fs::path f = pvd_.parent_path() / entries_[i].file;
     GridFrame gf = reading(f, [&] { return read_vti(f); });
-    for (int a = 0; a < 3; ++a)
-      if (gf.cells[a] != grid_.n[a] || std::abs(gf.origin[a] - grid_.origin[a]) > 1e-6 * grid_.h ||
-          (a < grid_.dim && std::abs(gf.spacing[a] - grid_.h) > 1e-9 * grid_.h))
-        throw InputError(f.string() + ": grid (" + std::to_string(gf.cells[0]) + " x " + std::to_string(gf.cells[1]) + " x " +
-                         std::to_string(gf.cells[2]) + " points) does not match the case grid's cell centres");
+    const std::array<int, 3> ratio = refinement_ratio(gf, grid_, f);  // all 1: the case grid itself
     const FieldArray* v = gf.find("velocity");
     if (!v || v->components != 3) throw InputError(f.string() + ": no 3-component point array 'velocity'");
     if (v->values.size() != 3 * gf.point_count()) throw InputError(f.string() + ": 'velocity' has the wrong length");
@@ -72,6 +70,7 @@ class GridSeries : public RunSeries {
     for (std::size_t p = 0; p < gf.point_count(); ++p)
       for (int c = 0; c < 3; ++c)
         if (!std::isfinite(s.velocity[3 * p + c])) s.valid[p] = 0;
+    if (ratio != std::array<int, 3>{1, 1, 1}) return restrict_to_grid(s, gf.cells, ratio, grid_);
     return s;
   }
 
