@@ -873,15 +873,34 @@ def benchmark_section(d):
     return section("Benchmark", body, "benchmark")
 
 
+def resolved_fraction(x):
+    """2 nu Z / (-dE/dt) per frame of a DISSIPATION object, and at the -dE/dt peak (2 nu Z
+    interpolated linearly to the peak time); None where -dE/dt is not positive."""
+    t, eps, eps_z = x.get("time") or [], x.get("dissipation") or [], x.get("enstrophy_dissipation") or []
+    series = [(a, z / e) for a, e, z in zip(t, eps, eps_z)
+              if e is not None and z is not None and math.isfinite(e) and math.isfinite(z) and e > 0]
+    p = x.get("peak")
+    at_peak = None
+    if isinstance(p, dict) and p.get("time") is not None and p.get("value") and len(t) >= 2:
+        tp = p["time"]
+        for i in range(len(t) - 1):
+            if t[i] <= tp <= t[i + 1] and None not in (eps_z[i], eps_z[i + 1]):
+                s = (tp - t[i]) / (t[i + 1] - t[i]) if t[i + 1] > t[i] else 0.0
+                at_peak = ((1 - s) * eps_z[i] + s * eps_z[i + 1]) / p["value"]
+                break
+    return series, at_peak
+
+
 def dissipation_section(d, figs, cols):
     """The decay of the 3D Taylor-Green vortex (metrics.md DISSIPATION, compare/benchmarks.md):
-    -dE/dt and 2 nu Z of every run over time against the DNS, and their peaks and errors.
-    None when no run has it (any other initial field)."""
+    -dE/dt and 2 nu Z of every run (the reference solver's too) over time against the DNS,
+    the resolved fraction 2 nu Z / (-dE/dt), and their peaks and errors. None when no run
+    has it (any other initial field)."""
     runs = [(r.get("label", "?"), r.get("dissipation")) for r in d.runs if isinstance(r.get("dissipation"), dict)]
     if not runs:
         return None
     dns = next((x["reference"] for _, x in runs if isinstance(x.get("reference"), dict)), None)
-    fig, (ax_e, ax_k) = plt.subplots(1, 2, figsize=(12, 4.2))
+    fig, (ax_e, ax_r, ax_k) = plt.subplots(1, 3, figsize=(16, 4.4))
     if dns and isinstance(dns.get("curve"), dict):
         # The DNS over the runs' time range (and a tenth more), so a short run is not a speck.
         end = 1.1 * max((max(x["time"]) for _, x in runs if x.get("time")), default=float("inf"))
@@ -891,35 +910,50 @@ def dissipation_section(d, figs, cols):
                   label="DNS 512³ (−dE/dt)")
         ax_k.plot([c["time"][i] for i in keep], [c["kinetic_energy"][i] for i in keep], color="0.55", lw=4, alpha=0.6,
                   label="DNS 512³")
+        # The DNS resolves its dissipation: 2 nu Z = -dE/dt (to 1e-4).
+        ax_r.axhline(1.0, color="0.55", lw=4, alpha=0.6, label="DNS 512³ (resolved)")
+    fractions = {}
     for lab, x in runs:
         col = cols.get(lab, "tab:blue")
         ax_e.plot(x["time"], x["dissipation"], color=col, lw=1.6, label=f"{lab}: −dE/dt")
         ax_e.plot(x["time"], x["enstrophy_dissipation"], color=col, lw=1.2, ls="--", label=f"{lab}: 2ν⟨Z⟩")
         ax_k.plot(x["time"], x["kinetic_energy"], color=col, lw=1.6, label=lab)
+        series, at_peak = resolved_fraction(x)
+        fractions[lab] = at_peak
+        ax_r.plot([a for a, _ in series], [f for _, f in series], color=col, lw=1.6, label=lab)
+        p = x.get("peak")
+        if at_peak is not None:
+            ax_r.plot([p["time"]], [at_peak], "o", color=col, ms=5)
     ax_e.set_title("dissipation: −dE/dt (solid) and 2ν⟨Z⟩ (dashed)")
     ax_e.set_ylabel("ε (per unit mass)")
+    ax_r.set_title("resolved fraction 2ν⟨Z⟩ / (−dE/dt) (dot: at the −dE/dt peak)")
+    ax_r.set_ylabel("2ν⟨Z⟩ / (−dE/dt)")
+    # Early frames, where -dE/dt is tiny, can put the ratio far off: show 0..1.5.
+    ax_r.set_ylim(0, 1.5)
     ax_k.set_title("kinetic energy E = ½⟨|u|²⟩")
     ax_k.set_ylabel("E (per unit mass)")
-    for ax in (ax_e, ax_k):
+    for ax in (ax_e, ax_r, ax_k):
         ax.set_xlabel("t")
         ax.grid(True, alpha=0.25)
         ax.legend(fontsize=7)
     fig.tight_layout()
-    img = figs.save(fig, "dissipation.png", "dissipation rate and kinetic energy of every run against the DNS")
+    img = figs.save(fig, "dissipation.png",
+                    "dissipation rate, its resolved fraction and the kinetic energy of every run against the DNS")
 
     def peak(p):
         return f"{fmt(p.get('value'))} at t = {fmt(p.get('time'), 3)}" if isinstance(p, dict) else "–"
 
     rows = []
     if dns:
-        rows.append(["DNS (van Rees et al. 2011)", peak(dns.get("peak")), peak(dns.get("peak")), "1", "0", "–", "–", "–"])
+        rows.append(["DNS (van Rees et al. 2011)", peak(dns.get("peak")), peak(dns.get("peak")), "1", "1", "0", "–", "–",
+                     "–"])
     for lab, x in runs:
         r = x.get("reference") if isinstance(x.get("reference"), dict) else {}
-        rows.append([html.escape(lab), peak(x.get("peak")), peak(x.get("enstrophy_peak")), fmt(r.get("peak_ratio")),
-                     fmt(r.get("peak_time_shift"), 3), fmt(r.get("dissipation_error_l2")),
+        rows.append([html.escape(lab), peak(x.get("peak")), peak(x.get("enstrophy_peak")), fmt(fractions.get(lab), 3),
+                     fmt(r.get("peak_ratio")), fmt(r.get("peak_time_shift"), 3), fmt(r.get("dissipation_error_l2")),
                      fmt(r.get("enstrophy_dissipation_error_l2")), fmt(r.get("kinetic_energy_error_l2"))])
-    body = img + table(["run", "peak −dE/dt", "peak 2ν⟨Z⟩", "peak / DNS", "peak t − DNS", "L2 error −dE/dt",
-                        "L2 error 2ν⟨Z⟩", "L2 error E"], rows, "num")
+    body = img + table(["run", "peak −dE/dt", "peak 2ν⟨Z⟩", "2ν⟨Z⟩ / −dE/dt at its peak", "peak / DNS",
+                        "peak t − DNS", "L2 error −dE/dt", "L2 error 2ν⟨Z⟩", "L2 error E"], rows, "num")
     notes = sorted({x.get("reference_note") for _, x in runs if x.get("reference_note")})
     if notes:
         body += "<p>No DNS comparison: " + html.escape("; ".join(notes)) + ".</p>"
@@ -927,7 +961,9 @@ def dissipation_section(d, figs, cols):
     intro = ("−dE/dt from each run's kinetic-energy history (second-order differences between frames) is all the "
              "energy the run removes, the scheme's included; 2ν⟨Z⟩ from its enstrophy is the resolved viscous part. "
              "They agree in a resolved run (in the DNS to 1e-4); where 2ν⟨Z⟩ falls below −dE/dt the grid cannot hold the "
-             "small scales and the numerical dissipation takes the rest. L2 errors are relative, over the frames inside "
+             "small scales and the numerical dissipation takes the rest: the middle panel and the table's fourth "
+             "column give that resolved fraction (at the −dE/dt peak, 2ν⟨Z⟩ interpolated to the peak's time). "
+             "L2 errors are relative, over the frames inside "
              "the DNS's t = 0..20" + (f"; DNS: {src}" if src else "") + " (compare/benchmarks.md).")
     return section("Taylor-Green decay against the DNS", body, "dissipation", intro)
 
