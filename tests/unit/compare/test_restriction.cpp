@@ -63,7 +63,7 @@ void write_grid_run(const fs::path& dir, const SampleGrid& g, const VectorField&
   std::vector<PvdEntry> entries;
   for (std::size_t s = 0; s < times.size(); ++s) {
     GridFrame f;
-    f.dim = 3;
+    f.dim = g.dim;
     f.cells = g.n;
     f.origin = g.origin;
     f.spacing = {g.h, g.h, g.h};
@@ -122,6 +122,23 @@ TEST(Restriction, CellAveragesOfPlaneWavesAreExact) {
     farthest_from_point_sample = std::max(farthest_from_point_sample, std::abs(f.velocity[3 * p] - wave_x.at(x)));
   }
   EXPECT_GT(farthest_from_point_sample, 1e-2);
+}
+
+// A 2D run (one layer of points) refines only in the plane: 2 x 2 blocks, the layer kept.
+TEST(Restriction, TwoDimensionalRunsAreAveragedInThePlane) {
+  const fs::path dir = fresh_dir("mpapic_test_restriction_2d");
+  SampleGrid coarse = grid_of({8, 6, 1}, 0.5, {-1.0, 0.25, 0.0});
+  coarse.dim = 2;
+  coarse.origin[2] = 0.0;
+  SampleGrid fine = grid_of({16, 12, 1}, 0.25, {-1.0, 0.25, 0.0});
+  fine.dim = 2;
+  fine.origin[2] = 0.0;
+  const Wave planar{{1.3, -2.1, 0.0}, 0.3};
+  write_grid_run(dir, fine, [&](const Point& x) { return Point{planar.at(x), 0.0, 0.0}; }, false, no_solid, {0.0});
+  const SampledFrame f = open_run(dir, coarse)->load(0);
+  ASSERT_EQ(f.velocity.size(), 3 * coarse.size());
+  for (std::size_t p = 0; p < coarse.size(); ++p)
+    EXPECT_NEAR(f.velocity[3 * p], planar.block_mean(coarse.point(p), {2, 2, 1}, fine.h), 1e-13) << p;
 }
 
 // Averaging keeps the volume integral of every component (momentum) to round-off and loses
