@@ -270,7 +270,6 @@ TEST(Restriction, CompareMeasuresAFineRunOnTheCaseGrid) {
   o.tests = {root / "fine"};
   o.out = root / "compare";
   o.case_file = root / "case.toml";
-  o.command_line = "test";
   run_compare(o);
   auto m = flat_metrics(read_metrics_json(root / "compare" / "metrics.json"));
   EXPECT_LT(m.at("fine.error_velocity_l2_rel"), 1e-13);
