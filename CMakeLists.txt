@@ -51,8 +51,9 @@ if(MPAPIC_FUZZ)
 endif()
 
 # Libraries depend downward only: apps -> batch -> compare, solver, openfoam_cases ->
-# data_formats; batch's mpapic_process (child processes) sits below openfoam_cases and report.
+# process, data_formats (process: child processes, below everything that starts one).
 add_subdirectory(data_formats)
+add_subdirectory(process)
 add_subdirectory(solver)
 add_subdirectory(openfoam_cases)
 add_subdirectory(compare)

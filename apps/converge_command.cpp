@@ -15,7 +15,7 @@
 #include "apps/commands.hpp"
 #include "compare/convergence.hpp"
 #include "compare/run_inputs.hpp"
-#include "batch/child_process.hpp"
+#include "process/child_process.hpp"
 #include "data_formats/case_file.hpp"
 #include "data_formats/json_file.hpp"
 #include "data_formats/metrics.hpp"

@@ -11,7 +11,7 @@
 #include <memory>
 
 #include "apps/commands.hpp"
-#include "batch/child_process.hpp"
+#include "process/child_process.hpp"
 
 namespace mpapic::apps {
 

@@ -4,7 +4,7 @@
 // side, the OpenMP threads split between them (OMP_NUM_THREADS = threads / jobs each).
 // OpenFOAM (its MPI ranks use the cores), compare and report run alone.
 
-#include "batch/child_process.hpp"
+#include "process/child_process.hpp"
 #include "batch/plan.hpp"
 
 namespace mpapic::batch {

@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "compare/report/pair_plan.hpp"
+#include "batch/pair_plan.hpp"
 #include "data_formats/case_file.hpp"
 
 namespace mpapic::batch {

@@ -10,7 +10,7 @@
 #include <sstream>
 #include <thread>
 
-#include "batch/child_process.hpp"
+#include "process/child_process.hpp"
 #include "data_formats/exit_code.hpp"
 #include "batch/local_executor.hpp"
 #include "data_formats/file_write.hpp"

@@ -1,6 +1,6 @@
 #include "openfoam_cases/foam_run.hpp"
 
-#include "batch/child_process.hpp"
+#include "process/child_process.hpp"
 
 #include <fcntl.h>
 #include <signal.h>

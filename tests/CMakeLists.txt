@@ -18,6 +18,8 @@ mpapic_unit_tests(data_formats mpapic_data_formats ${VTK_LIBRARIES})
 mpapic_unit_tests(solver mpapic_solver)
 mpapic_unit_tests(openfoam_cases mpapic_openfoam_cases)
 mpapic_unit_tests(compare mpapic_compare PkgConfig::FFTW3)
+mpapic_unit_tests(process mpapic_process)
+mpapic_unit_tests(batch mpapic_batch)
 if(TARGET test_compare)
   target_link_libraries(test_compare PRIVATE mpapic_report)  # check, reference files
 endif()

@@ -2,7 +2,6 @@
 # comparison. Its own target (mpapic_report) so it builds before and apart from mpapic_compare.
 add_library(mpapic_report
   check.cpp
-  pair_plan.cpp
 )
 target_link_libraries(mpapic_report PUBLIC mpapic_data_formats)
 

@@ -1,4 +1,4 @@
-#include "compare/report/pair_plan.hpp"
+#include "batch/pair_plan.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -1,4 +1,4 @@
-#include "batch/child_process.hpp"
+#include "process/child_process.hpp"
 
 #include <fcntl.h>
 #include <poll.h>

@@ -4,7 +4,7 @@
 // the APIC-only ones.
 #include <gtest/gtest.h>
 
-#include "compare/report/pair_plan.hpp"
+#include "batch/pair_plan.hpp"
 
 using namespace mpapic;
 

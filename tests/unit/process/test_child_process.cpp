@@ -11,7 +11,7 @@
 #include <string>
 #include <thread>
 
-#include "batch/child_process.hpp"
+#include "process/child_process.hpp"
 
 namespace mpapic {
 namespace {
