@@ -27,7 +27,7 @@ pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(VTK REQUIRED COMPONENTS
-  CommonCore CommonDataModel IOXML IOLegacy FiltersCore FiltersGeneral
+  CommonCore CommonDataModel IOXML IOLegacy IOGeometry IOParallel ParallelCore FiltersCore FiltersGeneral
   ImagingCore IOImage RenderingCore RenderingFreeType InteractionStyle)
 
 # Version, build flags and git revision for provenance in run.json / metrics.json. The

@@ -12,16 +12,19 @@ namespace mpapic::apps {
 
 void add_compare_command(CLI::App& app) {
   struct Options {
-    std::string ref, out, case_file;
+    std::string ref, out, case_file, foam_velocity;
     std::vector<std::string> tests, overrides;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("compare", "Compare runs against a reference: spectra, vorticity statistics, benchmarks");
-  cmd->add_option("--ref", opt->ref, "reference run directory (e.g. RUN/openfoam)")->required();
+  cmd->add_option("--ref", opt->ref, "reference run directory: RUN/openfoam, or any OpenFOAM case folder (reconstructed or "
+                                     "decomposed, ascii or binary; give --case)")->required();
   cmd->add_option("--test", opt->tests, "test run directory (repeatable, e.g. RUN/apic)")->required();
   cmd->add_option("--out", opt->out, "output directory (metrics.json, series.csv, spectra.csv, pdf.csv, images/)")->required();
   cmd->add_option("--case", opt->case_file, "case file (default: the case recorded in a run.json)");
   cmd->add_option("--set", opt->overrides, "override a key of --case: --set domain.cells=[64,32]");
+  opt->foam_velocity = compare::CompareOptions{}.foam_velocity;
+  cmd->add_option("--foam-velocity", opt->foam_velocity, "the velocity field's name in OpenFOAM cases (the only field compare reads)")->capture_default_str();
   returns_code(cmd, [opt] {
     compare::CompareOptions o;
     o.reference = opt->ref;
@@ -34,6 +37,8 @@ void add_compare_command(CLI::App& app) {
     if (!opt->case_file.empty()) o.command_line += " --case " + opt->case_file;
     o.overrides = opt->overrides;
     for (auto& s : opt->overrides) o.command_line += " --set " + s;
+    o.foam_velocity = opt->foam_velocity;
+    if (opt->foam_velocity != compare::CompareOptions{}.foam_velocity) o.command_line += " --foam-velocity " + opt->foam_velocity;
     o.progress = &std::cerr;
     // Anything compare cannot read is bad input (exit 2), whatever the exception says.
     try {

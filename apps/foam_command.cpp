@@ -1,5 +1,6 @@
 // mpapic foam: writes RUN/openfoam/ from a case file (mesh, dictionaries, initial fields,
-// Allrun), runs it with progress, and leaves VTK/, forces.csv, probes.csv, foam_run.json.
+// Allrun), runs it with progress, and leaves its time folders (processor*/ after a
+// parallel run), forces.csv, probes.csv, foam_run.json.
 #include <unistd.h>
 
 #include <chrono>
@@ -41,7 +42,7 @@ struct Options {
   std::string file, out, mesh, csv_only;
   std::vector<std::string> overrides;
   int np = 0;
-  bool quiet = false, no_run = false;
+  bool quiet = false, no_run = false, reconstruct = false, vtk = false;
   std::string command_line;
 };
 
@@ -106,6 +107,8 @@ int run_foam(const Options& opt) {
     if (opt.mesh == "matched") fo.mesh = FoamMesh::matched;
     if (opt.mesh == "bodyfitted") fo.mesh = FoamMesh::bodyfitted;
     fo.np = opt.np > 0 ? opt.np : c.openfoam.np;
+    fo.reconstruct = opt.reconstruct;
+    fo.vtk = opt.vtk;
     check_foam_case(c, fo);
     if (const std::string why = foam_path_problem(fs::path(opt.out) / "openfoam"); !why.empty())
       throw CaseError(opt.out + ": --out: OpenFOAM cannot run in this path (" + why +
@@ -169,6 +172,8 @@ int run_foam(const Options& opt) {
     report["solver"] = fc.solver;
     report["openfoam_version"] = foam_version(dir / "log.blockMesh");
     report["np"] = fo.np;
+    report["decomposed"] = fo.np > 1 && !fo.reconstruct;  // the results stay in processor*/
+    report["vtk"] = fo.vtk;
     report["end_time"] = c.time.end;
     report["output_interval"] = c.time.output_interval;
     report["max_courant"] = c.openfoam.max_courant;
@@ -184,7 +189,8 @@ int run_foam(const Options& opt) {
     report["wall_seconds"] = wall;
     write_text_file(dir / "foam_run.json", report.dump(2) + "\n");  // through a temporary, checked
     say(opt.no_run ? "  written (mesh and fields; --no-run: solver not started). Run it with " + (dir / "Allrun").string() + "\n"
-                   : "  results in " + dir.string() + " (VTK/, forces.csv, probes.csv, foam_run.json)\n");
+                   : "  results in " + dir.string() + " (" + (fo.np > 1 && !fo.reconstruct ? "processor*/" : "time folders") +
+                         (fo.vtk ? ", VTK/" : "") + ", forces.csv, probes.csv, foam_run.json)\n");
   } catch (const FoamRunError& e) {
     if (tty && !opt.quiet) std::cerr << "\n";
     std::cerr << "error: " << e.what();
@@ -208,6 +214,8 @@ void add_foam_command(CLI::App& app) {
       ->check(CLI::IsMember({"matched", "bodyfitted"}));
   cmd->add_option("--np", opt->np, "MPI ranks (decomposePar + mpirun); default openfoam.np")->check(CLI::PositiveNumber);
   cmd->add_flag("--quiet", opt->quiet, "no progress output");
+  cmd->add_flag("--reconstruct", opt->reconstruct, "run reconstructPar after a parallel run (compare reads processor*/ as it is)");
+  cmd->add_flag("--vtk", opt->vtk, "run foamToVTK: VTK/ with U, p, vorticity (compare and ParaView read the case without it)");
   auto* no_run = cmd->add_flag("--no-run", opt->no_run, "write the case, its mesh and initial fields; do not start the solver");
   auto* csv = cmd->add_option("--csv-only", opt->csv_only,
                               "rebuild DIR/forces.csv and DIR/probes.csv from DIR/postProcessing of an OpenFOAM case "

@@ -136,7 +136,7 @@ Inputs open_inputs(const CompareOptions& opt) {
   in.fluid_volume = double(std::count(in.case_mask.begin(), in.case_mask.end(), 1)) * std::pow(in.grid.h, in.grid.dim);
   std::set<std::string> labels;
   for (std::size_t r = 0; r < dirs.size(); ++r) {
-    auto run = open_run(dirs[r], in.grid);
+    auto run = open_run(dirs[r], in.grid, opt.foam_velocity);
     run->run_json = run_jsons[r];
     run->label = unique_label(dirs[r], labels);
     if (run->times.empty()) throw InputError(dirs[r].string() + ": the run has no frames");

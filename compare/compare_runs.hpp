@@ -23,6 +23,7 @@ struct CompareOptions {
   std::filesystem::path out;
   std::optional<std::filesystem::path> case_file;  // else the case recorded in a run.json
   std::vector<std::string> overrides;              // --set key=value on the case file
+  std::string foam_velocity = "U";                 // OpenFOAM's velocity field (--foam-velocity)
   std::string command_line;                        // for provenance
   std::ostream* progress = nullptr;                // one line per frame
   int pdf_bins = 81;

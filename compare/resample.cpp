@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
+#include <unordered_map>
 
 #include <Eigen/Dense>
 #include <vtkCellData.h>
+#include <vtkCellType.h>
 #include <vtkDataArray.h>
 #include <vtkGenericCell.h>
 #include <vtkIdList.h>
@@ -15,6 +18,16 @@
 #include <vtkUnstructuredGrid.h>
 
 namespace mpapic::compare {
+
+namespace {
+struct PointHash {
+  std::size_t operator()(const std::array<double, 3>& x) const {
+    std::size_t h = 0;
+    for (double v : x) h = h * 1000003u ^ std::hash<double>{}(v);
+    return h;
+  }
+};
+}  // namespace
 
 CellResampler::~CellResampler() = default;
 
@@ -49,6 +62,20 @@ CellResampler::CellResampler(vtkUnstructuredGrid* mesh, const SampleGrid& grid) 
     }
   }
 
+  // A decomposed case read as one mesh repeats the points of its processor boundaries
+  // (decomposePar copies them: equal coordinates). Each is linked as its first copy, so a
+  // cell's vertex neighbours, and the reconstruction, are those of the reconstructed mesh.
+  {
+    std::unordered_map<std::array<double, 3>, vtkIdType, PointHash> first;
+    first.reserve(points_);
+    std::vector<vtkIdType> canonical(points_);
+    for (vtkIdType p = 0; p < points_; ++p) {
+      std::array<double, 3> x;
+      mesh->GetPoint(p, x.data());
+      canonical[p] = first.try_emplace(x, p).first->second;
+    }
+    for (vtkIdType& p : conn) p = canonical[p];
+  }
   // Vertex neighbours through point -> cell links built here (CSR), so the mesh is not changed.
   std::vector<vtkIdType> pc_start(points_ + 1, 0), pc(conn.size());
   for (vtkIdType p : conn) ++pc_start[p + 1];
@@ -96,16 +123,45 @@ CellResampler::CellResampler(vtkUnstructuredGrid* mesh, const SampleGrid& grid) 
   cell_of_point_.assign(grid.size(), -1);
   inside_.assign(grid.size(), 0);
   double pcoords[3], weights[64];
-  // (vtkStaticCellLocator 9.1 ignores tol2; a point on a face finds one of its two cells.)
+  // (vtkStaticCellLocator 9.1 ignores tol2.)
   double tol2 = std::pow(1e-6 * grid.h, 2);
+  // A point on a face (VTK's cells take points within 1e-3 of their parametric range)
+  // lies in two or more cells, and the locator returns the first in the mesh's order: a
+  // decomposed case orders its cells processor by processor. Of the cells holding the
+  // point (the found one and its vertex neighbours) the nearest centre wins, a tie (1e-9 h)
+  // the lowest centre in x, then y, then z: the same cell in any order.
+  auto distance2 = [&](vtkIdType c, const std::array<double, 3>& x) {
+    double d2 = 0;
+    for (int a = 0; a < rec_dim_; ++a) d2 += (x[a] - centre_[3 * c + a]) * (x[a] - centre_[3 * c + a]);
+    return d2;
+  };
+  auto preferred = [&](vtkIdType o, vtkIdType c, const std::array<double, 3>& x) {
+    const double tie = 1e-9 * grid.h, dc = std::sqrt(distance2(c, x)), dn = std::sqrt(distance2(o, x));
+    if (std::abs(dn - dc) > tie) return dn < dc;
+    for (int a = 0; a < 3; ++a)
+      if (std::abs(centre_[3 * o + a] - centre_[3 * c + a]) > tie) return centre_[3 * o + a] < centre_[3 * c + a];
+    return false;
+  };
   for (std::size_t p = 0; p < grid.size(); ++p) {
     auto x = grid.point(p);
     if (grid.dim == 2) x[2] = z2d;
     vtkIdType c = locator->FindCell(x.data(), tol2, cell, pcoords, weights);
-    if (c >= 0) {
-      cell_of_point_[p] = c;
-      inside_[p] = 1;
+    if (c < 0) continue;
+    // A hexahedron's point well inside (parametric margin 0.002) is in no other cell.
+    const bool interior = cell->GetCellType() == VTK_HEXAHEDRON &&
+                          std::all_of(pcoords, pcoords + 3, [](double r) { return r > 0.002 && r < 0.998; });
+    if (!interior) {
+      const vtkIdType found = c;
+      for (vtkIdType e = nb_start_[found]; e < nb_start_[found + 1]; ++e) {
+        const vtkIdType o = nb_[e];
+        double closest[3], d2, pc[3];
+        int sub;
+        mesh->GetCell(o, cell);
+        if (cell->EvaluatePosition(x.data(), closest, sub, pc, d2, weights) == 1 && d2 <= tol2 && preferred(o, c, x)) c = o;
+      }
     }
+    cell_of_point_[p] = c;
+    inside_[p] = 1;
   }
 }
 
@@ -156,6 +212,25 @@ std::vector<double> CellResampler::sample(vtkUnstructuredGrid* mesh, const std::
     }
   }
   return out;
+}
+
+std::string uncovered_domain(vtkUnstructuredGrid* mesh, const SampleGrid& grid) {
+  double b[6];
+  mesh->GetBounds(b);
+  const double tol = 1e-3 * grid.h;
+  std::string gaps;
+  auto num = [](double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", x);
+    return std::string(buf);
+  };
+  for (int a = 0; a < grid.dim; ++a) {
+    const double lo = grid.origin[a] - 0.5 * grid.h, hi = lo + grid.length(a);
+    const std::string axis(1, "xyz"[a]), spans = " (the mesh spans " + axis + " " + num(b[2 * a]) + " .. " + num(b[2 * a + 1]) + ")";
+    if (b[2 * a] > lo + tol) gaps += (gaps.empty() ? "" : "; ") + axis + " from " + num(lo) + " to " + num(std::min(b[2 * a], hi)) + spans;
+    if (b[2 * a + 1] < hi - tol) gaps += (gaps.empty() ? "" : "; ") + axis + " from " + num(std::max(b[2 * a + 1], lo)) + " to " + num(hi) + spans;
+  }
+  return gaps;
 }
 
 }  // namespace mpapic::compare

@@ -44,4 +44,10 @@ class CellResampler {
   std::vector<std::uint8_t> inside_;
 };
 
+// "" when the mesh spans the case domain (the grid's cells, not only their centres) on
+// every axis the grid uses, else what it leaves out, e.g. "y from 1 to 1.5 (the mesh
+// spans y 0 .. 1)". A grid point outside the mesh is masked like a solid's: a mesh short
+// of the domain would silently shrink what is compared. Tolerance 1e-3 h (float32 points).
+std::string uncovered_domain(vtkUnstructuredGrid* mesh, const SampleGrid& grid);
+
 }  // namespace mpapic::compare

@@ -8,6 +8,7 @@
 #include <vtkUnstructuredGrid.h>
 
 #include "compare/resample.hpp"
+#include "data_formats/foam_native.hpp"
 #include "data_formats/foam_vtk.hpp"
 #include "data_formats/grid_frame.hpp"
 #include "data_formats/json_file.hpp"
@@ -81,32 +82,74 @@ class GridSeries : public RunSeries {
   std::vector<PvdEntry> entries_;
 };
 
-// OpenFOAM through foamToVTK: cell data resampled onto the grid.
+// OpenFOAM cell data resampled onto the grid; where each frame's mesh comes from is the
+// subclass's: the case itself (native) or foamToVTK's files.
 class FoamSeries : public RunSeries {
  public:
-  FoamSeries(const fs::path& d, const SampleGrid& g) : grid_(g) {
+  FoamSeries(const fs::path& d, const SampleGrid& g, const std::string& velocity) : grid_(g), velocity_(velocity) {
     dir = d;
     solver = "openfoam";
-    entries_ = reading(d / "VTK", [&] { return list_foam_series(d); });
-    for (auto& e : entries_) times.push_back(e.time);
   }
   SampledFrame load(std::size_t i) override {
-    const fs::path& f = entries_[i].file;
-    auto mesh = reading(f, [&] { return read_foam_internal(f); });
-    if (!resampler_ || !resampler_->same_mesh(mesh)) resampler_ = std::make_unique<CellResampler>(mesh, grid_);
+    const fs::path where = frame_path(i);
+    auto mesh = reading(where, [&] { return mesh_at(i); });
+    if (!resampler_ || !resampler_->same_mesh(mesh)) {
+      if (const std::string gap = uncovered_domain(mesh, grid_); !gap.empty())
+        throw InputError(dir.string() + ": the OpenFOAM mesh does not cover the case grid: it misses " + gap +
+                         " (the case file's [domain] must lie inside the mesh, in the mesh's length unit)");
+      resampler_ = std::make_unique<CellResampler>(mesh, grid_);
+    }
     SampledFrame s;
-    s.time = entries_[i].time;
+    s.time = times[i];
     int nc = 0;
-    s.velocity = reading(f, [&] { return resampler_->sample(mesh, "U", nc); });
-    if (nc != 3) throw InputError(f.string() + ": cell array 'U' has " + std::to_string(nc) + " components, expected 3");
+    s.velocity = reading(where, [&] { return resampler_->sample(mesh, velocity_, nc); });
+    if (nc != 3)
+      throw InputError(where.string() + ": cell array '" + velocity_ + "' has " + std::to_string(nc) + " components, expected 3 (a velocity)");
     s.valid = resampler_->inside();
     return s;
   }
 
+ protected:
+  virtual vtkSmartPointer<vtkUnstructuredGrid> mesh_at(std::size_t i) = 0;
+  virtual fs::path frame_path(std::size_t i) const = 0;
+
  private:
   SampleGrid grid_;
-  std::vector<FoamSeriesEntry> entries_;
+  std::string velocity_;
   std::unique_ptr<CellResampler> resampler_;
+};
+
+// An OpenFOAM case as it is (time folders, reconstructed or processor*/), read by VTK's
+// OpenFOAM reader.
+class FoamCaseSeries : public FoamSeries {
+ public:
+  FoamCaseSeries(const fs::path& d, const SampleGrid& g, const std::string& velocity) : FoamSeries(d, g, velocity) {
+    reader_ = reading(d, [&] { return std::make_unique<FoamCaseReader>(d, velocity); });
+    times = reader_->layout().times;
+  }
+
+ protected:
+  vtkSmartPointer<vtkUnstructuredGrid> mesh_at(std::size_t i) override { return reader_->internal_mesh(i); }
+  fs::path frame_path(std::size_t i) const override { return reader_->time_folder(i); }
+
+ private:
+  std::unique_ptr<FoamCaseReader> reader_;
+};
+
+// foamToVTK's output (VTK/*.vtm.series or *.vtk.series), for a folder that has only that.
+class FoamVtkSeries : public FoamSeries {
+ public:
+  FoamVtkSeries(const fs::path& d, const SampleGrid& g, const std::string& velocity) : FoamSeries(d, g, velocity) {
+    entries_ = reading(d / "VTK", [&] { return list_foam_series(d); });
+    for (auto& e : entries_) times.push_back(e.time);
+  }
+
+ protected:
+  vtkSmartPointer<vtkUnstructuredGrid> mesh_at(std::size_t i) override { return read_foam_internal(entries_[i].file); }
+  fs::path frame_path(std::size_t i) const override { return entries_[i].file; }
+
+ private:
+  std::vector<FoamSeriesEntry> entries_;
 };
 
 std::optional<double> number_at(const json& o, const char* key) {
@@ -117,14 +160,16 @@ json or_null(std::optional<double> v) { return v ? json(*v) : json(nullptr); }
 
 }  // namespace
 
-std::unique_ptr<RunSeries> open_run(const fs::path& dir, const SampleGrid& g) {
+std::unique_ptr<RunSeries> open_run(const fs::path& dir, const SampleGrid& g, const std::string& foam_velocity) {
   if (!fs::is_directory(dir)) throw InputError(dir.string() + ": no such run directory");
   if (fs::exists(dir / "fields.pvd")) return std::make_unique<GridSeries>(dir, g);
-  bool foam = fs::is_directory(dir / "VTK");
+  if (is_foam_case(dir)) return std::make_unique<FoamCaseSeries>(dir, g, foam_velocity);
+  bool vtk = fs::is_directory(dir / "VTK");
   for (auto& e : fs::directory_iterator(dir))
-    if (e.path().string().ends_with(".vtm.series") || e.path().string().ends_with(".vtk.series")) foam = true;
-  if (foam) return std::make_unique<FoamSeries>(dir, g);
-  throw InputError(dir.string() + ": neither fields.pvd (an APIC run) nor a foamToVTK VTK/ directory (an OpenFOAM run)");
+    if (e.path().string().ends_with(".vtm.series") || e.path().string().ends_with(".vtk.series")) vtk = true;
+  if (vtk) return std::make_unique<FoamVtkSeries>(dir, g, foam_velocity);
+  throw InputError(dir.string() + ": not a run compare reads: no fields.pvd (an APIC run), no system/controlDict (an "
+                   "OpenFOAM case) and no VTK/ (foamToVTK output)");
 }
 
 json read_run_json(const fs::path& dir) {
@@ -213,7 +258,7 @@ json solver_record(const RunSeries& run) {
     double all = 0;
     for (auto& [k, v] : fj["wall_seconds"].items())
       if (v.is_number()) all += v.get<double>();
-    rec["wall_seconds"] = all;  // mesh utilities, solver and foamToVTK together
+    rec["wall_seconds"] = all;  // every step mpapic foam ran: mesh utilities, solver (and foamToVTK, reconstructPar if asked)
     rec["solver_seconds"] = or_null(number_at(fj["wall_seconds"], solver.c_str()));
   }
   const fs::path log = run.dir / ("log." + solver);

@@ -1,6 +1,6 @@
 #pragma once
 // compare's first stage: the run directories as series of frames sampled on the case grid
-// (an APIC run's fields.pvd, an OpenFOAM run's foamToVTK output resampled), the case each
+// (an APIC run's fields.pvd, an OpenFOAM case's cell data resampled), the case each
 // run recorded, and each run's solver record (wall time, steps, pressure iterations).
 // Every error while reading names the file.
 
@@ -60,8 +60,11 @@ class RunSeries {
   const SampledFrame& cached(std::size_t i);
 };
 
-// fields.pvd: an APIC run; VTK/ or *.vt[mk].series: OpenFOAM (foamToVTK). Throws InputError.
-std::unique_ptr<RunSeries> open_run(const std::filesystem::path& dir, const SampleGrid& g);
+// fields.pvd: an APIC run; system/controlDict: an OpenFOAM case, read as it is
+// (reconstructed or decomposed, data_formats/foam_native.hpp); else VTK/ or
+// *.vt[mk].series: foamToVTK output. `foam_velocity` names OpenFOAM's velocity field.
+// Throws InputError naming the folder.
+std::unique_ptr<RunSeries> open_run(const std::filesystem::path& dir, const SampleGrid& g, const std::string& foam_velocity);
 
 // RUN/run.json, or null when the run has none.
 nlohmann::json read_run_json(const std::filesystem::path& dir);

@@ -4,6 +4,7 @@ add_library(mpapic_data_formats
   case_geometry.cpp
   grid_frame_vtk.cpp
   foam_vtk.cpp
+  foam_native.cpp
   time_series_csv.cpp
   force_coefficients.cpp
   metrics.cpp

@@ -200,7 +200,7 @@ namespace {
 std::string allrun_text(const Case& c, const FoamCase& fc) {
   std::string s =
       "#!/bin/sh\n"
-      "# Written by mpapic foam. Reruns this case by hand: mesh, fields, solver, VTK, forces.csv, probes.csv.\n"
+      "# Written by mpapic foam. Reruns this case by hand: mesh, fields, solver, forces.csv, probes.csv.\n"
       "cd \"${0%/*}\" || exit 1\n"
       "export WM_PROJECT_DIR=\"${WM_PROJECT_DIR:-/usr/share/openfoam}\"\n"
       "run() { log=$1; shift; echo \"Running $1 (log.$log)\"; \"$@\" > \"log.$log\" 2>&1 || { echo \"$1 failed, see log.$log\"; tail -n 20 \"log.$log\"; exit 1; }; }\n"
@@ -217,6 +217,9 @@ std::string allrun_text(const Case& c, const FoamCase& fc) {
   for (auto& st : fc.mesh_steps) s += line(st);
   s += "cp -r 0.orig 0\n";
   for (auto& st : fc.solve_steps) s += line(st);
+  if (fc.options.np > 1 && !fc.options.reconstruct)
+    s += "# The case stays decomposed (processor*/): mpapic compare and ParaView (case.foam, Case Type\n"
+         "# \"Decomposed Case\") read it as it is. To reconstruct it anyway: reconstructPar\n";
   // forces.csv and probes.csv hold mpapic's columns and coefficients (data_formats/
   // force_coefficients.md): mpapic writes them, so the format has one writer.
   if (!c.obstacles.empty() || !c.probes.empty()) {
@@ -298,8 +301,8 @@ FoamCase plan_foam_case(const Case& c, const FoamOptions& options, const fs::pat
   fc.mesh_steps.push_back({"checkMesh", {}, "checkMesh"});
   if (options.np > 1) fc.solve_steps.push_back({"decomposePar", {"-force"}, "decomposePar"});
   fc.solve_steps.push_back({fc.solver, {}, fc.solver, options.np > 1});
-  if (options.np > 1) fc.solve_steps.push_back({"reconstructPar", {}, "reconstructPar"});
-  fc.solve_steps.push_back({"foamToVTK", {"-fields", "(U p vorticity)"}, "foamToVTK"});
+  if (options.np > 1 && options.reconstruct) fc.solve_steps.push_back({"reconstructPar", {}, "reconstructPar"});
+  if (options.vtk) fc.solve_steps.push_back({"foamToVTK", {"-fields", "(U p vorticity)"}, "foamToVTK"});
   return fc;
 }
 

@@ -27,6 +27,10 @@ std::string decomposition_method(const std::string& configured);
 struct FoamOptions {
   FoamMesh mesh = FoamMesh::matched;
   int np = 1;
+  // compare reads the case as it is (data_formats/foam_native.hpp): a parallel run stays
+  // decomposed and no VTK/ is written unless asked (ParaView users who want VTK/ files).
+  bool reconstruct = false;  // reconstructPar after a parallel run
+  bool vtk = false;          // foamToVTK: VTK/ with U, p, vorticity
 };
 
 // One OpenFOAM utility run: log.<log> in the case folder.
@@ -42,7 +46,7 @@ struct FoamCase {
   FoamOptions options;
   MeshPlan mesh;
   std::vector<FoamStep> mesh_steps;   // blockMesh, topoSet/subsetMesh per obstacle, checkMesh
-  std::vector<FoamStep> solve_steps;  // decomposePar, solver, reconstructPar, foamToVTK
+  std::vector<FoamStep> solve_steps;  // decomposePar, solver; reconstructPar, foamToVTK when asked
   std::string solver;
 };
 

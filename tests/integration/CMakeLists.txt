@@ -57,7 +57,7 @@ function(foam_case_test name case mesh forces probes)
   set_tests_properties(foam_${name} PROPERTIES TIMEOUT 300 ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
 endfunction()
 set(SHORT --set time.output_interval=0.005 --set time.end=0.01)
-foam_case_test(cavity_2d_matched cavity_2d matched - - --set domain.cells=[16,16] ${SHORT})
+foam_case_test(cavity_2d_matched cavity_2d matched - - --set domain.cells=[16,16] ${SHORT} --vtk)
 foam_case_test(cavity_2d_icofoam cavity_2d matched - "time,centre_ux,centre_uy,centre_p" --set domain.cells=[16,16] ${SHORT}
   --set openfoam.solver=icoFoam --set "probe=[{name=\"centre\",position=[0.5,0.5]}]")
 foam_case_test(taylor_green_2d_matched taylor_green_2d matched - "time,quarter_ux,quarter_uy,quarter_p"
@@ -80,7 +80,7 @@ foam_case_test(vortex_sheet_3d_bodyfitted vortex_sheet_3d bodyfitted "time,spher
   "time,downstream_ux,downstream_uy,downstream_uz,downstream_p" --set domain.cells=[32,16,16] --set openfoam.obstacle_faces=32 ${SHORT})
 foam_case_test(vortex_sheet_3d_matched vortex_sheet_3d matched "time,sphere_fx,sphere_fy,sphere_fz,sphere_cd,sphere_cl"
   "time,downstream_ux,downstream_uy,downstream_uz,downstream_p" --set domain.cells=[32,16,16] ${SHORT})
-# OpenFOAM's MPI path: decomposePar, mpirun -np 2 ... -parallel, reconstructPar.
+# OpenFOAM's MPI path: decomposePar, mpirun -np 2 ... -parallel; the case stays decomposed.
 foam_case_test(vortex_sheet_2d_np2 vortex_sheet_2d matched "time,disc_fx,disc_fy,disc_cd,disc_cl"
   "time,downstream_ux,downstream_uy,downstream_p" --set domain.cells=[64,32] --np 2 ${SHORT})
 # Allrun rebuilds forces.csv and probes.csv (mpapic foam --csv-only) the same as mpapic foam.
@@ -113,6 +113,12 @@ set_tests_properties(foam_diverged PROPERTIES ENVIRONMENT "FOAM_TEST_STARTED=1" 
 add_test(NAME compare_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/compare_cli.sh $<TARGET_FILE:mpapic>
          ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/test_scratch/integration_compare)
 set_tests_properties(compare_cli PROPERTIES TIMEOUT 300 ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
+
+# [interop] compare reads an OpenFOAM case as it is: decomposed on 2 ranks, ascii and binary,
+# against the reconstructed case and the reconstructPar + foamToVTK path; bad case folders.
+add_test(NAME foam_native_compare COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foam_native_compare.sh $<TARGET_FILE:mpapic>
+         ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/test_scratch/foam_native_compare)
+set_tests_properties(foam_native_compare PROPERTIES TIMEOUT 600 PROCESSORS 2 ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
 
 # [openfoam].time_scheme reaches fvSchemes (channel_2d is validated with Euler).
 add_test(NAME foam_time_scheme_in_fvschemes

@@ -7,7 +7,7 @@ set -uo pipefail
 mpapic=$1 src=$2 out=$3
 rm -rf "$out" && mkdir -p "$out"
 export WM_PROJECT_DIR=${WM_PROJECT_DIR:-/usr/share/openfoam}
-fail() { echo "FAIL: $*"; exit 1; }
+source "$(dirname "$0")/expect2.sh"  # fail, expect2
 S=(--set domain.cells=[64,32] --set time.end=0.3 --set time.output_interval=0.1)
 "$mpapic" foam "$src/cases/vortex_sheet_2d.toml" --out "$out/a" "${S[@]}" --mesh matched --quiet || fail "mpapic foam (matched)"
 "$mpapic" foam "$src/cases/vortex_sheet_2d.toml" --out "$out/b" "${S[@]}" --mesh bodyfitted --quiet ||
@@ -37,17 +37,10 @@ assert m["bodyfitted.band_error_velocity_l2_rel"] > m["bodyfitted.bulk_error_vel
 assert "bodyfitted.ratio_enstrophy_stderr" in m
 print("metrics ok:", {k: round(v, 4) for k, v in m.items() if k.startswith("bodyfitted.")})
 PY
-expect2() {  # expect2 TEXT cmd...: exit status 2 and TEXT in the message
-  local text=$1; shift
-  msg=$("$@" 2>&1); rc=$?
-  [ "$rc" -eq 2 ] || fail "exit status $rc (expected 2) for: $* -- $msg"
-  echo "$msg" | grep -qF -- "$text" || fail "message does not name $text: $msg"
-  echo "ok: $msg"
-}
 expect2 "$out/runs/nothing" "$mpapic" compare --ref "$out/runs/openfoam" --test "$out/runs/nothing" --out "$out/c2" --case "$src/cases/vortex_sheet_2d.toml"
 expect2 "$out/nothing.toml" "$mpapic" compare --ref "$out/runs/openfoam" --test "$out/runs/bodyfitted" --out "$out/c2" --case "$out/nothing.toml"
-vtu=$(ls "$out"/runs/bodyfitted/VTK/*_*/internal.vtu | tail -1)
-echo "garbage" > "$vtu"
-expect2 "internal.vtu" "$mpapic" compare --ref "$out/runs/openfoam" --test "$out/runs/bodyfitted" --out "$out/c2" \
+# A corrupt field file of the last time (compare reads the case's time folders as they are).
+echo "garbage" > "$out/runs/bodyfitted/0.3/U"
+expect2 "$out/runs/bodyfitted/0.3" "$mpapic" compare --ref "$out/runs/openfoam" --test "$out/runs/bodyfitted" --out "$out/c2" \
   --case "$src/cases/vortex_sheet_2d.toml" "${S[@]}"
 echo "ok: compare_cli"

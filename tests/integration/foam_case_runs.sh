@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Integration test: `mpapic foam` on a shipped case (shrunk with --set) writes an OpenFOAM
-# case that passes checkMesh, runs a few time steps, and leaves VTK output and the csv
-# files with the agreed columns. Fails (never skips) when OpenFOAM is missing.
+# case that passes checkMesh, runs a few time steps, and leaves its time folders (a
+# parallel run's processor*/ not reconstructed; VTK/ only with --vtk) and the csv files
+# with the agreed columns. Fails (never skips) when OpenFOAM is missing.
 # Usage: foam_case_runs.sh MPAPIC SOURCE_DIR OUT CASE MESH FORCES_HEADER PROBES_HEADER [--set k=v ...]
 set -euo pipefail
 mpapic=$1 src=$2 out=$3 case=$4 mesh=$5 forces_header=$6 probes_header=$7
@@ -12,22 +13,37 @@ d="$out/openfoam"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 grep -q "Mesh OK." "$d/log.checkMesh" || fail "checkMesh did not pass"
 [ -x "$d/Allrun" ] || fail "no executable Allrun"
-[ -f "$d/VTK/openfoam.vtm.series" ] || fail "no VTK/openfoam.vtm.series"
-n_vtu=$(find "$d/VTK" -name internal.vtu | wc -l)
-[ "$n_vtu" -ge 2 ] || fail "expected internal.vtu for t = 0 and later times, found $n_vtu"
-last_vtu="$d/VTK/openfoam_$(cd "$d/VTK" && ls -d openfoam_*/ | sed 's/openfoam_//; s/\///' | sort -n | tail -1)"
-# The solution is cell data (foamToVTK adds interpolated point data too).
-cell_data=$(sed -n '/<CellData/,/<\/CellData>/p' "$last_vtu/internal.vtu" | grep -ao "Name=['\"][A-Za-z]*['\"]" || true)
-# On a miss, show what was there (a CI run once found no U in the last frame; not reproduced).
-describe_vtu() {
-  ls -la "$d/VTK" "$last_vtu" >&2 || true
-  grep -a -m 12 -E "<(CellData|PointData|DataArray)" "$last_vtu/internal.vtu" | cut -c1-160 >&2 || true
-  tail -n 15 "$d/log.foamToVTK" >&2 || true
-  ls "$d" >&2 || true
-}
+# The results stay as OpenFOAM wrote them: time folders (processor*/ after a parallel run,
+# not reconstructed), read by compare natively. VTK/ only with --vtk.
+want_vtk=0 parallel=0
+for a in "$@"; do [ "$a" = --vtk ] && want_vtk=1; done
+if [ -d "$d/processor1" ]; then parallel=1; fi
+results="$d"
+if [ "$parallel" = 1 ]; then
+  results="$d/processor0"
+  [ ! -f "$d/log.reconstructPar" ] || fail "reconstructPar ran (compare reads processor*/ as it is)"
+  for t in "$d"/[0-9]*; do
+    [ "$(basename "$t")" = 0 ] || [ "$(basename "$t")" = 0.orig ] || fail "a reconstructed time folder $t (expected processor*/ only)"
+  done
+  grep -q "stays decomposed" "$d/Allrun" || fail "Allrun does not say the case stays decomposed"
+  python3 -c "import json; assert json.load(open('$d/foam_run.json'))['decomposed'] is True" || fail "foam_run.json: decomposed is not true"
+fi
+last=$(cd "$results" && ls -d [0-9]* | grep -v orig | sort -g | tail -1)
+[ "$last" != 0 ] || fail "no time folder after 0 in $results"
 for f in U p vorticity; do
-  echo "$cell_data" | grep -qE "Name=['\"]$f['\"]" || { describe_vtu; fail "cell field $f missing in $last_vtu/internal.vtu (found: $cell_data)"; }
+  [ -f "$results/$last/$f" ] || fail "field $f missing in $results/$last"
 done
+if [ "$want_vtk" = 0 ]; then
+  [ ! -e "$d/VTK" ] && [ ! -f "$d/log.foamToVTK" ] || fail "foamToVTK ran without --vtk"
+else
+  [ -f "$d/VTK/openfoam.vtm.series" ] || fail "--vtk: no VTK/openfoam.vtm.series"
+  last_vtu="$d/VTK/openfoam_$(cd "$d/VTK" && ls -d openfoam_*/ | sed 's/openfoam_//; s/\///' | sort -n | tail -1)"
+  # The solution is cell data (foamToVTK adds interpolated point data too).
+  cell_data=$(sed -n '/<CellData/,/<\/CellData>/p' "$last_vtu/internal.vtu" | grep -ao "Name=['\"][A-Za-z]*['\"]" || true)
+  for f in U p vorticity; do
+    echo "$cell_data" | grep -qE "Name=['\"]$f['\"]" || fail "--vtk: cell field $f missing in $last_vtu/internal.vtu (found: $cell_data)"
+  done
+fi
 # A csv: the header as agreed, then rows of finite numbers with that many columns and
 # increasing time.
 check_csv() {

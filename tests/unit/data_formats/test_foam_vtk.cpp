@@ -50,14 +50,9 @@ TEST(FoamVtk, ReadsCellValuesOpenFoamWrote) {
     vtkDataArray* u = mesh->GetCellData()->GetArray("U");
     ASSERT_NE(u, nullptr) << file;
     ASSERT_EQ(u->GetNumberOfComponents(), 3);
-    double maxdiff = 0, maxval = 0;
-    for (vtkIdType c = 0; c < 400; ++c)
-      for (int q = 0; q < 3; ++q) {
-        maxdiff = std::max(maxdiff, std::abs(u->GetComponent(c, q) - ascii[c][q]));
-        maxval = std::max(maxval, std::abs(ascii[c][q]));
-      }
-    EXPECT_GT(maxval, 1e-3);  // the lid has set the fluid moving
-    EXPECT_LE(maxdiff, 1e-7 * maxval) << file;
+    const auto d = mpapic::testing::field_difference(u, ascii);
+    EXPECT_GT(d.largest_value, 1e-3);  // the lid has set the fluid moving
+    EXPECT_LE(d.largest_difference, 1e-7 * d.largest_value) << file;
   }
   EXPECT_THROW(mpapic::read_foam_internal(dir / "VTK" / "nothing.vtm"), std::runtime_error);
   EXPECT_THROW(mpapic::list_foam_series(dir / "constant"), std::runtime_error);
