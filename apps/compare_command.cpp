@@ -5,10 +5,25 @@
 
 #include "apps/commands.hpp"
 #include "compare/compare_runs.hpp"
+#include "compare/paraview_script.hpp"
 #include "data_formats/case_file.hpp"
 #include "data_formats/file_write.hpp"
+#include "data_formats/json_file.hpp"
 
 namespace mpapic::apps {
+
+namespace {
+
+// OUT/side_by_side.py (compare/paraview_script.hpp) at compare's last comparison time.
+void write_side_by_side(const compare::CompareOptions& o) {
+  const nlohmann::json metrics = read_json_file(o.out / "metrics.json");
+  const nlohmann::json& times = metrics.at("settings").at("times");
+  if (times.empty()) return;
+  const auto script = compare::write_paraview_script(o.out, o.reference, o.tests, times.back().get<double>(), o.foam_velocity);
+  if (!script.empty()) std::cerr << "  ParaView, APIC and OpenFOAM side by side: pvpython " << script.string() << "\n";
+}
+
+}  // namespace
 
 void add_compare_command(CLI::App& app) {
   struct Options {
@@ -43,6 +58,7 @@ void add_compare_command(CLI::App& app) {
     // Anything compare cannot read is bad input (exit 2), whatever the exception says.
     try {
       compare::run_compare(o);
+      write_side_by_side(o);
     } catch (const WriteError&) {
       throw;  // exit 1, the file named
     } catch (const std::exception& e) {

@@ -69,6 +69,17 @@ for fmt in ascii binary; do
     "$mpapic" compare --ref "$dir" --test "$out/apic" --out "$run/compare_$ref" --case "$case_file" "${S[@]}" \
       2> "$run/compare_$ref.log" || { tail -5 "$run/compare_$ref.log"; fail "$fmt: compare --ref $ref"; }
   done
+  # The ParaView script beside the outputs: this comparison's runs, layout and last time,
+  # and valid Python (it needs pvpython to run; CI has no ParaView).
+  py="$run/compare_openfoam/side_by_side.py"
+  python3 -m py_compile "$py" || fail "$fmt: side_by_side.py does not parse"
+  for line in "APIC = \"$(realpath "$out/apic")\"" "OPENFOAM = \"$(realpath "$d")\"" "DECOMPOSED = True" "TIME = 0.29999999999999999" \
+      'OPENFOAM_VELOCITY = "U"'; do
+    grep -qxF "$line" "$py" || fail "$fmt: side_by_side.py lacks the line: $line"
+  done
+  grep -q 'CaseType = "Decomposed Case" if DECOMPOSED' "$py" && grep -q '"mag(velocity)", f"mag({OPENFOAM_VELOCITY})"' "$py" ||
+    fail "$fmt: side_by_side.py does not read the decomposed case or colour by |v|"
+  [ ! -e "$run/compare_vtk_only/side_by_side.py" ] || fail "$fmt: side_by_side.py for a foamToVTK-only reference"
   metrics_diff "$run/compare_openfoam/metrics.json" "$run/compare_whole/metrics.json" 1e-10 "$fmt decomposed vs reconstructed" ||
     fail "$fmt: decomposed vs reconstructed"
   metrics_diff "$run/compare_openfoam/metrics.json" "$run/compare_vtk_only/metrics.json" 1e-10 "$fmt native vs foamToVTK" ||
