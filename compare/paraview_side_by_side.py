@@ -7,8 +7,9 @@
 # Options: --time T, --array velocity|vorticity (colour by |v| or by w_z), --range=LO,HI,
 # --png FILE.
 # OpenFOAM is read as it is (ParaView's reader; a decomposed case as "Decomposed Case"),
-# the APIC run from its fields.pvd with its solid points left out. The range is the union
-# of both runs' ranges at that time, so equal colours mean equal values.
+# the APIC run from its fields.pvd with its solid points left out; a 3D pair is shown on
+# the mid z plane. The range is the union of both runs' ranges at that time, so equal
+# colours mean equal values.
 import argparse
 import os
 
@@ -21,7 +22,7 @@ OPENFOAM_VELOCITY = "@VELOCITY@"
 # --- end ---
 
 from paraview.simple import (AssignViewToLayout, Calculator, ColorBy, CreateLayout, CreateView, GetColorTransferFunction,
-                             Interact, OpenFOAMReader, PVDReader, Render, SaveScreenshot, Show, Text, Threshold)
+                             Interact, OpenFOAMReader, PVDReader, Render, SaveScreenshot, Show, Slice, Text, Threshold)
 
 
 def options():
@@ -70,9 +71,22 @@ def value_range(source, association):
     return info.GetArray(SHOWN).GetRange(0)
 
 
+def mid_plane(source, z):
+    # 3D: both runs cut at one z plane (the APIC grid's middle), their values on the cut.
+    cut = Slice(Input=source)
+    cut.SliceType = "Plane"
+    cut.SliceType.Origin = [0.0, 0.0, z]
+    cut.SliceType.Normal = [0.0, 0.0, 1.0]
+    return cut
+
+
 args = options()
 apic_data = open_apic()
 openfoam_data = open_openfoam()
+apic_data.UpdatePipeline(args.time)
+z_lo, z_hi = apic_data.GetDataInformation().GetBounds()[4:6]
+if z_hi > z_lo:  # a 3D run (a 2D run's points lie in one plane)
+    apic_data, openfoam_data = mid_plane(apic_data, 0.5 * (z_lo + z_hi)), mid_plane(openfoam_data, 0.5 * (z_lo + z_hi))
 # velocity: |v|. vorticity: w_z; OpenFOAM's vorticity function object writes a vector,
 # APIC's 2D vorticity is the scalar w_z, its 3D one a vector.
 SHOWN = "|v|" if args.array == "velocity" else "w_z"
