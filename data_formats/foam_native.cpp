@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <stdexcept>
 
 #include <vtkCallbackCommand.h>
@@ -61,6 +62,25 @@ int count_processors(const fs::path& dir) {
 
 bool has_mesh(const fs::path& base) { return fs::is_regular_file(base / "constant/polyMesh/faces") || fs::is_regular_file(base / "constant/polyMesh/faces.gz"); }
 
+// Binary files say how wide their labels and scalars are (header arch
+// "LSB;label=32;scalar=64", OpenFOAM's default build); VTK's reader must be told.
+struct Widths {
+  bool label64 = false, scalar64 = true;
+};
+Widths binary_widths(const fs::path& field_file) {
+  std::ifstream in(field_file, std::ios::binary);
+  std::string head(4096, '\0');
+  in.read(head.data(), head.size());
+  head.resize(std::size_t(in.gcount()));
+  Widths w;
+  const auto arch = head.find("arch");
+  if (arch == std::string::npos) return w;
+  const std::string a = head.substr(arch, head.find('\n', arch) - arch);  // the arch line
+  w.label64 = a.find("label=64") != std::string::npos;
+  w.scalar64 = a.find("scalar=32") == std::string::npos;
+  return w;
+}
+
 // VTK reports a reader's trouble through ErrorEvent / WarningEvent; caught here, it goes
 // into our message instead of VTK's output window.
 void keep_message(vtkObject*, unsigned long, void* client, void* call) {
@@ -103,10 +123,10 @@ FoamCaseLayout inspect_foam_case(const fs::path& dir, const std::string& field) 
 }
 
 struct FoamCaseReader::Vtk {
+  std::string messages;  // first: it outlives the reader that writes into it
   vtkNew<vtkDummyController> controller;  // one process reads every processor* folder
-  vtkNew<vtkPOpenFOAMReader> reader;
   vtkNew<vtkCallbackCommand> listener;
-  std::string messages;
+  vtkNew<vtkPOpenFOAMReader> reader;
   std::vector<double> reader_times;
 };
 
@@ -124,7 +144,10 @@ FoamCaseReader::FoamCaseReader(const fs::path& dir, const std::string& field)
   r.CreateCellToPointOff();       // the cell data is the finite-volume solution: no interpolated copy
   r.ReadZonesOff();
   r.DecomposePolyhedraOff();      // one VTK cell per OpenFOAM cell
-  r.Use64BitFloatsOn();           // binary fields hold doubles (scalar=64)
+  const fs::path base = layout_.decomposed ? layout_.dir / "processor0" : layout_.dir;
+  const Widths widths = binary_widths(base / layout_.time_names.back() / field);
+  r.SetUse64BitFloats(widths.scalar64);
+  r.SetUse64BitLabels(widths.label64);
   r.ListTimeStepsByControlDictOff();
   r.UpdateInformation();
   if (!vtk_->messages.empty()) throw std::runtime_error(layout_.dir.string() + ": VTK's OpenFOAM reader: " + vtk_->messages);
