@@ -1,9 +1,10 @@
 #pragma once
 // An OpenFOAM case read as OpenFOAM users keep it: its time folders, reconstructed or
-// decomposed (processor*/), ascii or binary, through VTK's own OpenFOAM reader (the one
-// ParaView uses). Only the internal mesh and its cell data are read: no foamToVTK, no
-// reconstructPar. VTK 9.1's reader holds points and fields as float32, the precision
-// foamToVTK writes too (compare/resample.md gives the measured difference).
+// decomposed (processor*/), ascii or binary (label and scalar widths from the files' arch
+// line), through VTK's own OpenFOAM reader (the one ParaView uses). Only the internal mesh
+// and its cell data are read: no foamToVTK, no reconstructPar. VTK 9.1's reader holds
+// points and fields as float32, the precision foamToVTK writes too (compare/resample.md
+// gives the measured difference).
 
 #include <filesystem>
 #include <memory>
