@@ -40,9 +40,10 @@ inline std::filesystem::path run_cavity(const std::string& tag) {
 
 // The cavity as an OpenFOAM user keeps it, for the native reader: `ranks` > 1 runs
 // decomposePar and `mpirun -np ranks icoFoam -parallel` and leaves processor*/ as they are
-// (no reconstructPar, no foamToVTK); `binary` sets writeFormat binary. "" when OpenFOAM
-// (or mpirun for ranks > 1) is missing or a step fails (log.* in the folder).
-inline std::filesystem::path run_cavity_as_kept(const std::string& tag, int ranks, bool binary) {
+// (no reconstructPar, no foamToVTK); `binary` sets writeFormat binary, `compressed`
+// writeCompression on (U.gz). "" when OpenFOAM (or mpirun for ranks > 1) is missing or a
+// step fails (log.* in the folder).
+inline std::filesystem::path run_cavity_as_kept(const std::string& tag, int ranks, bool binary, bool compressed = false) {
   namespace fs = std::filesystem;
   fs::path src = "/usr/share/doc/openfoam-examples/examples/incompressible/icoFoam/cavity/cavity";
   if (!have_openfoam() || !fs::exists(src)) return {};
@@ -55,7 +56,8 @@ inline std::filesystem::path run_cavity_as_kept(const std::string& tag, int rank
       << "numberOfSubdomains " << ranks << ";\nmethod simple;\nsimpleCoeffs { n (" << ranks << " 1 1); delta 0.001; }\n";
   std::string cmd = "cd '" + dir.string() + "' && export WM_PROJECT_DIR=${WM_PROJECT_DIR:-/usr/share/openfoam} && "
                     "sed -i -e 's/^endTime .*/endTime 0.01;/' -e 's/^writeInterval .*/writeInterval 1;/' " +
-                    std::string(binary ? "-e 's/^writeFormat .*/writeFormat binary;/' " : "") + "system/controlDict && "
+                    std::string(binary ? "-e 's/^writeFormat .*/writeFormat binary;/' " : "") +
+                    std::string(compressed ? "-e 's/^writeCompression .*/writeCompression on;/' " : "") + "system/controlDict && "
                     "blockMesh > log.blockMesh 2>&1 && ";
   if (ranks > 1)
     cmd += "decomposePar > log.decomposePar 2>&1 && mpirun " + std::string(::geteuid() == 0 ? "--allow-run-as-root " : "") +

@@ -124,6 +124,22 @@ TEST(FoamNative, DecomposedAsciiCaseReadsAsReconstructed) { expect_decomposed_re
 
 TEST(FoamNative, DecomposedBinaryCaseReadsAsReconstructed) { expect_decomposed_reads_as_reconstructed(true); }
 
+// writeCompression on: the time folders hold U.gz; read as the plain files would be.
+TEST(FoamNative, CompressedFieldsAreRead) {
+  const fs::path dir = mpapic::testing::run_cavity_as_kept("native_gz", 1, false, true);
+  ASSERT_FALSE(dir.empty()) << "OpenFOAM (blockMesh, icoFoam) did not run";
+  ASSERT_TRUE(fs::exists(dir / "0.01" / "U.gz"));
+  mpapic::FoamCaseReader r(dir, "U");
+  ASSERT_EQ(r.layout().times.size(), 3u);
+  auto mesh = r.internal_mesh(2);
+  ASSERT_EQ(mesh->GetNumberOfCells(), 400);
+  ASSERT_EQ(std::system(("cd '" + dir.string() + "' && gunzip 0.01/U.gz").c_str()), 0);
+  const auto diff = mpapic::testing::field_difference(mesh->GetCellData()->GetArray("U"), mpapic::read_foam_field(dir / "0.01" / "U").internal);
+  EXPECT_GT(diff.largest_value, 1e-3);
+  EXPECT_LE(diff.largest_difference, 1e-7 * diff.largest_value);
+  fs::remove_all(dir);
+}
+
 // A folder that is not an OpenFOAM case, a case without a mesh, and one whose time
 // folders do not hold the field: each error names the folder and what is missing.
 TEST(FoamNative, MissingPiecesAreNamed) {
