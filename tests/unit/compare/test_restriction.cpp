@@ -106,7 +106,7 @@ TEST(Restriction, CellAveragesOfPlaneWavesAreExact) {
   const std::array<int, 3> r{2, 2, 2};
   const SampleGrid fine = grid_of({16, 12, 8}, 0.25, {-1.0, 0.25, 2.0});
   write_grid_run(dir, fine, waves, true, no_solid, {0.0});
-  auto run = open_run(dir, coarse);
+  auto run = open_run(dir, coarse, "U");
   ASSERT_EQ(run->times.size(), 1u);
   const SampledFrame f = run->load(0);
   ASSERT_EQ(f.velocity.size(), 3 * coarse.size());
@@ -135,7 +135,7 @@ TEST(Restriction, TwoDimensionalRunsAreAveragedInThePlane) {
   fine.origin[2] = 0.0;
   const Wave planar{{1.3, -2.1, 0.0}, 0.3};
   write_grid_run(dir, fine, [&](const Point& x) { return Point{planar.at(x), 0.0, 0.0}; }, false, no_solid, {0.0});
-  const SampledFrame f = open_run(dir, coarse)->load(0);
+  const SampledFrame f = open_run(dir, coarse, "U")->load(0);
   ASSERT_EQ(f.velocity.size(), 3 * coarse.size());
   for (std::size_t p = 0; p < coarse.size(); ++p)
     EXPECT_NEAR(f.velocity[3 * p], planar.block_mean(coarse.point(p), {2, 2, 1}, fine.h), 1e-13) << p;
@@ -192,7 +192,7 @@ TEST(Restriction, ABlockReachingIntoASolidIsMasked) {
     return std::pow(x[0] - centre[0], 2) + std::pow(x[1] - centre[1], 2) + std::pow(x[2] - centre[2], 2) < 0.33 * 0.33;
   };
   write_grid_run(dir, fine, waves, false, ball, {0.0});
-  auto run = open_run(dir, coarse);
+  auto run = open_run(dir, coarse, "U");
   const SampledFrame f = run->load(0);
   int masked = 0, masked_with_fluid_centre = 0;
   for (int k = 0; k < 8; ++k)
@@ -219,7 +219,7 @@ TEST(Restriction, GridsThatDoNotRefineTheCaseGridAreRefusedWithTheFileNamed) {
     const fs::path dir = fresh_dir(name);
     write_grid_run(dir, g, waves, false, no_solid, {0.0});
     try {
-      open_run(dir, coarse)->load(0);
+      open_run(dir, coarse, "U")->load(0);
     } catch (const InputError& e) {
       const std::string m = e.what();
       EXPECT_NE(m.find((dir / "fields_00000.vti").string()), std::string::npos) << m;
