@@ -1,5 +1,6 @@
-// mpapic check METRICS.json --reference REF.json [--update]: gate CI on stored metrics.
-// Exit 0: all pass; 1: some metric outside its tolerance; 2: bad input.
+// mpapic check METRICS.json --reference REF.json [--update [--accept "reason"]]: gate CI on
+// stored metrics. Exit 0: all pass (or the reference rewritten); 1: some metric outside its
+// tolerance (with --update: a failing row not accepted, nothing written); 2: bad input.
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -13,7 +14,7 @@ namespace mpapic::apps {
 namespace {
 
 int run_check(const std::string& metrics_path, const std::string& reference_path, bool update,
-              const std::string& default_tolerance) {
+              const std::string& default_tolerance, const std::string& accept_reason) {
   MetricsFile m;
   try {
     m = read_metrics_file(metrics_path);
@@ -54,9 +55,17 @@ int run_check(const std::string& metrics_path, const std::string& reference_path
   }
   if (bad) return 2;
   if (update) {
-    write_reference(reference_path, updated_reference(ref, m, update_provenance(m)));
+    const ReferenceUpdate up = updated_reference(ref, m, update_provenance(m), accept_reason);
+    if (!up.refused.empty()) {
+      std::cerr << "error: " << reference_path << ": not updated (left as it was): " << up.refused.size()
+                << " row(s) fail their gate:\n";
+      for (const auto& why : up.refused) std::cerr << "  " << why << "\n";
+      return 1;
+    }
+    write_reference(reference_path, up.reference);
     std::cout << "wrote " << reference_path << " (" << ref.metrics.size()
               << " metrics, tolerances kept, values from " << metrics_path << ")\n";
+    for (const auto& k : up.accepted) std::cout << "  accepted " << k << ": \"" << accept_reason << "\"\n";
     return 0;
   }
   std::cout << (failed ? std::to_string(failed) + " of " + std::to_string(rows.size()) + " metrics FAIL\n"
@@ -68,7 +77,7 @@ int run_check(const std::string& metrics_path, const std::string& reference_path
 
 void add_check_command(CLI::App& app) {
   struct Options {
-    std::string metrics, reference, default_tolerance;
+    std::string metrics, reference, default_tolerance, accept;
     bool update = false;
   };
   auto opt = std::make_shared<Options>();
@@ -76,14 +85,22 @@ void add_check_command(CLI::App& app) {
       "check", "Check a metrics.json against a stored reference (exit 0 pass, 1 fail, 2 bad input)");
   cmd->add_option("METRICS", opt->metrics, "metrics.json written by mpapic compare")->required();
   cmd->add_option("--reference", opt->reference, "reference file, e.g. tests/reference/NAME.json")->required();
-  cmd->add_flag("--update", opt->update,
-                "write the reference anew from METRICS (values and provenance; tolerances kept)");
+  CLI::Option* update = cmd->add_flag("--update", opt->update,
+                                      "write the reference anew from METRICS (values and provenance; tolerances kept); "
+                                      "refused if a row fails, unless --accept");
+  cmd->add_option("--accept", opt->accept,
+                  "with --update: move failing rows too, recording this reason, the time and the git revision in each")
+      ->needs(update)
+      ->check([](const std::string& s) {
+        return s.find_first_not_of(" \t") == std::string::npos ? std::string("expected a reason, got an empty text")
+                                                               : std::string();
+      });
   cmd->add_option("--default-tolerance", opt->default_tolerance,
                   "with --update on a new file: tolerance for every metric, e.g. relative:0.1, "
                   "absolute:0.05, interval:0.29:0.31");
   returns_code(cmd, [opt] {
     try {
-      return run_check(opt->metrics, opt->reference, opt->update, opt->default_tolerance);
+      return run_check(opt->metrics, opt->reference, opt->update, opt->default_tolerance, opt->accept);
     } catch (const std::filesystem::filesystem_error& e) {
       std::cerr << "error: " << e.what() << "\n";
       return 2;

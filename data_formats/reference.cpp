@@ -76,6 +76,33 @@ Tolerance tolerance_from(const nlohmann::json& e, const std::string& where) {
   return t;
 }
 
+std::string string_at(const nlohmann::json& e, const char* field, const std::string& where) {
+  if (!e.contains(field) || !e.at(field).is_string())
+    fail(where + "." + field, "expected a string" + (e.contains(field) ? ", got " + json_kind(e.at(field)) : std::string()));
+  return e.at(field).get<std::string>();
+}
+
+std::vector<Acceptance> acceptances_from(const nlohmann::json& e, const std::string& where) {
+  std::vector<Acceptance> out;
+  if (!e.contains("accepted")) return out;
+  const auto& list = e.at("accepted");
+  if (!list.is_array()) fail(where + ".accepted", "expected a list of {reason, time, git_revision, value}, got " + json_kind(list));
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string at = where + ".accepted[" + std::to_string(i) + "]";
+    const auto& a = list[i];
+    if (!a.is_object()) fail(at, "expected an object {reason, time, git_revision, value}, got " + json_kind(a));
+    Acceptance acc;
+    acc.reason = string_at(a, "reason", at);
+    if (acc.reason.empty()) fail(at + ".reason", "expected the reason the value was accepted, got an empty string");
+    acc.time = string_at(a, "time", at);
+    acc.git_revision = string_at(a, "git_revision", at);
+    acc.value = number_at(a, "value", at);
+    if (a.contains("previous_value") && !a.at("previous_value").is_null()) acc.previous_value = number_at(a, "previous_value", at);
+    out.push_back(std::move(acc));
+  }
+  return out;
+}
+
 }  // namespace
 
 Tolerance parse_tolerance(const std::string& text) {
@@ -124,6 +151,7 @@ ReferenceMetrics parse_reference(const nlohmann::json& doc, const std::string& s
     }
     entry.tolerance = tolerance_from(e, where);
     if (e.contains("note") && e.at("note").is_string()) entry.note = e.at("note").get<std::string>();
+    entry.accepted = acceptances_from(e, where);
     ref.metrics.emplace(key, entry);
   }
   return ref;
@@ -165,6 +193,12 @@ nlohmann::json to_json(const ReferenceMetrics& ref) {
       j["amount"] = e.tolerance.amount;
     }
     if (!e.note.empty()) j["note"] = e.note;
+    for (const auto& a : e.accepted) {
+      nlohmann::json r = {{"reason", a.reason}, {"time", a.time}, {"git_revision", a.git_revision}};
+      r["previous_value"] = a.previous_value ? nlohmann::json(*a.previous_value) : nlohmann::json(nullptr);
+      r["value"] = a.value;
+      j["accepted"].push_back(r);
+    }
     m[key] = j;
   }
   return doc;

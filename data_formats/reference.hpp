@@ -8,6 +8,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -31,10 +32,21 @@ struct Tolerance {
   std::string describe() const;  // "abs 0.05", "rel 10%", "[0.29, 0.31]"
 };
 
+// A value moved past its own tolerance by hand (check --update --accept "reason"): the
+// gate failed, and someone said why the new value is right. Kept in the row for good.
+struct Acceptance {
+  std::string reason;
+  std::string time;                      // UTC, ISO 8601
+  std::string git_revision;              // of the build whose metrics were accepted
+  std::optional<double> previous_value;  // the value the gate held before
+  double value = 0.0;                    // the value accepted
+};
+
 struct ReferenceEntry {
   std::optional<double> value;  // empty: a template entry not yet filled by --update
   Tolerance tolerance;
   std::string note;             // why this tolerance (the physics), kept by --update
+  std::vector<Acceptance> accepted = {};  // oldest first
 };
 
 struct ReferenceMetrics {

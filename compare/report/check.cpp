@@ -94,20 +94,40 @@ std::string format_check_table(const std::vector<CheckRow>& rows) {
   return out.str();
 }
 
-ReferenceMetrics updated_reference(const ReferenceMetrics& old, const MetricsFile& m,
-                                   nlohmann::json provenance) {
-  ReferenceMetrics ref = old;
-  ref.provenance = std::move(provenance);
-  for (auto& [key, entry] : ref.metrics) {
-    auto it = m.metrics.find(key);
-    if (it == m.metrics.end())
-      throw ReferenceError(m.path.string() + ": metrics." + key + ": missing (named in the reference)");
-    if (!it->second.is_number())
-      throw ReferenceError(m.path.string() + ": metrics." + key + ": expected a number, got " +
-                           std::string(it->second.type_name()));
-    entry.value = it->second.get<double>();
+ReferenceUpdate updated_reference(const ReferenceMetrics& old, const MetricsFile& m, nlohmann::json provenance,
+                                  const std::string& accept_reason) {
+  ReferenceUpdate up;
+  up.reference = old;
+  up.reference.provenance = std::move(provenance);
+  const std::string revision = m.provenance.contains("git_revision") && m.provenance.at("git_revision").is_string()
+                                   ? m.provenance.at("git_revision").get<std::string>()
+                                   : std::string(git_revision);
+  const std::string now = utc_timestamp();
+  for (const auto& row : check_metrics(m, old)) {
+    if (row.status == CheckStatus::missing)
+      throw ReferenceError(m.path.string() + ": metrics." + row.metric + ": missing (named in the reference)");
+    if (row.status == CheckStatus::not_a_number)
+      throw ReferenceError(m.path.string() + ": metrics." + row.metric + ": expected a number, got " +
+                           std::string(m.metrics.at(row.metric).type_name()));
+    ReferenceEntry& entry = up.reference.metrics.at(row.metric);
+    if (row.status == CheckStatus::fail) {
+      if (entry.tolerance.kind == ToleranceKind::interval) {
+        up.refused.push_back(row.metric + ": " + number(row.value) + " lies outside its fixed band " +
+                             entry.tolerance.describe() + " (--update never moves a band: edit min/max by hand, with a note)");
+        continue;
+      }
+      if (accept_reason.empty()) {
+        up.refused.push_back(row.metric + ": " + number(row.value) + " is outside " +
+                             entry.tolerance.describe() + " of " + number(row.reference) +
+                             " (--accept \"why the new value is right\" moves it)");
+        continue;
+      }
+      entry.accepted.push_back(Acceptance{accept_reason, now, revision, entry.value, *row.value});
+      up.accepted.push_back(row.metric);
+    }
+    entry.value = *row.value;
   }
-  return ref;
+  return up;
 }
 
 nlohmann::json update_provenance(const MetricsFile& m) {

@@ -43,10 +43,21 @@ std::vector<CheckRow> check_metrics(const MetricsFile& m, const ReferenceMetrics
 // The table printed by mpapic check (metric, value, reference, tolerance, pass).
 std::string format_check_table(const std::vector<CheckRow>& rows);
 
-// A new reference: values from `m`, tolerances and notes kept from `old`; metrics named in
-// `old` must be present and numeric (ReferenceError otherwise). `provenance` is stored as is.
-ReferenceMetrics updated_reference(const ReferenceMetrics& old, const MetricsFile& m,
-                                   nlohmann::json provenance);
+// What --update may write. A row that passes its gate (or has no value yet) takes its new
+// value; a failing row moves only with a reason (`accept_reason`, recorded in the row with
+// the time and the metrics' git revision), so a reference never drifts past its own
+// tolerance unnoticed; an interval's bounds are never moved (a published range or a
+// physical bound: edit it by hand, with a note). Tolerances and notes are kept.
+struct ReferenceUpdate {
+  ReferenceMetrics reference;
+  std::vector<std::string> refused;  // "metric: why" for each row that may not move; write nothing then
+  std::vector<std::string> accepted;  // the failing rows moved with accept_reason
+};
+
+// Metrics named in `old` must be present and numeric (ReferenceError otherwise).
+// `provenance` is stored as is.
+ReferenceUpdate updated_reference(const ReferenceMetrics& old, const MetricsFile& m, nlohmann::json provenance,
+                                  const std::string& accept_reason = "");
 
 // Provenance of an --update: mpapic version, git revision, UTC time, host, metrics file.
 nlohmann::json update_provenance(const MetricsFile& m);

@@ -30,8 +30,8 @@ add_test(NAME pair_slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_pair.sh 
 set_tests_properties(pair_slurm PROPERTIES LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
                      ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
 add_test(NAME pair_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_batch.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
-# Small real cases against stored references (tests/reference/NAME.json, written by
-# MPAPIC_UPDATE_REFERENCES=1 ctest -R pair_ci). Each uses both cores: one at a time.
+# Small real cases against stored references (tests/reference/NAME.json; MPAPIC_UPDATE_REFERENCES=1
+# re-centres the rows that pass, a failing row needs check --update --accept). Each uses both cores: one at a time.
 # Measured on 2 shared cores: vortex_sheet_2d_ci 25-50 s; channel_2d_ci 15 min under load 6-10,
 # 4 min at load 4 with the OpenFOAM reference reused (over the 3 min budget; ctest -LE pair_ci skips them).
 # vortex_sheet_3d_ci ~100-150 s, channel_3d_ci ~115-240 s at load 11-12 (35-41 s CPU each).

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # mpapic check from the command line: the exit codes CI gates on (0 pass, 1 fail, 2 bad
-# input), the table, and --update writing a reference that then passes.
+# input), the table, and --update: it re-centres rows that pass, refuses (exit 1, the file
+# byte for byte as it was) a row that fails unless --accept gives a reason, which is then
+# stored in that row with the time and git revision, and never moves an interval's band.
 # Usage: check_cli.sh MPAPIC
 set -uo pipefail
 mpapic=$1
@@ -38,11 +40,39 @@ expect 2 "bad tolerance kind" -- "$mpapic" check "$dir/metrics.json" --reference
 grep -q "ref_badkind.json: metrics.openfoam.enstrophy.tolerance" "$dir/out" || { echo "FAIL: file/key not named"; cat "$dir/out"; status=1; }
 expect 2 "unreadable metrics file" -- "$mpapic" check "$dir/none.json" --reference "$dir/ref.json"
 expect 2 "no --reference" -- "$mpapic" check "$dir/metrics.json"
-cp "$dir/ref_tight.json" "$dir/ref_up.json"
-expect 0 "--update" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/ref_up.json" --update
+# --update of rows that all pass: values re-centred, tolerances kept, provenance written.
+cp "$dir/ref.json" "$dir/ref_up.json"
+expect 0 "--update of passing rows" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/ref_up.json" --update
 expect 0 "updated reference passes" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/ref_up.json"
-grep -q '"amount": 0.005' "$dir/ref_up.json" || { echo "FAIL: tolerance not kept"; status=1; }
+grep -q '"amount": 0.02' "$dir/ref_up.json" || { echo "FAIL: tolerance not kept"; status=1; }
 grep -q '"git_revision"' "$dir/ref_up.json" || { echo "FAIL: no provenance"; status=1; }
+grep -q '"value": 100.0' "$dir/ref_up.json" || { echo "FAIL: value not re-centred"; cat "$dir/ref_up.json"; status=1; }
+# A failing row (100 against 101 +- 0.5 %) is not rewritten without --accept: exit 1, file unchanged.
+cp "$dir/ref_tight.json" "$dir/ref_fail.json"
+expect 1 "--update of a failing row without --accept" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/ref_fail.json" --update
+grep -q "not updated.*openfoam.enstrophy\|openfoam.enstrophy.*--accept" "$dir/out" || { echo "FAIL: the refused row is not named"; cat "$dir/out"; status=1; }
+cmp -s "$dir/ref_tight.json" "$dir/ref_fail.json" || { echo "FAIL: a refused --update changed the file"; status=1; }
+expect 2 "--accept without a reason" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/ref_fail.json" --update --accept " "
+expect 2 "--accept without --update" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/ref_fail.json" --accept "x"
+cmp -s "$dir/ref_tight.json" "$dir/ref_fail.json" || { echo "FAIL: a refused --accept changed the file"; status=1; }
+# With --accept the row moves and carries the reason, the time, the revision and both values.
+expect 0 "--update --accept" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/ref_fail.json" --update --accept "viscosity fixed: the new enstrophy is right"
+expect 0 "accepted reference passes" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/ref_fail.json"
+python3 - "$dir/ref_fail.json" <<'P' || { echo "FAIL: the accepted row's record"; cat "$dir/ref_fail.json"; status=1; }
+import json, re, sys
+m = json.load(open(sys.argv[1]))["metrics"]
+a = m["openfoam.enstrophy"]["accepted"]
+assert len(a) == 1 and a[0]["reason"] == "viscosity fixed: the new enstrophy is right", a
+assert a[0]["previous_value"] == 101 and a[0]["value"] == 100.0, a
+assert re.fullmatch(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ", a[0]["time"]) and a[0]["git_revision"], a
+assert "accepted" not in m["apic_nut0.01.ratio_enstrophy"], "a passing row got an acceptance"
+P
+# An interval's band is never moved by --update, even with --accept.
+sed 's/"min": 1.1, "max": 1.5/"min": 1.4, "max": 1.5/' "$dir/ref.json" >"$dir/ref_band.json"
+cp "$dir/ref_band.json" "$dir/ref_band_keep.json"
+expect 1 "--update --accept of a value outside its interval" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/ref_band.json" --update --accept "x"
+grep -q "apic_nut0.01.ratio_enstrophy.*band" "$dir/out" || { echo "FAIL: the band row is not named"; cat "$dir/out"; status=1; }
+cmp -s "$dir/ref_band.json" "$dir/ref_band_keep.json" || { echo "FAIL: a refused band update changed the file"; status=1; }
 expect 2 "--update of a new file without --default-tolerance" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/new.json" --update
 expect 0 "--update of a new file" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/new.json" --update --default-tolerance relative:0.1
 expect 0 "new file passes" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/new.json"

@@ -3,7 +3,9 @@
 # compare, report), the report's images in Chromium, then mpapic check of the metrics
 # against tests/reference/NAME.json. RUN_ROOT/NAME is kept, so a repeated ctest reuses the
 # OpenFOAM reference when the case is unchanged.
-# With MPAPIC_UPDATE_REFERENCES=1 the reference is rewritten (check --update) instead.
+# With MPAPIC_UPDATE_REFERENCES=1 the rows that pass are re-centred (check --update) as
+# well; a row that fails still fails the test and nothing is written: moving it takes
+# `mpapic check ... --update --accept "why"` by hand, which the row then records.
 # Usage: pair_ci.sh MPAPIC SOURCE_DIR NAME RUN_ROOT
 set -uo pipefail
 mpapic=$1 src=$2 name=$3 root=$4

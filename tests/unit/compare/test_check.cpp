@@ -175,8 +175,9 @@ TEST(Check, UpdateKeepsTolerancesAndRecordsProvenance) {
   const auto mfile = d.write("metrics.json", metrics_text);
   const auto m = read_metrics_file(mfile);
   const auto old = read_reference(d.write("ref.json", reference_text));
-  const auto updated = updated_reference(old, m, update_provenance(m));
-  write_reference(d.path / "ref.json", updated);
+  const auto up = updated_reference(old, m, update_provenance(m));
+  ASSERT_TRUE(up.refused.empty());  // every row passes: re-centred without a reason
+  write_reference(d.path / "ref.json", up.reference);
   const auto back = read_reference(d.path / "ref.json");
   ASSERT_EQ(back.metrics.size(), 3u);
   EXPECT_DOUBLE_EQ(*back.metrics.at("openfoam.enstrophy").value, 100.0);
@@ -193,4 +194,65 @@ TEST(Check, UpdateKeepsTolerancesAndRecordsProvenance) {
   std::string text = metrics_text;
   text.replace(text.find("\"openfoam.strouhal\""), 19, "\"openfoam.st\"");
   EXPECT_THROW(updated_reference(old, read_metrics_file(d.write("m2.json", text)), {}), ReferenceError);
+}
+
+// --update may not carry a reference past its own gate: a failing row is refused (nothing
+// to write) until a reason is given, which the row then keeps with the old and new values;
+// an interval's band is refused even with a reason. The accepted record reads back.
+TEST(Check, UpdateRefusesFailingRowsUnlessAccepted) {
+  TempDir d;
+  std::string text = metrics_text;
+  text.replace(text.find("1.30"), 4, "1.36");  // 0.11 from 1.25: outside absolute 0.1
+  const auto m = read_metrics_file(d.write("m.json", text));
+  const auto old = read_reference(d.write("ref.json", reference_text));
+
+  const auto refused = updated_reference(old, m, update_provenance(m));
+  ASSERT_EQ(refused.refused.size(), 1u);
+  EXPECT_EQ(refused.refused[0].rfind("apic_nut0.01.ratio_enstrophy: ", 0), 0u) << refused.refused[0];
+
+  const auto up = updated_reference(old, m, update_provenance(m), "transfer kernel changed");
+  ASSERT_TRUE(up.refused.empty());
+  ASSERT_EQ(up.accepted, std::vector<std::string>{"apic_nut0.01.ratio_enstrophy"});
+  write_reference(d.path / "accepted.json", up.reference);
+  const auto back = read_reference(d.path / "accepted.json");
+  const auto& row = back.metrics.at("apic_nut0.01.ratio_enstrophy");
+  EXPECT_DOUBLE_EQ(*row.value, 1.36);
+  ASSERT_EQ(row.accepted.size(), 1u);
+  EXPECT_EQ(row.accepted[0].reason, "transfer kernel changed");
+  EXPECT_DOUBLE_EQ(*row.accepted[0].previous_value, 1.25);
+  EXPECT_DOUBLE_EQ(row.accepted[0].value, 1.36);
+  EXPECT_EQ(row.accepted[0].git_revision, "abc");  // the revision that produced the metrics
+  EXPECT_EQ(row.accepted[0].time.size(), 20u);     // 2026-12-13T01:45:00Z
+  EXPECT_TRUE(back.metrics.at("openfoam.enstrophy").accepted.empty());  // it passed: no record
+  for (const auto& r : check_metrics(m, back)) EXPECT_TRUE(r.passed()) << r.metric;
+
+  // A second accepted change keeps the first record (oldest first).
+  std::string later = text;
+  later.replace(later.find("1.36"), 4, "1.50");
+  const auto again = updated_reference(back, read_metrics_file(d.write("m3.json", later)), {}, "second change");
+  ASSERT_TRUE(again.refused.empty());
+  const auto& twice = again.reference.metrics.at("apic_nut0.01.ratio_enstrophy").accepted;
+  ASSERT_EQ(twice.size(), 2u);
+  EXPECT_EQ(twice[0].reason, "transfer kernel changed");
+  EXPECT_EQ(twice[1].reason, "second change");
+
+  std::string outside = metrics_text;
+  outside.replace(outside.find("0.300"), 5, "0.3060");  // above the published interval
+  const auto band = updated_reference(old, read_metrics_file(d.write("m2.json", outside)), {}, "any reason");
+  ASSERT_EQ(band.refused.size(), 1u);
+  EXPECT_NE(band.refused[0].find("openfoam.strouhal"), std::string::npos);
+  EXPECT_NE(band.refused[0].find("band"), std::string::npos);
+}
+
+// An accepted record without its reason is bad input naming the row.
+TEST(Check, AcceptedRecordWithoutReasonIsBadInput) {
+  TempDir d;
+  const auto file = d.write("r.json", R"({"metrics": {"a.x": {"value": 1, "tolerance": "absolute", "amount": 1,
+    "accepted": [{"time": "2026-12-24T00:00:00Z", "git_revision": "abc", "value": 1}]}}})");
+  try {
+    read_reference(file);
+    ADD_FAILURE() << "accepted a record without a reason";
+  } catch (const ReferenceError& e) {
+    EXPECT_NE(std::string(e.what()).find("metrics.a.x.accepted[0].reason"), std::string::npos) << e.what();
+  }
 }
