@@ -25,10 +25,12 @@ set_tests_properties(run_restart_kill PROPERTIES LABELS integration TIMEOUT 600)
 # mpapic pair --jobs N (runs side by side, threads split) and a binary deleted mid-pair.
 add_test(NAME pair_jobs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_jobs.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 set_tests_properties(pair_jobs PROPERTIES LABELS integration TIMEOUT 600 ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
-# mpapic pair --executor slurm on a single-node Slurm the test starts (skipped without slurm-wlm/munge).
+# mpapic pair --executor slurm on a single-node Slurm the test starts (fails without slurm-wlm/munge).
 add_test(NAME pair_slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_pair.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
-set_tests_properties(pair_slurm PROPERTIES LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
+set_tests_properties(pair_slurm PROPERTIES LABELS integration TIMEOUT 900 RUN_SERIAL TRUE
                      ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
+# scripts/test.sh fails when CTest skipped a test (scripts/ctest_all_ran.py on a small CTest project).
+add_test(NAME ctest_all_ran COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ctest_all_ran.sh ${PROJECT_SOURCE_DIR})
 add_test(NAME pair_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_batch.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 # Small real cases against stored references (tests/reference/NAME.json; MPAPIC_UPDATE_REFERENCES=1
 # re-centres the rows that pass, a failing row needs check --update --accept). Each uses both cores: one at a time.

@@ -4,17 +4,18 @@
 # (state, spool, pids, logs there too; one node named by `hostname -s`), munged on the key
 # in /etc/munge. A small pair: the OpenFOAM reference on 2 ranks (srun), two APIC runs as
 # one job array, the finish job (compare + report); then pair.json, the report, the array
-# tasks in the logs, and --detach + --status. Skipped (exit 77) only when Slurm or munge
-# is not installed (scripts/install_deps.sh installs both).
+# tasks in the logs, and --detach + --status. Fails, never skips, when Slurm or munge is
+# not installed: scripts/install_deps.sh installs both, so CI has them.
 # Usage: slurm_pair.sh MPAPIC SOURCE_DIR
 set -uo pipefail
 mpapic=$1
 src=$2
 for exe in slurmctld slurmd sbatch squeue munged; do
-  command -v $exe >/dev/null || PATH=$PATH:/usr/sbin command -v $exe >/dev/null || { echo "SKIP: $exe not installed (slurm-wlm, munge)"; exit 77; }
+  command -v $exe >/dev/null || PATH=$PATH:/usr/sbin command -v $exe >/dev/null \
+    || { echo "FAIL: $exe not installed (Debian's slurm-wlm and munge: bash scripts/install_deps.sh)"; exit 1; }
 done
 export PATH=$PATH:/usr/sbin
-[ -r /etc/munge/munge.key ] || { echo "SKIP: no /etc/munge/munge.key (munge not set up)"; exit 77; }
+[ -r /etc/munge/munge.key ] || { echo "FAIL: no readable /etc/munge/munge.key (munge not set up: bash scripts/install_deps.sh, as root)"; exit 1; }
 dir=$(mktemp -d)
 fail() { echo "FAIL: $*"; for f in "$dir"/log/*.log; do echo "--- $f"; tail -20 "$f"; done; exit 1; }
 stop() {

@@ -14,7 +14,7 @@
 
 TEST(FoamResample, MatchedMeshGivesOpenFoamCellValues) {
   auto dir = mpapic::testing::run_cavity("resample");
-  if (dir.empty()) GTEST_SKIP() << "OpenFOAM (icoFoam, foamToVTK) not available";
+  if (dir.empty()) FAIL() << "OpenFOAM's icoFoam cavity did not run (icoFoam, foamToVTK and openfoam-examples: scripts/install_deps.sh)";
   // The cavity tutorial: 20 x 20 cells on [0, 0.1]^2 (convertToMeters 0.1), 0.01 thick.
   mpapic::Case c = mpapic::parse_case(R"(
 [domain]

@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 // XML (.vtm.series) and the legacy (.vtk.series) output; the point-data copies are dropped.
 TEST(FoamVtk, ReadsCellValuesOpenFoamWrote) {
   fs::path dir = mpapic::testing::run_cavity("reader");
-  if (dir.empty()) GTEST_SKIP() << "OpenFOAM (icoFoam, foamToVTK) not available";
+  if (dir.empty()) FAIL() << "OpenFOAM's icoFoam cavity did not run (icoFoam, foamToVTK and openfoam-examples: scripts/install_deps.sh)";
   auto ascii = mpapic::testing::read_ascii_vector_field(dir / "0.01" / "U");
   ASSERT_EQ(ascii.size(), 400u);
 
