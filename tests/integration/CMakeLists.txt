@@ -31,6 +31,9 @@ set_tests_properties(pair_slurm PROPERTIES LABELS integration TIMEOUT 900 RUN_SE
                      ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
 # scripts/test.sh fails when CTest skipped a test (scripts/ctest_all_ran.py on a small CTest project).
 add_test(NAME ctest_all_ran COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ctest_all_ran.sh ${PROJECT_SOURCE_DIR})
+# mpapic report RUN_A RUN_B on batches that differ by planted multiples of their standard errors.
+add_test(NAME report_against COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_against.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
+set_tests_properties(report_against PROPERTIES LABELS integration TIMEOUT 600)
 add_test(NAME pair_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_batch.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 # Small real cases against stored references (tests/reference/NAME.json; MPAPIC_UPDATE_REFERENCES=1
 # re-centres the rows that pass, a failing row needs check --update --accept). Each uses both cores: one at a time.
