@@ -107,7 +107,7 @@ if [ -f "$dir/full/fields.pvd" ]; then
     [ -s "$dir/full/$f" ] || { echo "FAIL: fields.pvd lists $f, which is missing or empty"; status=1; }
   done
 fi
-ls -a "$dir/full" | grep -q '\.tmp$' && { echo "FAIL: temporaries left in --out"; status=1; }
+grep -q '\.tmp$' <<<"$(ls -a "$dir/full")" && { echo "FAIL: temporaries left in --out"; status=1; }
 python3 -c "import json,sys; json.load(open(sys.argv[1]))" "$dir/full/run.json" || { echo "FAIL: run.json not JSON after a full disk"; status=1; }
 
 # --- check's reference reader --------------------------------------------------------------------

@@ -41,7 +41,7 @@ expect2() {  # expect2 TEXT cmd...: exit status 2 and TEXT in the message
   local text=$1; shift
   msg=$("$@" 2>&1); rc=$?
   [ "$rc" -eq 2 ] || fail "exit status $rc (expected 2) for: $* -- $msg"
-  echo "$msg" | grep -qF -- "$text" || fail "message does not name $text: $msg"
+  grep -qF -- "$text" <<<"$msg" || fail "message does not name $text: $msg"
   echo "ok: $msg"
 }
 expect2 "$out/runs/nothing" "$mpapic" compare --ref "$out/runs/openfoam" --test "$out/runs/nothing" --out "$out/c2" --case "$src/cases/vortex_sheet_2d.toml"

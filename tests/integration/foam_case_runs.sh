@@ -18,7 +18,8 @@ n_vtu=$(find "$d/VTK" -name internal.vtu | wc -l)
 last_vtu="$d/VTK/openfoam_$(cd "$d/VTK" && ls -d openfoam_*/ | sed 's/openfoam_//; s/\///' | sort -n | tail -1)"
 # The solution is cell data (foamToVTK adds interpolated point data too).
 cell_data=$(sed -n '/<CellData/,/<\/CellData>/p' "$last_vtu/internal.vtu" | grep -ao "Name=['\"][A-Za-z]*['\"]" || true)
-# On a miss, show what was there (a CI run once found no U in the last frame; not reproduced).
+# On a miss, show what was there. (Twice a field was reported missing from a frame that held
+# it: the echo | grep -q race under pipefail that the check below no longer has.)
 describe_vtu() {
   ls -la "$d/VTK" "$last_vtu" >&2 || true
   grep -a -m 12 -E "<(CellData|PointData|DataArray)" "$last_vtu/internal.vtu" | cut -c1-160 >&2 || true
@@ -26,7 +27,8 @@ describe_vtu() {
   ls "$d" >&2 || true
 }
 for f in U p vorticity; do
-  echo "$cell_data" | grep -qE "Name=['\"]$f['\"]" || { describe_vtu; fail "cell field $f missing in $last_vtu/internal.vtu (found: $cell_data)"; }
+  # A here-string, not echo | grep -q: under pipefail grep's early exit could kill echo (SIGPIPE) and fail the check.
+  grep -qE "Name=['\"]$f['\"]" <<<"$cell_data" || { describe_vtu; fail "cell field $f missing in $last_vtu/internal.vtu (found: $cell_data)"; }
 done
 # A csv: the header as agreed, then rows of finite numbers with that many columns and
 # increasing time.

@@ -16,7 +16,7 @@ fi
 rc=$?
 echo "$msg"
 [ "$rc" -eq "$rc_expected" ] || { echo "FAIL: exit status $rc, expected $rc_expected"; exit 1; }
-echo "$msg" | grep -qF -- "$text" || { echo "FAIL: the message does not name '$text'"; exit 1; }
+grep -qF -- "$text" <<<"$msg" || { echo "FAIL: the message does not name '$text'"; exit 1; }
 if [ "$rc_expected" -eq 2 ] && [ -e "$out/openfoam" ]; then echo "FAIL: $out/openfoam was written"; exit 1; fi
 if [ -z "${FOAM_TEST_STARTED:-}" ] && [ -e "$out/openfoam/log.blockMesh" ]; then echo "FAIL: OpenFOAM was started"; exit 1; fi
 echo "ok: refused"

@@ -38,7 +38,7 @@ same_run() {  # same_run A B: every file the run writes, byte for byte (run.json
   for f in $(cd "$a" && ls fields_*.vti) fields.pvd probes.csv forces.csv; do
     cmp -s "$a/$f" "$b/$f" || fail "$b/$f differs from the uninterrupted run's ($(cmp "$a/$f" "$b/$f" 2>&1 | head -1))"
   done
-  ls -a "$b" | grep -q '\.tmp$' && fail "temporaries left in $b: $(ls -a "$b")"
+  grep -q '\.tmp$' <<<"$(ls -a "$b")" && fail "temporaries left in $b: $(ls -a "$b")"
   return 0
 }
 

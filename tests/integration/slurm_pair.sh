@@ -66,8 +66,8 @@ if ! munge -n >/dev/null 2>&1; then
 fi
 slurmctld </dev/null >"$dir/slurmctld.out" 2>&1 || fail "slurmctld does not start"
 slurmd </dev/null >"$dir/slurmd.out" 2>&1 || fail "slurmd does not start"
-for _ in $(seq 1 100); do sinfo -h -o %t 2>/dev/null | grep -q idle && break; sleep 0.2; done
-sinfo -h -o %t | grep -q idle || fail "no idle node: $(sinfo 2>&1)"
+for _ in $(seq 1 100); do grep -q idle <<<"$(sinfo -h -o %t 2>/dev/null)" && break; sleep 0.2; done
+grep -q idle <<<"$(sinfo -h -o %t)" || fail "no idle node: $(sinfo 2>&1)"
 
 cd "$dir"
 small=(--set "domain.cells=[32,16]" --set time.end=0.02 --set time.output_interval=0.01 --nu-t 0,0.01 --np 2)
