@@ -34,6 +34,8 @@ add_test(NAME ctest_all_ran COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ctest_all_r
 # mpapic report RUN_A RUN_B on batches that differ by planted multiples of their standard errors.
 add_test(NAME report_against COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_against.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 set_tests_properties(report_against PROPERTIES LABELS integration TIMEOUT 600)
+# No test script pipes into grep -q under pipefail (the race that failed foam_case_runs.sh).
+add_test(NAME no_pipe_into_grep_q COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/no_pipe_into_grep_q.sh ${PROJECT_SOURCE_DIR})
 add_test(NAME pair_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_batch.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 # Small real cases against stored references (tests/reference/NAME.json; MPAPIC_UPDATE_REFERENCES=1
 # re-centres the rows that pass, a failing row needs check --update --accept). Each uses both cores: one at a time.
