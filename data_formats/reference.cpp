@@ -103,6 +103,27 @@ std::vector<Acceptance> acceptances_from(const nlohmann::json& e, const std::str
   return out;
 }
 
+std::optional<EnsembleRecord> ensemble_from(const nlohmann::json& e, const std::string& where) {
+  if (!e.contains("ensemble")) return std::nullopt;
+  const auto& j = e.at("ensemble");
+  const std::string at = where + ".ensemble";
+  if (!j.is_object()) fail(at, "expected an object {members, mean, stdev, k, false_failure, gated_rows}, got " + json_kind(j));
+  EnsembleRecord r;
+  const double members = number_at(j, "members", at), rows = number_at(j, "gated_rows", at);
+  if (!(members >= 2) || members != std::floor(members)) fail(at + ".members", "expected an integer >= 2");
+  if (!(rows >= 1) || rows != std::floor(rows)) fail(at + ".gated_rows", "expected an integer >= 1");
+  r.members = static_cast<int>(members);
+  r.gated_rows = static_cast<int>(rows);
+  r.mean = number_at(j, "mean", at);
+  r.stdev = number_at(j, "stdev", at);
+  r.k = number_at(j, "k", at);
+  r.false_failure = number_at(j, "false_failure", at);
+  if (!(r.stdev >= 0) || !(r.k > 0)) fail(at, "expected stdev >= 0 and k > 0");
+  if (!(r.false_failure > 0 && r.false_failure < 1)) fail(at + ".false_failure", "expected a probability in (0, 1)");
+  if (j.contains("replaced")) r.replaced = string_at(j, "replaced", at);
+  return r;
+}
+
 }  // namespace
 
 Tolerance parse_tolerance(const std::string& text) {
@@ -152,6 +173,7 @@ ReferenceMetrics parse_reference(const nlohmann::json& doc, const std::string& s
     entry.tolerance = tolerance_from(e, where);
     if (e.contains("note") && e.at("note").is_string()) entry.note = e.at("note").get<std::string>();
     entry.accepted = acceptances_from(e, where);
+    entry.ensemble = ensemble_from(e, where);
     ref.metrics.emplace(key, entry);
   }
   return ref;
@@ -198,6 +220,12 @@ nlohmann::json to_json(const ReferenceMetrics& ref) {
       r["previous_value"] = a.previous_value ? nlohmann::json(*a.previous_value) : nlohmann::json(nullptr);
       r["value"] = a.value;
       j["accepted"].push_back(r);
+    }
+    if (const auto& r = e.ensemble) {
+      j["ensemble"] = {{"members", r->members},       {"mean", r->mean},
+                       {"stdev", r->stdev},           {"k", r->k},
+                       {"false_failure", r->false_failure}, {"gated_rows", r->gated_rows}};
+      if (!r->replaced.empty()) j["ensemble"]["replaced"] = r->replaced;
     }
     m[key] = j;
   }

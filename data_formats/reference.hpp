@@ -42,11 +42,24 @@ struct Acceptance {
   double value = 0.0;                    // the value accepted
 };
 
+// Where an ensemble tolerance came from (check --ensemble): N runs differing only in the
+// particles' seed, their mean and spread, and the factor k of the prediction interval.
+struct EnsembleRecord {
+  int members = 0;
+  double mean = 0.0;
+  double stdev = 0.0;          // sample standard deviation over the members
+  double k = 0.0;              // amount = k stdev sqrt(1 + 1/members)
+  double false_failure = 0.0;  // chance that a member of the same ensemble fails some row
+  int gated_rows = 0;          // the rows sharing that chance (Bonferroni)
+  std::string replaced;        // the hand-set tolerance and note the first ensemble replaced
+};
+
 struct ReferenceEntry {
   std::optional<double> value;  // empty: a template entry not yet filled by --update
   Tolerance tolerance;
   std::string note;             // why this tolerance (the physics), kept by --update
   std::vector<Acceptance> accepted = {};  // oldest first
+  std::optional<EnsembleRecord> ensemble = {};
 };
 
 struct ReferenceMetrics {

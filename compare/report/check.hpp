@@ -59,6 +59,32 @@ struct ReferenceUpdate {
 ReferenceUpdate updated_reference(const ReferenceMetrics& old, const MetricsFile& m, nlohmann::json provenance,
                                   const std::string& accept_reason = "");
 
+// The Student t quantile: the x with P(T <= x) = p, T with `dof` degrees of freedom
+// (0 < p < 1, dof >= 1).
+double student_t_quantile(double p, int dof);
+
+// Tolerances from an ensemble (check --ensemble): the per-metric form of the ensemble
+// consistency test of climate models (Baker et al. 2015, CESM-ECT). N runs that differ only
+// in something physically irrelevant (the particles' seed) give each metric's mean m and
+// sample spread s; a new run of the same physics belongs to that ensemble when
+// |x - m| <= k s sqrt(1 + 1/N), Student t's prediction interval for one more member, with
+// k = t(1 - alpha / (2 M), N - 1) over the M rows gated this way, so a member fails the
+// whole reference by chance with probability <= alpha. So a gate is as wide as chaos and
+// no wider: a change of the code larger than that fails. Rows whose value the seed does
+// not move (OpenFOAM's, s = 0) keep their tolerance; intervals keep their band.
+// The means go through updated_reference first: a mean outside its old gate is a change,
+// refused unless accept_reason is given. Members must come from one build (the same
+// git_revision in their provenance) and hold every metric the reference names.
+struct EnsembleUpdate : ReferenceUpdate {
+  std::vector<std::string> gated;          // rows given an ensemble tolerance
+  std::vector<std::string> deterministic;  // rows the seed does not move: tolerance kept
+  std::vector<std::string> band_too_narrow;  // intervals narrower than the ensemble's spread
+  double k = 0.0;
+};
+EnsembleUpdate ensemble_reference(const ReferenceMetrics& old, const std::vector<MetricsFile>& members,
+                                  double false_failure, nlohmann::json provenance,
+                                  const std::string& accept_reason = "");
+
 // Provenance of an --update: mpapic version, git revision, UTC time, host, metrics file.
 nlohmann::json update_provenance(const MetricsFile& m);
 

@@ -2,7 +2,8 @@
 # mpapic check from the command line: the exit codes CI gates on (0 pass, 1 fail, 2 bad
 # input), the table, and --update: it re-centres rows that pass, refuses (exit 1, the file
 # byte for byte as it was) a row that fails unless --accept gives a reason, which is then
-# stored in that row with the time and git revision, and never moves an interval's band.
+# stored in that row with the time and git revision, and never moves an interval's band;
+# --ensemble setting a row's tolerance from the spread of three seeds.
 # Usage: check_cli.sh MPAPIC
 set -uo pipefail
 mpapic=$1
@@ -73,6 +74,26 @@ cp "$dir/ref_band.json" "$dir/ref_band_keep.json"
 expect 1 "--update --accept of a value outside its interval" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/ref_band.json" --update --accept "x"
 grep -q "apic_nut0.01.ratio_enstrophy.*band" "$dir/out" || { echo "FAIL: the band row is not named"; cat "$dir/out"; status=1; }
 cmp -s "$dir/ref_band.json" "$dir/ref_band_keep.json" || { echo "FAIL: a refused band update changed the file"; status=1; }
+# --ensemble: three runs that differ in the seed set the tolerance of the row they move;
+# the exit codes of its misuses.
+for i in 1 2 3; do
+  sed "s/\"apic_nut0.01.ratio_enstrophy\": 1.3/\"apic_nut0.01.ratio_enstrophy\": 1.2$i/" "$dir/metrics.json" >"$dir/seed$i.json"
+done
+cp "$dir/ref.json" "$dir/ref_ens.json"
+sed -i 's/"interval", "min": 1.1, "max": 1.5/"absolute", "amount": 0.2/' "$dir/ref_ens.json"
+expect 0 "--ensemble of three seeds" -- "$mpapic" check "$dir"/seed1.json "$dir"/seed2.json "$dir"/seed3.json --reference "$dir/ref_ens.json" --ensemble
+python3 - "$dir/ref_ens.json" <<'P' || { echo "FAIL: the ensemble row"; cat "$dir/ref_ens.json"; status=1; }
+import json, sys
+m = json.load(open(sys.argv[1]))["metrics"]
+r = m["apic_nut0.01.ratio_enstrophy"]
+assert r["ensemble"]["members"] == 3 and abs(r["value"] - 1.22) < 1e-12 and r["tolerance"] == "absolute", r
+assert abs(r["ensemble"]["stdev"] - 0.01) < 1e-12 and r["ensemble"]["replaced"].startswith("abs 0.2"), r
+assert "ensemble" not in m["openfoam.enstrophy"], "a row the seed does not move got an ensemble tolerance"
+P
+expect 2 "--ensemble of two files" -- "$mpapic" check "$dir"/seed1.json "$dir"/seed2.json --reference "$dir/ref_ens.json" --ensemble
+expect 2 "--ensemble with --update" -- "$mpapic" check "$dir"/seed1.json "$dir"/seed2.json "$dir"/seed3.json --reference "$dir/ref_ens.json" --ensemble --update
+expect 2 "--false-failure without --ensemble" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/ref.json" --false-failure 0.1
+expect 2 "two metrics files without --ensemble" -- "$mpapic" check "$dir"/seed1.json "$dir"/seed2.json --reference "$dir/ref.json"
 expect 2 "--update of a new file without --default-tolerance" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/new.json" --update
 expect 0 "--update of a new file" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/new.json" --update --default-tolerance relative:0.1
 expect 0 "new file passes" -- "$mpapic" check "$dir/metrics.json" --reference "$dir/new.json"

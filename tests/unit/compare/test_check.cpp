@@ -256,3 +256,107 @@ TEST(Check, AcceptedRecordWithoutReasonIsBadInput) {
     EXPECT_NE(std::string(e.what()).find("metrics.a.x.accepted[0].reason"), std::string::npos) << e.what();
   }
 }
+
+// Student t quantiles: exact for 1 and 2 degrees of freedom (Cauchy: tan(pi (p - 1/2));
+// dof 2: (2p - 1) / sqrt(2 p (1 - p))), the printed tables elsewhere, and symmetric.
+TEST(CheckEnsemble, StudentTQuantiles) {
+  const double pi = std::acos(-1.0);
+  for (double p : {0.6, 0.975, 0.9995}) {
+    EXPECT_NEAR(student_t_quantile(p, 1), std::tan(pi * (p - 0.5)), 1e-9 * std::tan(pi * (p - 0.5))) << p;
+    EXPECT_NEAR(student_t_quantile(p, 2), (2 * p - 1) / std::sqrt(2 * p * (1 - p)), 1e-9 * (2 * p - 1) / std::sqrt(2 * p * (1 - p)))
+        << p;
+  }
+  EXPECT_NEAR(student_t_quantile(0.975, 4), 2.7764, 1e-4);
+  EXPECT_NEAR(student_t_quantile(0.995, 9), 3.2498, 1e-4);
+  EXPECT_NEAR(student_t_quantile(0.95, 30), 1.6973, 1e-4);
+  EXPECT_NEAR(student_t_quantile(0.975, 100000), 1.95996, 1e-4);  // the normal's
+  EXPECT_DOUBLE_EQ(student_t_quantile(0.025, 4), -student_t_quantile(0.975, 4));
+  EXPECT_THROW(student_t_quantile(1.0, 4), std::invalid_argument);
+}
+
+namespace {
+// A member of an ensemble: the reference's metrics with the given values.
+MetricsFile member(const TempDir& d, int seed, double enstrophy_ratio, double foam_enstrophy, double strouhal,
+                   const std::string& revision = "abc") {
+  nlohmann::json doc = {{"schema", "mpapic.metrics"}, {"schema_version", 2},
+                        {"provenance", {{"git_revision", revision}}},
+                        {"metrics", {{"apic_nut0.01.ratio_enstrophy", enstrophy_ratio},
+                                     {"openfoam.enstrophy", foam_enstrophy},
+                                     {"openfoam.strouhal", strouhal}}}};
+  return read_metrics_file(d.write("seed" + std::to_string(seed) + ".json", doc.dump()));
+}
+}  // namespace
+
+// check --ensemble: a row the seed moves gets value = the members' mean and the absolute
+// tolerance k s sqrt(1 + 1/N), k = t(1 - alpha / (2 M), N - 1); a row the seed does not move
+// (OpenFOAM's) keeps its tolerance; an interval keeps its band. A new run inside the
+// prediction interval passes and one just outside fails, so the gate is as tight as the
+// spread; a mean outside the old gate is a change, refused without --accept.
+TEST(CheckEnsemble, TolerancesFromTheSpreadOfSeeds) {
+  TempDir d;
+  const auto old = read_reference(d.write("ref.json", reference_text));
+  const std::vector<double> ratio{1.26, 1.22, 1.30, 1.24, 1.28};  // mean 1.26, sample sd 0.0316228
+  std::vector<MetricsFile> members;
+  for (int i = 0; i < 5; ++i) members.push_back(member(d, i + 1, ratio[i], 103.0, 0.300));
+  const auto up = ensemble_reference(old, members, 0.01, {});
+  ASSERT_TRUE(up.refused.empty());
+  EXPECT_EQ(up.gated, std::vector<std::string>{"apic_nut0.01.ratio_enstrophy"});
+  EXPECT_EQ(up.deterministic, std::vector<std::string>{"openfoam.enstrophy"});
+  const double sd = std::sqrt(0.004 / 4);
+  const double k = student_t_quantile(1 - 0.01 / 2, 4);  // one gated row
+  EXPECT_NEAR(up.k, 4.6041, 1e-4);                         // t(0.995, 4) from the tables
+  const auto& row = up.reference.metrics.at("apic_nut0.01.ratio_enstrophy");
+  EXPECT_DOUBLE_EQ(*row.value, 1.26);
+  EXPECT_EQ(row.tolerance.kind, ToleranceKind::absolute);
+  EXPECT_NEAR(row.tolerance.amount, k * sd * std::sqrt(1.2), 1e-12);
+  ASSERT_TRUE(row.ensemble.has_value());
+  EXPECT_EQ(row.ensemble->members, 5);
+  EXPECT_NEAR(row.ensemble->stdev, sd, 1e-12);
+  EXPECT_EQ(row.ensemble->replaced, "abs 0.1");  // the hand tolerance it replaced
+  EXPECT_NE(row.note.find("ensemble of 5 seeds"), std::string::npos) << row.note;
+  const auto& foam = up.reference.metrics.at("openfoam.enstrophy");
+  EXPECT_EQ(foam.tolerance.kind, ToleranceKind::relative);
+  EXPECT_DOUBLE_EQ(foam.tolerance.amount, 0.05);
+  EXPECT_FALSE(foam.ensemble.has_value());
+  EXPECT_DOUBLE_EQ(up.reference.metrics.at("openfoam.strouhal").tolerance.max, 0.305);
+
+  // Written and read back, the gate admits the prediction interval and nothing beyond it.
+  write_reference(d.path / "ensemble.json", up.reference);
+  const auto back = read_reference(d.path / "ensemble.json");
+  ASSERT_TRUE(back.metrics.at("apic_nut0.01.ratio_enstrophy").ensemble.has_value());
+  const double half = k * sd * std::sqrt(1.2);
+  EXPECT_EQ(status_of(check_metrics(member(d, 10, 1.26 + 0.99 * half, 103.0, 0.3), back), "apic_nut0.01.ratio_enstrophy"),
+            CheckStatus::pass);
+  EXPECT_EQ(status_of(check_metrics(member(d, 11, 1.26 + 1.01 * half, 103.0, 0.3), back), "apic_nut0.01.ratio_enstrophy"),
+            CheckStatus::fail);
+
+  // A second ensemble keeps what the first replaced.
+  const auto again = ensemble_reference(back, members, 0.01, {});
+  EXPECT_EQ(again.reference.metrics.at("apic_nut0.01.ratio_enstrophy").ensemble->replaced, "abs 0.1");
+
+  // Members whose mean left the old gate (1.25 +- 0.1): refused, unless accepted.
+  std::vector<MetricsFile> moved;
+  for (int i = 0; i < 5; ++i) moved.push_back(member(d, 20 + i, ratio[i] + 0.2, 103.0, 0.300));
+  EXPECT_EQ(ensemble_reference(old, moved, 0.01, {}).refused.size(), 1u);
+  EXPECT_TRUE(ensemble_reference(old, moved, 0.01, {}, "kernel changed").refused.empty());
+
+  // Not an ensemble of one build, too few members, a bad probability: bad input.
+  auto mixed = members;
+  mixed.back() = member(d, 30, 1.26, 103.0, 0.3, "def");
+  EXPECT_THROW(ensemble_reference(old, mixed, 0.01, {}), ReferenceError);
+  EXPECT_THROW(ensemble_reference(old, {members[0], members[1]}, 0.01, {}), ReferenceError);
+  EXPECT_THROW(ensemble_reference(old, members, 1.5, {}), ReferenceError);
+}
+
+// An interval narrower than the members' own spread would fail a run of the same physics
+// by chance: ensemble_reference names it (the band itself is never moved).
+TEST(CheckEnsemble, NamesAnIntervalNarrowerThanTheSpread) {
+  TempDir d;
+  const auto old = read_reference(d.write("ref.json", reference_text));
+  std::vector<MetricsFile> members;
+  for (int i = 0; i < 4; ++i) members.push_back(member(d, i + 1, 1.25, 103.0, 0.296 + 0.003 * i));
+  const auto up = ensemble_reference(old, members, 0.01, {});
+  ASSERT_EQ(up.band_too_narrow.size(), 1u);
+  EXPECT_EQ(up.band_too_narrow[0].rfind("openfoam.strouhal: ", 0), 0u) << up.band_too_narrow[0];
+  EXPECT_DOUBLE_EQ(up.reference.metrics.at("openfoam.strouhal").tolerance.min, 0.295);
+}
