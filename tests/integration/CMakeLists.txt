@@ -37,6 +37,9 @@ set_tests_properties(report_against PROPERTIES LABELS integration TIMEOUT 600)
 # No test script pipes into grep -q under pipefail (the race that failed foam_case_runs.sh).
 add_test(NAME no_pipe_into_grep_q COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/no_pipe_into_grep_q.sh ${PROJECT_SOURCE_DIR})
 add_test(NAME pair_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_batch.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
+# The references say what they gate: every *_vs_nut0 gate excludes 1; a row outside the shipped case's
+# published [benchmark] band, or an error against the Re 1600 DNS above 1 %, says so in its note.
+add_test(NAME reference_gates COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/reference_gates.py ${PROJECT_SOURCE_DIR})
 # Small real cases against stored references (tests/reference/NAME.json; MPAPIC_UPDATE_REFERENCES=1
 # re-centres the rows that pass, a failing row needs check --update --accept). Each uses both cores: one at a time.
 # Measured on 2 shared cores: vortex_sheet_2d_ci 25-50 s; channel_2d_ci 15 min under load 6-10,
