@@ -42,7 +42,7 @@ add_test(NAME pair_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_batch.sh 
 add_test(NAME reference_gates COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/reference_gates.py ${PROJECT_SOURCE_DIR})
 # Small real cases against stored references (tests/reference/NAME.json; MPAPIC_UPDATE_REFERENCES=1
 # re-centres the rows that pass, a failing row needs check --update --accept). Each uses both cores: one at a time.
-# Measured on 2 shared cores: vortex_sheet_2d_ci 25-50 s; channel_2d_ci 15 min under load 6-10,
+# Measured on 2 shared cores: vortex_sheet_2d_ci 25-50 s; the shipped gates (below) 24 s and 99 s at load 4-5 (88 s CPU together); channel_2d_ci 15 min under load 6-10,
 # 4 min at load 4 with the OpenFOAM reference reused (over the 3 min budget; ctest -LE pair_ci skips them).
 # vortex_sheet_3d_ci ~100-150 s, channel_3d_ci ~115-240 s at load 11-12 (35-41 s CPU each).
 foreach(name vortex_sheet_2d_ci channel_2d_ci taylor_green_3d_re1600_ci vortex_sheet_3d_ci channel_3d_ci)
@@ -53,6 +53,19 @@ foreach(name vortex_sheet_2d_ci channel_2d_ci taylor_green_3d_re1600_ci vortex_s
                          LABELS "integration;pair_ci")
   endif()
 endforeach()
+# Shipped case files as users run them, reduced by one rule (domain.cells halved, nothing else
+# changed: tests/integration/pair_ci_shipped.sh), with a splitting variant rerun on the same
+# OpenFOAM reference; gated against tests/reference/CASE_shipped_ci*.json (ensemble tolerances).
+function(pair_ci_shipped case)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/tests/reference/${case}_shipped_ci.json)
+    add_test(NAME pair_ci_${case}_shipped COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pair_ci_shipped.sh $<TARGET_FILE:mpapic>
+             ${PROJECT_SOURCE_DIR} ${case} ${PROJECT_BINARY_DIR}/tests/pair_ci ${ARGN})
+    set_tests_properties(pair_ci_${case}_shipped PROPERTIES TIMEOUT 1500 PROCESSORS 2 RESOURCE_LOCK mpapic_cores
+                         LABELS "integration;pair_ci" ENVIRONMENT "WM_PROJECT_DIR=/usr/share/openfoam")
+  endif()
+endfunction()
+pair_ci_shipped(double_shear_layer_2d)
+pair_ci_shipped(vortex_sheet_2d incremental-reflection)
 # Bad case input: a message naming the key and exit status 2.
 add_test(NAME run_bad_input_exits_2
   COMMAND sh -c "$<TARGET_FILE:mpapic> run ${PROJECT_SOURCE_DIR}/cases/taylor_green_2d.toml --out ${CMAKE_CURRENT_BINARY_DIR}/bad --set micropolar.nu_t=-1 --quiet 2> ${CMAKE_CURRENT_BINARY_DIR}/bad.err; test $? -eq 2 && grep -q micropolar.nu_t ${CMAKE_CURRENT_BINARY_DIR}/bad.err")

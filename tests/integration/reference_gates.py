@@ -3,7 +3,7 @@
 - every gate of a ratio against the nu_t = 0 run (*_vs_nut0) excludes 1, so a run in which
   nu_t adds nothing fails it;
 - a row gating a benchmark quantity of the shipped case (cases/NAME.toml's [benchmark] for
-  NAME_ci.json) whose value lies outside the published band says so: its note begins
+  NAME_ci.json and NAME_shipped_ci*.json) whose value lies outside the published band says so: its note begins
   "Outside the published band" (and no row inside the band carries that warning);
 - a row gating an error against the Re 1600 DNS larger than 1 % (far beyond the DNS's own
   resolution) begins "Outside the DNS's agreement".
@@ -36,7 +36,8 @@ def problems(src, ref_dir):
     for path in sorted(glob.glob(os.path.join(ref_dir, "*.json"))):
         name = os.path.basename(path)[:-len(".json")]
         rows = json.load(open(path))["metrics"]
-        case = os.path.join(src, "cases", name.removesuffix("_ci") + ".toml")
+        # NAME_ci, NAME_shipped_ci and NAME_shipped_ci_VARIANT gate cases/NAME.toml.
+        case = os.path.join(src, "cases", name.split("_ci")[0].removesuffix("_shipped") + ".toml")
         bands = tomllib.load(open(case, "rb")).get("benchmark", {}) if os.path.exists(case) else {}
         for key, e in rows.items():
             note, v = e.get("note", ""), e.get("value")
