@@ -52,6 +52,7 @@ int run_ensemble(const std::vector<std::string>& paths, const std::string& refer
               << "; was " << e.ensemble->replaced.substr(0, e.ensemble->replaced.find(':')) << ")\n";
   }
   for (const auto& k : up.deterministic) std::cout << "  " << k << ": the seed does not move it; tolerance kept\n";
+  for (const auto& b : up.bands) std::cout << "  " << b << " (band kept)\n";
   for (const auto& w : up.band_too_narrow) std::cerr << "warning: " << reference_path << ": " << w << " (fails by chance alone)\n";
   for (const auto& k : up.accepted) std::cout << "  accepted " << k << ": \"" << accept_reason << "\"\n";
   return 0;

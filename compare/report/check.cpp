@@ -245,9 +245,11 @@ EnsembleUpdate ensemble_reference(const ReferenceMetrics& old, const std::vector
   // An interval narrower than the ensemble's prediction interval fails by chance alone.
   for (const auto& [key, ms] : spread) {
     const auto& t = old.metrics.at(key).tolerance;
+    if (t.kind != ToleranceKind::interval) continue;
     const double half = up.k * ms.second * widen;
-    if (t.kind == ToleranceKind::interval && ms.second > 0 && (ms.first - half < t.min || ms.first + half > t.max))
-      up.band_too_narrow.push_back(key + ": ensemble " + number(ms.first) + " +- " + number(half) + " against " + t.describe());
+    const std::string line = key + ": ensemble " + number(ms.first) + " +- " + number(half) + " against " + t.describe();
+    up.bands.push_back(line);
+    if (ms.second > 0 && (ms.first - half < t.min || ms.first + half > t.max)) up.band_too_narrow.push_back(line);
   }
   return up;
 }

@@ -79,6 +79,7 @@ struct EnsembleUpdate : ReferenceUpdate {
   std::vector<std::string> gated;          // rows given an ensemble tolerance
   std::vector<std::string> deterministic;  // rows the seed does not move: tolerance kept
   std::vector<std::string> band_too_narrow;  // intervals narrower than the ensemble's spread
+  std::vector<std::string> bands;            // every interval beside the ensemble's interval (to set a band by hand)
   double k = 0.0;
 };
 EnsembleUpdate ensemble_reference(const ReferenceMetrics& old, const std::vector<MetricsFile>& members,

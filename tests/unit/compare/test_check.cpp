@@ -356,6 +356,8 @@ TEST(CheckEnsemble, NamesAnIntervalNarrowerThanTheSpread) {
   std::vector<MetricsFile> members;
   for (int i = 0; i < 4; ++i) members.push_back(member(d, i + 1, 1.25, 103.0, 0.296 + 0.003 * i));
   const auto up = ensemble_reference(old, members, 0.01, {});
+  ASSERT_EQ(up.bands.size(), 1u);  // every interval, with the ensemble's interval beside it
+  EXPECT_EQ(up.bands[0], up.band_too_narrow.at(0));
   ASSERT_EQ(up.band_too_narrow.size(), 1u);
   EXPECT_EQ(up.band_too_narrow[0].rfind("openfoam.strouhal: ", 0), 0u) << up.band_too_narrow[0];
   EXPECT_DOUBLE_EQ(up.reference.metrics.at("openfoam.strouhal").tolerance.min, 0.295);
