@@ -41,7 +41,7 @@ else
   # The solution is cell data (foamToVTK adds interpolated point data too).
   cell_data=$(sed -n '/<CellData/,/<\/CellData>/p' "$last_vtu/internal.vtu" | grep -ao "Name=['\"][A-Za-z]*['\"]" || true)
   for f in U p vorticity; do
-    echo "$cell_data" | grep -qE "Name=['\"]$f['\"]" || fail "--vtk: cell field $f missing in $last_vtu/internal.vtu (found: $cell_data)"
+    grep -qE "Name=['\"]$f['\"]" <<<"$cell_data" || fail "--vtk: cell field $f missing in $last_vtu/internal.vtu (found: $cell_data)"
   done
 fi
 # A csv: the header as agreed, then rows of finite numbers with that many columns and

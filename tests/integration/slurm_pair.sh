@@ -4,17 +4,18 @@
 # (state, spool, pids, logs there too; one node named by `hostname -s`), munged on the key
 # in /etc/munge. A small pair: the OpenFOAM reference on 2 ranks (srun), two APIC runs as
 # one job array, the finish job (compare + report); then pair.json, the report, the array
-# tasks in the logs, and --detach + --status. Skipped (exit 77) only when Slurm or munge
-# is not installed (scripts/install_deps.sh installs both).
+# tasks in the logs, and --detach + --status. Fails, never skips, when Slurm or munge is
+# not installed: scripts/install_deps.sh installs both, so CI has them.
 # Usage: slurm_pair.sh MPAPIC SOURCE_DIR
 set -uo pipefail
 mpapic=$1
 src=$2
 for exe in slurmctld slurmd sbatch squeue munged; do
-  command -v $exe >/dev/null || PATH=$PATH:/usr/sbin command -v $exe >/dev/null || { echo "SKIP: $exe not installed (slurm-wlm, munge)"; exit 77; }
+  command -v $exe >/dev/null || PATH=$PATH:/usr/sbin command -v $exe >/dev/null \
+    || { echo "FAIL: $exe not installed (Debian's slurm-wlm and munge: bash scripts/install_deps.sh)"; exit 1; }
 done
 export PATH=$PATH:/usr/sbin
-[ -r /etc/munge/munge.key ] || { echo "SKIP: no /etc/munge/munge.key (munge not set up)"; exit 77; }
+[ -r /etc/munge/munge.key ] || { echo "FAIL: no readable /etc/munge/munge.key (munge not set up: bash scripts/install_deps.sh, as root)"; exit 1; }
 dir=$(mktemp -d)
 fail() { echo "FAIL: $*"; for f in "$dir"/log/*.log; do echo "--- $f"; tail -20 "$f"; done; exit 1; }
 stop() {
@@ -65,8 +66,8 @@ if ! munge -n >/dev/null 2>&1; then
 fi
 slurmctld </dev/null >"$dir/slurmctld.out" 2>&1 || fail "slurmctld does not start"
 slurmd </dev/null >"$dir/slurmd.out" 2>&1 || fail "slurmd does not start"
-for _ in $(seq 1 100); do sinfo -h -o %t 2>/dev/null | grep -q idle && break; sleep 0.2; done
-sinfo -h -o %t | grep -q idle || fail "no idle node: $(sinfo 2>&1)"
+for _ in $(seq 1 100); do grep -q idle <<<"$(sinfo -h -o %t 2>/dev/null)" && break; sleep 0.2; done
+grep -q idle <<<"$(sinfo -h -o %t)" || fail "no idle node: $(sinfo 2>&1)"
 
 cd "$dir"
 small=(--set "domain.cells=[32,16]" --set time.end=0.02 --set time.output_interval=0.01 --nu-t 0,0.01 --np 2)

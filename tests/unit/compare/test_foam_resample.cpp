@@ -27,7 +27,7 @@ mpapic::compare::SampleGrid cavity_grid(int n) {
 
 TEST(FoamResample, MatchedMeshGivesOpenFoamCellValues) {
   auto dir = mpapic::testing::run_cavity("resample");
-  if (dir.empty()) GTEST_SKIP() << "OpenFOAM (icoFoam, foamToVTK) not available";
+  if (dir.empty()) FAIL() << "OpenFOAM's icoFoam cavity did not run (icoFoam, foamToVTK and openfoam-examples: scripts/install_deps.sh)";
   auto grid = cavity_grid(20);
   auto series = mpapic::list_foam_series(dir);
   auto mesh = mpapic::read_foam_internal(series.back().file);
