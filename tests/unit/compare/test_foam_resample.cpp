@@ -64,7 +64,7 @@ TEST(FoamResample, DecomposedCaseResamplesAsReconstructed) {
   const fs::path whole = dir.string() + "_whole";
   fs::remove_all(whole);
   fs::copy(dir, whole, fs::copy_options::recursive);
-  ASSERT_EQ(std::system(("cd '" + whole.string() + "' && reconstructPar > log.reconstructPar 2>&1").c_str()), 0);
+  ASSERT_EQ(std::system(("cd '" + whole.string() + "' && export WM_PROJECT_DIR=${WM_PROJECT_DIR:-/usr/share/openfoam} && reconstructPar > log.reconstructPar 2>&1").c_str()), 0);
   for (int p : {0, 1}) fs::remove_all(whole / ("processor" + std::to_string(p)));
 
   const auto grid = cavity_grid(15);

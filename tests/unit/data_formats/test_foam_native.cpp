@@ -49,7 +49,7 @@ fs::path reconstructed_copy(const fs::path& decomposed, const std::string& tag) 
   fs::path dir = decomposed.parent_path() / (decomposed.filename().string() + "_" + tag);
   fs::remove_all(dir);
   fs::copy(decomposed, dir, fs::copy_options::recursive);
-  const std::string cmd = "cd '" + dir.string() + "' && reconstructPar > log.reconstructPar 2>&1";
+  const std::string cmd = "cd '" + dir.string() + "' && export WM_PROJECT_DIR=${WM_PROJECT_DIR:-/usr/share/openfoam} && reconstructPar > log.reconstructPar 2>&1";
   if (std::system(cmd.c_str()) != 0) return {};
   for (int p = 0; fs::exists(dir / ("processor" + std::to_string(p))); ++p) fs::remove_all(dir / ("processor" + std::to_string(p)));
   return dir;
@@ -100,7 +100,7 @@ void expect_decomposed_reads_as_reconstructed(bool binary) {
   EXPECT_GT(diff.largest_difference, 0.0) << "float32 rounding expected (VTK 9.1's reader holds float32)";
 
   // reconstructPar run in place: both layouts hold every time, the reconstructed one is read.
-  const std::string in_place = "cd '" + dir.string() + "' && reconstructPar > log.reconstructPar 2>&1";
+  const std::string in_place = "cd '" + dir.string() + "' && export WM_PROJECT_DIR=${WM_PROJECT_DIR:-/usr/share/openfoam} && reconstructPar > log.reconstructPar 2>&1";
   ASSERT_EQ(std::system(in_place.c_str()), 0);
   EXPECT_FALSE(mpapic::inspect_foam_case(dir, "U").decomposed);
   fs::remove_all(dir);
