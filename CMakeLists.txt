@@ -58,6 +58,7 @@ add_subdirectory(solver)
 add_subdirectory(openfoam_cases)
 add_subdirectory(compare)
 add_subdirectory(compare/report)
+add_subdirectory(check)
 add_subdirectory(batch)
 add_subdirectory(apps)
 

@@ -2,7 +2,7 @@
 // stored metrics. Exit 0: all pass (or the reference rewritten); 1: some metric outside its
 // tolerance (with --update: a failing row not accepted, nothing written); 2: bad input.
 // mpapic check M1.json M2.json ... --reference REF.json --ensemble: tolerances from the
-// spread of runs that differ only in apic.seed (compare/report/check.hpp).
+// spread of runs that differ only in apic.seed (check/check.hpp).
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "apps/commands.hpp"
-#include "compare/report/check.hpp"
+#include "check/check.hpp"
 
 namespace mpapic::apps {
 

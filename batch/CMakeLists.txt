@@ -7,4 +7,4 @@ add_library(mpapic_batch
   local_executor.cpp
   slurm_executor.cpp
 )
-target_link_libraries(mpapic_batch PUBLIC mpapic_process mpapic_report mpapic_openfoam_cases mpapic_data_formats)
+target_link_libraries(mpapic_batch PUBLIC mpapic_process mpapic_openfoam_cases mpapic_data_formats)

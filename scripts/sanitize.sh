@@ -15,9 +15,9 @@ export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/tests/fuzz/lsan.supp:print
 TIMEFORMAT="sanitize: %R s wall, %U + %S s CPU"
 phase() { echo "sanitize: $1"; shift; time "$@"; }
 phase "build (preset sanitize)" bash -c "cmake --preset sanitize >/dev/null && cmake --build --preset sanitize -j$jobs \
-  --target mpapic test_data_formats test_solver test_openfoam_cases test_compare test_process test_batch"
+  --target mpapic test_data_formats test_solver test_openfoam_cases test_compare test_process test_batch test_check"
 export WM_PROJECT_DIR=${WM_PROJECT_DIR:-/usr/share/openfoam}
-for t in test_data_formats test_solver test_openfoam_cases test_compare test_process test_batch; do
+for t in test_data_formats test_solver test_openfoam_cases test_compare test_process test_batch test_check; do
   phase "$t" build-sanitize/tests/$t --gtest_brief=1
 done
 # Every shipped case at its own grid, a few steps (two frames) each.

@@ -2,7 +2,7 @@
 # The README's test command: set up a fresh Debian machine, build, run every test (a test
 # that did not run fails the command: scripts/ctest_all_ran.py); then
 # with MPAPIC_SANITIZE=1 (CI sets it: .ci/run) the sanitizer pass, scripts/sanitize.sh:
-# an ASan + UBSan build running the six unit-test executables, every shipped case for two
+# an ASan + UBSan build running the seven unit-test executables, every shipped case for two
 # frames, the bad-input corpus, a sample of the bad-case generator and the fuzz targets for
 # a bounded time. Not the whole CTest suite under the sanitizers: its OpenFOAM pairs and
 # integration runs would take the CI budget several times over (README, below the commands).

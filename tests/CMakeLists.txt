@@ -20,9 +20,7 @@ mpapic_unit_tests(openfoam_cases mpapic_openfoam_cases)
 mpapic_unit_tests(compare mpapic_compare PkgConfig::FFTW3)
 mpapic_unit_tests(process mpapic_process)
 mpapic_unit_tests(batch mpapic_batch)
-if(TARGET test_compare)
-  target_link_libraries(test_compare PRIVATE mpapic_report)  # check, reference files
-endif()
+mpapic_unit_tests(check mpapic_check)
 
 # Integration tests (CTest, running the mpapic command) live in tests/integration/.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)

@@ -1,4 +1,4 @@
-#include "compare/report/check.hpp"
+#include "check/check.hpp"
 
 #include <algorithm>
 #include <array>

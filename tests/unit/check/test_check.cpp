@@ -8,7 +8,7 @@
 #include <fstream>
 #include <limits>
 
-#include "compare/report/check.hpp"
+#include "check/check.hpp"
 
 namespace fs = std::filesystem;
 using namespace mpapic;
