@@ -994,7 +994,7 @@ def record_section(d):
                      fmt(rec.get("steps")), fmt(pi.get("mean"), 3), fmt(pi.get("max")),
                      html.escape(str(rec.get("status") or "")),
                      link(log, os.path.basename(log), os.path.join(d.run_dir, "report")) if log else "&ndash;"])
-    intro = ("What each solver recorded: wall seconds of the whole run (OpenFOAM: mesh utilities, solver and foamToVTK; "
+    intro = ("What each solver recorded: wall seconds of the whole run (OpenFOAM: mesh utilities and solver, plus reconstructPar and foamToVTK when asked for; "
              "the solver alone in the next column), time steps, and pressure-solver iterations per step (APIC: MGPCG; "
              "OpenFOAM: every p solve of the PIMPLE correctors of a step added). Wall times depend on the machine's load.")
     return section("Runs: time, steps, pressure iterations",
