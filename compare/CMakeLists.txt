@@ -14,6 +14,7 @@ add_library(mpapic_compare
   convergence.cpp
   compare_runs.cpp
   benchmarks.cpp
+  force_statistics.cpp
 )
 target_link_libraries(mpapic_compare
   PUBLIC mpapic_data_formats ${VTK_LIBRARIES}

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "compare/force_statistics.hpp"
 #include "compare/run_inputs.hpp"
 #include "compare/spectra.hpp"
 #include "data_formats/time_series_csv.hpp"
@@ -53,44 +54,21 @@ PeakTest dominant_peak(const Spectrum& psd, double duration) {
 }
 
 json benchmark_of(const fs::path& dir, const Case& c, double from, const std::string& label, std::vector<SpectrumRow>& rows) {
-  if (!fs::exists(dir / "forces.csv")) return nullptr;
-  TimeSeriesTable t = read_table(dir / "forces.csv");
+  const fs::path file = dir / "forces.csv";
+  if (!fs::exists(file)) return nullptr;
+  TimeSeriesTable t = read_table(file);
   for (auto& ob : c.obstacles) {
-    auto* cd = t.find(ob.name + "_cd");
-    auto* cl = t.find(ob.name + "_cl");
-    if (!cd || !cl) continue;
-    std::vector<double> tt, d, l;
-    for (std::size_t i = 0; i < t.time.size(); ++i)
-      if (t.time[i] >= from) tt.push_back(t.time[i]), d.push_back((*cd)[i]), l.push_back((*cl)[i]);
-    if (tt.size() < 2) return nullptr;
-    json b;
-    b["obstacle"] = ob.name;
-    b["from"] = tt.front();
-    b["to"] = tt.back();
-    b["samples"] = tt.size();
-    double sum = 0;
-    for (double x : d) sum += x;
-    b["cd_mean"] = sum / d.size();
-    b["cd_max"] = *std::max_element(d.begin(), d.end());
-    double lmax = *std::max_element(l.begin(), l.end()), lmin = *std::min_element(l.begin(), l.end());
-    b["cl_max"] = lmax;
-    b["cl_min"] = lmin;
-    b["cl_amplitude"] = 0.5 * (lmax - lmin);
-    b["lift_frequency"] = nullptr;
-    b["strouhal"] = nullptr;
-    if (tt.size() >= 8 && lmax > lmin) {
-      Spectrum psd = temporal_spectrum(tt, l);
-      const PeakTest pk = dominant_peak(psd, tt.back() - tt.front());
-      b["peak_contrast"] = json_number(pk.contrast);
-      if (pk.clear) {
-        b["lift_frequency"] = pk.frequency;
-        b["strouhal"] = pk.frequency * ob.reference_length / ob.reference_velocity;
-      } else {
-        b["strouhal_note"] = pk.why_not;
-      }
-      for (std::size_t i = 0; i < psd.k.size(); ++i) rows.push_back({label, "whole", "temporal", ob.name + "_cl", std::nullopt, psd.k[i], psd.E[i]});
-    }
-    return b;
+    if (!t.find(ob.name + "_cd") || !t.find(ob.name + "_cl")) continue;
+    if (std::count_if(t.time.begin(), t.time.end(), [&](double x) { return x >= from; }) < 4) return nullptr;
+    ForceStatisticsOptions o;
+    o.obstacle = ob.name;
+    o.from = from;
+    o.scale = ForceScale{ob.reference_velocity, ob.reference_length, "the case's obstacle.reference"};
+    const ForceStatistics s = force_statistics(t, file, o);
+    if (s.lift_spectrum)
+      for (std::size_t i = 0; i < s.lift_spectrum->k.size(); ++i)
+        rows.push_back({label, "whole", "temporal", ob.name + "_cl", std::nullopt, s.lift_spectrum->k[i], s.lift_spectrum->E[i]});
+    return force_statistics_json(s, false);
   }
   return nullptr;
 }
@@ -108,10 +86,17 @@ json probes_of(const fs::path& dir, const Case& c, double from, const std::strin
     if (!(*mx > *mn)) continue;
     Spectrum psd = temporal_spectrum(tt, s);
     const PeakTest pk = dominant_peak(psd, tt.back() - tt.front());
-    json p = {{"peak_frequency", nullptr}, {"strouhal", nullptr}, {"peak_contrast", json_number(pk.contrast)}};
+    json p = {{"peak_frequency", nullptr}, {"strouhal", nullptr}, {"peak_contrast", json_number(pk.contrast)},
+              {"psd_floor", nullptr}, {"psd_floor_ratio", nullptr}};
     if (pk.clear) {
       p["peak_frequency"] = pk.frequency;
       if (!c.obstacles.empty()) p["strouhal"] = pk.frequency * c.obstacles[0].reference_length / c.obstacles[0].reference_velocity;
+      // The floor above the probe's own third harmonic, as the lift's (force_statistics.hpp).
+      if (auto f = noise_floor(kaiser_periodogram(tt, s), pk.frequency, default_psd_fmax)) {
+        p["psd_floor"] = f->median;
+        p["psd_floor_ratio"] = json_number(f->ratio);
+        p["psd_floor_band"] = {f->f_from, f->f_to};
+      }
     } else {
       p["note"] = pk.why_not;
     }

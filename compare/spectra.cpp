@@ -11,11 +11,12 @@
 
 namespace mpapic::compare {
 
-namespace {
 std::mutex& planner_mutex() {
   static std::mutex m;
   return m;
 }
+
+namespace {
 constexpr double two_pi = 2.0 * std::numbers::pi;
 
 // Signed index of FFT bin m of n: m for m <= n/2, m - n above.

@@ -7,12 +7,16 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <utility>
 #include <vector>
 
 #include "compare/sampled_field.hpp"
 
 namespace mpapic::compare {
+
+// Held around every FFTW plan creation and destruction in compare/ (the planner is not thread-safe).
+std::mutex& planner_mutex();
 
 struct Spectrum {
   double dk = 0.0;
