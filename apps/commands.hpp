@@ -16,6 +16,7 @@ void add_check_command(CLI::App& app);   // mpapic check METRICS.json --referenc
 void add_report_command(CLI::App& app);  // mpapic report RUN: RUN/report/index.html
 void add_pair_command(CLI::App& app);    // mpapic pair CASE.toml --nu-t ... --out RUN
 void add_converge_command(CLI::App& app);  // mpapic converge CASE.toml --levels 3 --out DIR
+void add_forces_command(CLI::App& app);    // mpapic forces FORCES.csv [--from T] [--json]: c_D, c_L, St, the lift floor
 
 // The one exit-code policy: a command's body returns its exit code; exceptions it lets
 // through are mapped in main.cpp (bad input 2, blow-up 3, anything else 1 with its message).

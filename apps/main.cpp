@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   mpapic::apps::add_report_command(app);
   mpapic::apps::add_pair_command(app);
   mpapic::apps::add_converge_command(app);
+  mpapic::apps::add_forces_command(app);
   // Exit status: the one table of data_formats/exit_code.hpp (the README's is checked against it).
   using mpapic::ExitCode, mpapic::exit_status;
   try {

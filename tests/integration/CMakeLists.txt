@@ -127,6 +127,11 @@ set_tests_properties(bad_input PROPERTIES LABELS "integration;bad_input" TIMEOUT
 # scripts/force_summary.py (St, c_D, the lift PSD, the figure) against synthetic signals.
 add_test(NAME force_summary_self_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/force_summary.py --self-test)
 set_tests_properties(force_summary_self_test PROPERTIES PASS_REGULAR_EXPRESSION "self-test passed")
+# mpapic forces --json against numpy's computation of the same definitions (1e-10 relative),
+# on synthetic forces.csv files and a short real channel_2d_ci run (~10 s CPU).
+add_test(NAME forces_against_numpy COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/forces_against_numpy.py
+         $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/test_scratch/forces_against_numpy)
+set_tests_properties(forces_against_numpy PROPERTIES LABELS integration TIMEOUT 300 ENVIRONMENT OMP_NUM_THREADS=1)
 # Exit statuses where commands meet them (a refused sbatch is 1; old splitting names: a note, or 2).
 add_test(NAME exit_codes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 set_tests_properties(exit_codes PROPERTIES LABELS integration TIMEOUT 120)
