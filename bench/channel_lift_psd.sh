@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # channel_2d's lift noise floor (issue "fidelity"): APIC at the shipped D/20 (440 x 82,
 # Chorin, control-volume force) and OpenFOAM on the case's body-fitted O-grid, nu_t = 0,
-# t = 0..END, one after the other (the machine is shared); then scripts/force_summary.py
-# of both over t = FROM..END: St, c_D, c_L and the c_L power spectral density above the
-# third shedding harmonic (Kaiser-windowed periodogram of the raw c_L), and the CPU seconds
+# t = 0..END, one after the other (the machine is shared); then mpapic forces (through
+# scripts/force_summary.py, which draws them) of both over t = FROM..END: St, c_D, c_L and
+# the c_L power spectral density above the third shedding harmonic (Kaiser-windowed
+# periodogram of the raw c_L) with its ratio to the shedding peak, and the CPU seconds
 # of each run (/usr/bin/time). Writes OUT/psd.md and OUT/forces.png (c_D, c_L and the c_L
 # PSDs of both runs).
 # Cost: APIC ~470 s CPU to t = 6, OpenFOAM ~80 s CPU per simulated second.
@@ -37,9 +38,9 @@ fi
   echo "## APIC and OpenFOAM (t = $FROM..$END)"
   echo
   echo '```'
-  # Both summaries and the figure from one read of each forces.csv.
+  # Both summaries (mpapic forces) and the figure.
   /usr/bin/python3 scripts/force_summary.py "apic=$OUT/apic/forces.csv" "openfoam=$OUT/openfoam/forces.csv" \
-    --from "$FROM" --to "$END" --plot "$OUT/forces.png"
+    --from "$FROM" --to "$END" --plot "$OUT/forces.png" --mpapic "$MPAPIC"
   # CPU of the whole run (user + system of the command and its children), issue
   # "fidelity"'s condition "in at most the time OpenFOAM takes for the same case".
   for r in apic openfoam; do

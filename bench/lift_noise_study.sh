@@ -6,7 +6,7 @@
 # Finished variants (run.json "completed") are skipped. Then one table over t = FROM..END:
 # steps, CPU s (/usr/bin/time user + sys), the median c_L PSD above 3.5 f_L (~10) to 100,
 # the raw c_D std and the lag-1 autocorrelation of the raw c_L high-passed above 3.5 f_L
-# (scripts/force_summary.py: white noise gives the band's own value, printed beside it,
+# (mpapic forces: white noise gives the band's own value, printed beside it,
 # -0.02..-0.08; a period-2 odd-even mode -1; a differenced measurement noise -0.5; a noise
 # correlated over several steps > 0), and the other force's PSD median and lag-1.
 # Writes OUT/table.md.
@@ -85,14 +85,19 @@ fi
     steps=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['steps'])" "$dir/run.json" 2>/dev/null || echo "?")
     cpu=$(awk -F': ' '/User time/{u=$2} /System time/{s=$2} END{if (u != "") printf "%.0f", u + s; else print "?"}' "$OUT/$name.time" 2>/dev/null || echo "?")
     load=$(sed -n 's/.*load average: \([0-9.]*\),.*/\1/p' "$OUT/$name.load" 2>/dev/null || true)
-    s=$(/usr/bin/python3 scripts/force_summary.py "$dir/forces.csv" --from "$FROM" --to "$END" --force "$FORCE")
-    psd=$(echo "$s" | sed -n 's/^c_L PSD >3.5fL.*median \([^ ]*\) .*/\1/p')
-    cdstd=$(echo "$s" | sed -n 's/^c_D mean.*raw std \([^,]*\),.*/\1/p')
-    lag=$(echo "$s" | sed -n 's/^c_L lag-1 autocorrelation[^:]*: \([^ ]*\) .*band: \([^)]*\)).*/\1 (white \2)/p')
-    o=$(/usr/bin/python3 scripts/force_summary.py "$dir/forces.csv" --from "$FROM" --to "$END" --force "$OTHER")
-    opsd=$(echo "$o" | sed -n 's/^c_L PSD >3.5fL.*median \([^ ]*\) .*/\1/p')
-    olag=$(echo "$o" | sed -n 's/^c_L lag-1 autocorrelation[^:]*: \([^ ]*\) .*/\1/p')
-    echo "| $name | ${sets:-shipped} | $steps | $cpu | ${load:-} | $psd | $cdstd | $lag | $opsd, $olag |"
+    # The numbers are mpapic forces' (compare/benchmarks.md "Forces"), of this force and the other.
+    "$MPAPIC" forces "$dir/forces.csv" --from "$FROM" --to "$END" --force "$FORCE" --json > "$OUT/$name.forces.json"
+    "$MPAPIC" forces "$dir/forces.csv" --from "$FROM" --to "$END" --force "$OTHER" --json > "$OUT/$name.other.json"
+    cells=$(/usr/bin/python3 - "$OUT/$name.forces.json" "$OUT/$name.other.json" <<'PY'
+import json, sys
+s, o = (json.load(open(f)) for f in sys.argv[1:3])
+floor = lambda j: "-" if j["lift_psd"]["floor"] is None else "%.3e" % j["lift_psd"]["floor"]["median"]
+lag = lambda j: "-" if j["lag1_autocorrelation"] is None else "%.3f" % j["lag1_autocorrelation"]["value"]
+white = "" if s["lag1_autocorrelation"] is None else " (white %.3f)" % s["lag1_autocorrelation"]["white"]
+print("%s | %.4f | %s%s | %s, %s" % (floor(s), s["cd_std"], lag(s), white, floor(o), lag(o)))
+PY
+)
+    echo "| $name | ${sets:-shipped} | $steps | $cpu | ${load:-} | $cells |"
   done
 } > "$OUT/table.md"
 cat "$OUT/table.md"

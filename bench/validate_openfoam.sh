@@ -3,8 +3,8 @@
 # (not in CI: it takes minutes on 2 cores):
 #  1. channel_2d, bodyfitted O-grid, to t = 8: Schaefer & Turek 1996, benchmark 2D-2:
 #     St in [0.295, 0.305], c_D max in [3.22, 3.24], c_L max in [0.99, 1.01], each allowed
-#     1 % outside. St = f D / U_mean (U_mean = 1, D = 0.1), f the dominant frequency of
-#     c_L over the last periodic part (t >= 5).
+#     1 % outside. St = f D / U_mean (U_mean = 1, D = 0.1 from forces.csv's head), f the
+#     peak of c_L's PSD over the last periodic part (t >= 5): `mpapic forces`.
 #  2. cavity_2d (Re 100, matched 128 x 128 mesh) to steady state: u on the vertical
 #     centreline against Ghia, Ghia & Shin 1982 (tests/reference/ghia1982_re100_u.csv).
 # Usage: bench/validate_openfoam.sh [OUT] [NP...]   (default OUT=build/validate, NP="1 2";
@@ -23,49 +23,25 @@ for np in $NPS; do
   run="$OUT/channel_2d_np$np"
   echo "== channel_2d bodyfitted, np = $np -> $run"
   "$MPAPIC" foam cases/channel_2d.toml --out "$run" --mesh bodyfitted --np "$np" --quiet
-  python3 - "$run/openfoam" <<'PY' || status=1
-import csv, json, math, sys
-d = sys.argv[1]
-rows = list(csv.DictReader(l for l in open(d + "/forces.csv") if not l.startswith("#")))
-run = json.load(open(d + "/foam_run.json"))
-t = [float(r["time"]) for r in rows]; cd = [float(r["cylinder_cd"]) for r in rows]; cl = [float(r["cylinder_cl"]) for r in rows]
-last = [i for i in range(len(t)) if t[i] >= 5.0]   # the wake is periodic well before t = 5
-tt = [t[i] for i in last]; ll = [cl[i] for i in last]
-# Dominant frequency of c_L: uniform resampling, Hann window, the Fourier sum maximised
-# over f (a coarse scan, then golden-section refinement; plain Python, no numpy).
-n = 2048
-tu = [tt[0] + (tt[-1] - tt[0]) * k / (n - 1) for k in range(n)]
-lu, j = [], 0
-for x in tu:
-    while j < len(tt) - 2 and tt[j + 1] < x: j += 1
-    w = (x - tt[j]) / (tt[j + 1] - tt[j]); lu.append(ll[j] + w * (ll[j + 1] - ll[j]))
-mean = sum(lu) / n
-lu = [(v - mean) * 0.5 * (1 - math.cos(2 * math.pi * k / (n - 1))) for k, v in enumerate(lu)]
-def power(f):
-    c = sum(v * math.cos(2 * math.pi * f * x) for v, x in zip(lu, tu)); s = sum(v * math.sin(2 * math.pi * f * x) for v, x in zip(lu, tu))
-    return c * c + s * s
-grid = [0.5 + 0.02 * k for k in range(400)]
-f0 = max(grid, key=power)
-a, b = f0 - 0.02, f0 + 0.02
-g = (math.sqrt(5) - 1) / 2
-for _ in range(40):
-    x1, x2 = b - g * (b - a), a + g * (b - a)
-    if power(x1) > power(x2): b = x2
-    else: a = x1
-f = 0.5 * (a + b)
-St = f * 0.1 / 1.0
-# Cross-check: mean period between upward crossings of the mean lift.
-ml = sum(ll) / len(ll)
-ups = [tt[i] + (tt[i + 1] - tt[i]) * (ml - ll[i]) / (ll[i + 1] - ll[i]) for i in range(len(ll) - 1) if ll[i] < ml <= ll[i + 1]]
-period = (ups[-1] - ups[0]) / (len(ups) - 1) if len(ups) > 2 else float("nan")
-cdl = [cd[i] for i in last]
-checks = {"St": (St, 0.295, 0.305), "cd_max": (max(cdl), 3.22, 3.24), "cl_max": (max(ll), 0.99, 1.01)}
+  # The statistics are mpapic forces' (compare/benchmarks.md "Forces"); the wake is periodic
+  # well before t = 5.
+  "$MPAPIC" forces "$run/openfoam/forces.csv" --from 5 --json > "$run/forces_summary.json"
+  /usr/bin/python3 - "$run/openfoam" "$run/forces_summary.json" <<'PY' || status=1
+import json, sys
+run, s = json.load(open(sys.argv[1] + "/foam_run.json")), json.load(open(sys.argv[2]))
+num = lambda v: "-" if v is None else f"{v:.4f}"
+# St: the Hann PSD's peak (what compare gates); c_D, c_L max raw (OpenFOAM's forces carry no noise).
+checks = {"St": (s["strouhal"], 0.295, 0.305), "cd_max": (s["cd_max"], 3.22, 3.24), "cl_max": (s["cl_max"], 0.99, 1.01)}
 ok = True
 for name, (v, lo, hi) in checks.items():
-    inside = lo * 0.99 <= v <= hi * 1.01
+    inside = v is not None and lo * 0.99 <= v <= hi * 1.01
     ok &= inside
-    print(f"  {name:7s} = {v:.4f}   published [{lo}, {hi}] (+-1 %: {'pass' if inside else 'FAIL'})")
-print(f"  St from the mean period between lift upcrossings ({len(ups) - 1} periods): {0.1 / period:.4f}")
+    print(f"  {name:7s} = {num(v)}   published [{lo}, {hi}] (+-1 %: {'pass' if inside else 'FAIL'})")
+print(f"  St from the mean period between lift upcrossings ({s['crossing_periods']} periods): {num(s['crossing_strouhal'])}")
+floor = s["lift_psd"]["floor"]
+if floor:
+    print(f"  c_L PSD floor above 3.5 f_L: {floor['median']:.3e}, {floor['ratio']:.2e} of the shedding peak")
+print(f"  scale: U = {s['reference_velocity']} ({s['reference_source']}), L = {s['reference_length']}")
 print(f"  mesh: {run['cells']} cells, np = {run['np']}, wall time: " +
       ", ".join(f"{k} {v:.1f} s" for k, v in run["wall_seconds"].items()))
 sys.exit(0 if ok else 1)

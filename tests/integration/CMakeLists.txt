@@ -124,8 +124,9 @@ set_tests_properties(foam_time_scheme_in_fvschemes PROPERTIES ENVIRONMENT "WM_PR
 add_test(NAME bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.sh $<TARGET_FILE:mpapic> ${PROJECT_SOURCE_DIR})
 set_tests_properties(bad_input PROPERTIES LABELS "integration;bad_input" TIMEOUT 600)
 
-# scripts/force_summary.py (St, c_D, the lift PSD, the figure) against synthetic signals.
-add_test(NAME force_summary_self_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/force_summary.py --self-test)
+# scripts/force_summary.py (mpapic forces' St, c_D, lift PSD; the figure) against synthetic signals.
+add_test(NAME force_summary_self_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/force_summary.py --self-test
+         --mpapic $<TARGET_FILE:mpapic>)
 set_tests_properties(force_summary_self_test PROPERTIES PASS_REGULAR_EXPRESSION "self-test passed")
 # mpapic forces --json against numpy's computation of the same definitions (1e-10 relative),
 # on synthetic forces.csv files and a short real channel_2d_ci run (~10 s CPU).
