@@ -862,15 +862,45 @@ def benchmark_section(d):
                  '<span class="pass">pass</span>' if c.get("pass") else '<span class="fail">outside</span>'] for c in checks]
         body += "<h3>Against the published intervals in the case ([benchmark]; for channel_2d Schäfer &amp; Turek 1996, 2D-2)</h3>"
         body += table(["quantity", "run", "value", "published", ""], rows, "num")
-        qs = ["strouhal", "cd_mean", "cd_max", "cl_max", "cl_amplitude", "lift_frequency"]
-        rows = [[html.escape(r.get("label", "?")), html.escape(str(b.get("obstacle", "")))] + [fmt(b.get(q)) for q in qs]
-                for r, b in benches]
-        body += "<h3>Forces on the obstacle (t ≥ average_from)</h3>"
-        body += table(["run", "obstacle", "St", "c_D mean", "c_D max", "c_L max", "c_L amplitude", "lift frequency"], rows, "num")
+    if benches:
+        body += forces_table(benches)
+    probe_rows = [[html.escape(r.get("label", "?")), html.escape(sig), fmt(p.get("peak_frequency")), fmt(p.get("strouhal")),
+                   fmt(p.get("psd_floor")), fmt(p.get("psd_floor_ratio"))]
+                  for r in d.runs for sig, p in sorted((r.get("probes") or {}).items()) if p.get("psd_floor") is not None]
+    if probe_rows:
+        body += ("<h3>Probe signals: peak and noise floor</h3><p>The floor of each probe signal's PSD above its own third "
+                 "harmonic (3.5 times its peak frequency, to f = 100), as the lift's above.</p>")
+        body += table(["run", "signal", "peak frequency", "St", "PSD floor", "floor / peak"], probe_rows, "num")
     if notes:
         body += ("<p>A Strouhal number or peak frequency is given only when the window holds at least 3 periods of the "
                  "highest PSD bin and that bin stands at least 20 times above the median bin:</p><ul>" + "".join(notes) + "</ul>")
     return section("Benchmark", body, "benchmark")
+
+
+def forces_table(benches):
+    """Each run's BENCH (metrics.md; compare/benchmarks.md "Forces"): St both ways, c_D and c_L raw
+    and filtered, and the lift PSD's noise floor above the third harmonic beside St, with the
+    reference velocity and length St and the coefficients use."""
+    rows = []
+    for r, b in benches:
+        floor = (b.get("lift_psd") or {}).get("floor") or {}
+        rows.append([html.escape(r.get("label", "?")), html.escape(str(b.get("obstacle", ""))), fmt(b.get("strouhal")),
+                     fmt(b.get("crossing_strouhal")), fmt(floor.get("median")), fmt(floor.get("ratio")),
+                     fmt(b.get("cd_mean")), f"{fmt(b.get('cd_max'))} / {fmt(b.get('cd_max_filtered'))}",
+                     f"{fmt(b.get('cl_max'))} / {fmt(b.get('cl_max_filtered'))}",
+                     f"{fmt(b.get('cl_amplitude'))} / {fmt(b.get('cl_amplitude_filtered'))}", fmt(b.get("lift_frequency")),
+                     fmt(b.get("reference_velocity")), fmt(b.get("reference_length"))])
+    b0 = benches[0][1]
+    window = fmt(b0.get("filter_window"))
+    intro = ("<h3>Forces on the obstacle (t ≥ average_from)</h3><p>St = f L / U with the reference velocity U and length L "
+             "in the last two columns (the case's obstacle.reference, the scale forces.csv's head states for c_D and c_L too). "
+             "St is the peak of the c_L Hann PSD (what the [benchmark] rows gate), St (crossings) the mean period between "
+             "upward zero crossings of the filtered c_L. Raw / filtered: before and after a centred moving average over "
+             f"{window} time units. The c_L PSD floor is the median of the raw c_L's Kaiser-windowed PSD over "
+             "3.5 f_L ≤ f ≤ 100 (above the third harmonic), and floor / peak its ratio to the shedding line's bin.</p>")
+    return intro + table(["run", "obstacle", "St", "St (crossings)", "c_L PSD floor", "floor / peak", "c_D mean",
+                          "c_D max raw / filtered", "c_L max raw / filtered", "c_L amplitude raw / filtered",
+                          "lift frequency", "U", "L"], rows, "num")
 
 
 def resolved_fraction(x):

@@ -66,6 +66,28 @@ reference = { velocity = 1.0, length = 0.1 }
   EXPECT_FALSE(p.contains("wake_ux"));  // constant: no spectrum
   ASSERT_TRUE(p.contains("wake_uy"));
   EXPECT_NEAR(p["wake_uy"]["peak_frequency"].get<double>(), f, df);
+  // BENCH states its scale, the filtered extrema and the lift floor; a clean sine written to
+  // 6 digits leaves a floor some 1e-12 of its shedding bin, and so does the probe's. The
+  // moving average (0.02) runs over the whole file, so at t = 2 it still holds the 10 samples
+  // of the start-up's c_D = 10 before it (compare/benchmarks.md: choose `from` a window after
+  // a transient); c_L's minimum, where the start-up's 5 does not reach, is the sine's shrunk
+  // by sinc(0.06).
+  EXPECT_EQ(b["reference_velocity"].get<double>(), 1.0);
+  EXPECT_EQ(b["reference_length"].get<double>(), 0.1);
+  double first = 10 * 10.0;
+  for (int i = 2000; i <= 2010; ++i) first += 3.2 + 0.02 * std::sin(4 * pi * f * i * 1e-3);
+  EXPECT_NEAR(b["cd_max_filtered"].get<double>(), first / 21, 1e-5);
+  EXPECT_NEAR(b["cl_min_filtered"].get<double>(), -std::sin(pi * 0.06) / (pi * 0.06), 1e-4);
+  EXPECT_NEAR(b["crossing_strouhal"].get<double>(), 0.3, 1e-4);
+  const auto& floor = b["lift_psd"]["floor"];
+  ASSERT_TRUE(floor.is_object());
+  EXPECT_NEAR(floor["f_from"].get<double>(), 3.5 * f, 1e-3);
+  EXPECT_DOUBLE_EQ(floor["ratio"].get<double>(), floor["median"].get<double>() / floor["peak"].get<double>());
+  EXPECT_LT(floor["ratio"].get<double>(), 1e-9);
+  EXPECT_GT(floor["peak"].get<double>(), 0.01);
+  EXPECT_NEAR(p["wake_uy"]["psd_floor_band"][0].get<double>(), 3.5 * f, 3.5 * df);
+  EXPECT_LT(p["wake_uy"]["psd_floor_ratio"].get<double>(), 1e-9);
+  EXPECT_GT(p["wake_uy"]["psd_floor"].get<double>(), 0.0);
 
   // No clear peak: c_L as white noise (no frequency stands out), and a sine with only
   // 1.5 periods in the window. St is null and the note says why.
