@@ -7,8 +7,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <fftw3.h>
-
 #include "compare/benchmarks.hpp"
 #include "compare/run_inputs.hpp"
 #include "compare/spectra.hpp"
@@ -80,27 +78,9 @@ std::vector<double> detrended(const std::vector<double>& x, const std::vector<do
 
 // |DFT_k|^2 of y w, k = 0 .. n/2.
 std::vector<double> windowed_power(const std::vector<double>& y, const std::vector<double>& w) {
-  const int n = int(y.size());
-  double* in;
-  fftw_complex* out;
-  fftw_plan plan;
-  {
-    std::lock_guard lock(planner_mutex());
-    in = fftw_alloc_real(n);
-    out = fftw_alloc_complex(n / 2 + 1);
-    plan = fftw_plan_dft_r2c_1d(n, in, out, FFTW_ESTIMATE);
-  }
-  for (int i = 0; i < n; ++i) in[i] = y[i] * w[i];
-  fftw_execute(plan);
-  std::vector<double> p(n / 2 + 1);
-  for (int k = 0; k <= n / 2; ++k) p[k] = out[k][0] * out[k][0] + out[k][1] * out[k][1];
-  {
-    std::lock_guard lock(planner_mutex());
-    fftw_destroy_plan(plan);
-    fftw_free(in);
-    fftw_free(out);
-  }
-  return p;
+  std::vector<double> yw(y.size());
+  for (std::size_t i = 0; i < y.size(); ++i) yw[i] = y[i] * w[i];
+  return dft_power(yw);
 }
 
 // numpy.median: the middle value, or the mean of the two middle ones.
@@ -322,35 +302,23 @@ ForceStatistics force_statistics(const TimeSeriesTable& table, const fs::path& f
 
 json force_statistics_json(const ForceStatistics& s, bool series) {
   auto opt = [](const std::optional<double>& v) { return v ? json_number(*v) : json(nullptr); };
-  json b;
-  b["obstacle"] = s.obstacle;
-  b["cd_column"] = s.cd_column;
-  b["cl_column"] = s.cl_column;
-  b["from"] = s.from;
-  b["to"] = s.to;
-  b["samples"] = s.samples;
-  b["reference_velocity"] = s.scale ? json(s.scale->velocity) : json(nullptr);
-  b["reference_length"] = s.scale ? json(s.scale->length) : json(nullptr);
-  b["reference_source"] = s.scale ? json(s.scale->source) : json(nullptr);
-  b["cd_mean"] = s.cd_mean;
-  b["cd_max"] = s.cd_max;
-  b["cd_std"] = s.cd_std;
-  b["cl_max"] = s.cl_max;
-  b["cl_min"] = s.cl_min;
-  b["cl_amplitude"] = s.cl_amplitude;
-  b["lift_frequency"] = opt(s.lift_frequency);
-  b["strouhal"] = opt(s.strouhal());
+  const json none = nullptr;
+  json b = {{"obstacle", s.obstacle}, {"cd_column", s.cd_column}, {"cl_column", s.cl_column},
+            {"from", s.from}, {"to", s.to}, {"samples", s.samples},
+            {"reference_velocity", s.scale ? json(s.scale->velocity) : none},
+            {"reference_length", s.scale ? json(s.scale->length) : none},
+            {"reference_source", s.scale ? json(s.scale->source) : none},
+            {"cd_mean", s.cd_mean}, {"cd_max", s.cd_max}, {"cd_std", s.cd_std},
+            {"cl_max", s.cl_max}, {"cl_min", s.cl_min}, {"cl_amplitude", s.cl_amplitude},
+            {"lift_frequency", opt(s.lift_frequency)}, {"strouhal", opt(s.strouhal())},
+            {"filter_window", s.window}, {"cd_max_filtered", s.cd_filtered_max}, {"cd_std_filtered", s.cd_filtered_std},
+            {"cl_max_filtered", s.cl_filtered_max}, {"cl_min_filtered", s.cl_filtered_min},
+            {"cl_amplitude_filtered", s.cl_filtered_amplitude},
+            {"crossing_periods", s.crossing_periods},
+            {"crossing_frequency", s.crossing_period ? json_number(1.0 / *s.crossing_period) : none},
+            {"crossing_strouhal", opt(s.crossing_strouhal())}};
   if (s.lift_spectrum) b["peak_contrast"] = opt(s.peak_contrast);
   if (!s.lift_frequency) b["strouhal_note"] = s.lift_frequency_note;
-  b["filter_window"] = s.window;
-  b["cd_max_filtered"] = s.cd_filtered_max;
-  b["cd_std_filtered"] = s.cd_filtered_std;
-  b["cl_max_filtered"] = s.cl_filtered_max;
-  b["cl_min_filtered"] = s.cl_filtered_min;
-  b["cl_amplitude_filtered"] = s.cl_filtered_amplitude;
-  b["crossing_periods"] = s.crossing_periods;
-  b["crossing_frequency"] = s.crossing_period ? json_number(1.0 / *s.crossing_period) : json(nullptr);
-  b["crossing_strouhal"] = opt(s.crossing_strouhal());
   json psd = {{"samples", s.samples}, {"dt", s.lift_psd.dt}, {"df", s.lift_psd.df}, {"nyquist", s.lift_psd.f.back()},
               {"kaiser_beta", kaiser_beta}, {"top_half_median", opt(s.top_half_median)}, {"top_half_bins", s.top_half_bins}};
   psd["floor"] = nullptr;

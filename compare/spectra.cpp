@@ -11,12 +11,11 @@
 
 namespace mpapic::compare {
 
+namespace {
 std::mutex& planner_mutex() {
   static std::mutex m;
   return m;
 }
-
-namespace {
 constexpr double two_pi = 2.0 * std::numbers::pi;
 
 // Signed index of FFT bin m of n: m for m <= n/2, m - n above.
@@ -298,35 +297,45 @@ Spectrum temporal_spectrum(const std::vector<double>& time, const std::vector<do
   double mean = 0;
   for (double x : u) mean += x / M;
   double w2 = 0;
-  double* in;
-  fftw_complex* out;
-  fftw_plan plan;
-  {
-    std::lock_guard lock(planner_mutex());
-    in = fftw_alloc_real(M);
-    out = fftw_alloc_complex(M / 2 + 1);
-    plan = fftw_plan_dft_r2c_1d(M, in, out, FFTW_ESTIMATE);
-  }
+  std::vector<double> x(M);
   for (int i = 0; i < M; ++i) {
     double w = hann(i, M);
-    in[i] = w * (u[i] - mean);
+    x[i] = w * (u[i] - mean);
     w2 += w * w / M;
   }
-  fftw_execute(plan);
+  const std::vector<double> power = dft_power(x);
   Spectrum s;
   s.dk = 1.0 / (M * dt);
   for (int m = 0; m <= M / 2; ++m) {
     double mult = (m == 0 || (M % 2 == 0 && m == M / 2)) ? 1.0 : 2.0;
     s.k.push_back(m * s.dk);
-    s.E.push_back(mult * (out[m][0] * out[m][0] + out[m][1] * out[m][1]) / (double(M) * M * w2 * s.dk));
+    s.E.push_back(mult * power[m] / (double(M) * M * w2 * s.dk));
   }
+  return s;
+}
+
+std::vector<double> dft_power(const std::vector<double>& x) {
+  const int n = int(x.size());
+  double* in;
+  fftw_complex* out;
+  fftw_plan plan;
+  {
+    std::lock_guard lock(planner_mutex());
+    in = fftw_alloc_real(n);
+    out = fftw_alloc_complex(n / 2 + 1);
+    plan = fftw_plan_dft_r2c_1d(n, in, out, FFTW_ESTIMATE);
+  }
+  std::copy(x.begin(), x.end(), in);
+  fftw_execute(plan);
+  std::vector<double> p(n / 2 + 1);
+  for (int m = 0; m <= n / 2; ++m) p[m] = out[m][0] * out[m][0] + out[m][1] * out[m][1];
   {
     std::lock_guard lock(planner_mutex());
     fftw_destroy_plan(plan);
     fftw_free(in);
     fftw_free(out);
   }
-  return s;
+  return p;
 }
 
 double peak_frequency(const Spectrum& psd) {

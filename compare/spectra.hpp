@@ -7,16 +7,12 @@
 #include <array>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <utility>
 #include <vector>
 
 #include "compare/sampled_field.hpp"
 
 namespace mpapic::compare {
-
-// Held around every FFTW plan creation and destruction in compare/ (the planner is not thread-safe).
-std::mutex& planner_mutex();
 
 struct Spectrum {
   double dk = 0.0;
@@ -89,6 +85,8 @@ void crop(const SampleGrid& grid, const GridWindow& w, const std::vector<double>
 // interpolated linearly onto as many uniform samples), mean removed, Hann window,
 // one-sided PSD with sum PSD df = the window-weighted variance. k holds frequencies.
 Spectrum temporal_spectrum(const std::vector<double>& time, const std::vector<double>& signal);
+// |X_m|^2, m = 0 .. n/2, of the real DFT X_m = sum_j x_j exp(-2 pi i j m / n) (unnormalised).
+std::vector<double> dft_power(const std::vector<double>& x);
 // Frequency of the highest PSD bin above f = 0, refined by a parabola through it and its
 // neighbours (log PSD). 0 when the signal is constant.
 double peak_frequency(const Spectrum& psd);

@@ -18,25 +18,7 @@ TEST(Benchmarks, ForcesAndProbesGiveCoefficientsAndStrouhal) {
   fs::path dir = fs::temp_directory_path() / "mpapic_test_benchmarks";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  mpapic::Case c = mpapic::parse_case(R"(
-[domain]
-dim = 2
-size = [2.2, 0.41]
-cells = [220, 41]
-boundary = { x_min = "inflow", x_max = "outflow", y_min = "no-slip", y_max = "no-slip" }
-[inflow]
-profile = "parabolic"
-max_velocity = 1.5
-[time]
-end = 10.0
-output_interval = 0.1
-[[obstacle]]
-name = "cylinder"
-shape = "disc"
-center = [0.2, 0.2]
-radius = 0.05
-reference = { velocity = 1.0, length = 0.1 }
-)", "channel.toml");
+  mpapic::Case c = mpapic::parse_case(mpapic::test_support::channel_2d(1.5, "{ velocity = 1.0, length = 0.1 }"), "channel.toml");
   const double f = 3.0;
   {
     std::ofstream forces(dir / "forces.csv"), probes(dir / "probes.csv");

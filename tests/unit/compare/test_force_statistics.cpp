@@ -12,6 +12,7 @@
 #include "compare/force_statistics.hpp"
 #include "compare/run_inputs.hpp"
 #include "data_formats/force_coefficients.hpp"
+#include "tests/support/case_text.hpp"
 
 namespace fs = std::filesystem;
 using namespace mpapic::compare;
@@ -93,25 +94,7 @@ TEST(ForceStatistics, RawAndFilteredExtrema) {
 }
 
 TEST(ForceStatistics, ReadsTheScaleForcesCsvStates) {
-  const mpapic::Case c = mpapic::parse_case(R"(
-[domain]
-dim = 2
-size = [2.2, 0.41]
-cells = [220, 41]
-boundary = { x_min = "inflow", x_max = "outflow", y_min = "no-slip", y_max = "no-slip" }
-[inflow]
-profile = "parabolic"
-max_velocity = 3.0
-[time]
-end = 1.0
-output_interval = 0.1
-[[obstacle]]
-name = "cylinder"
-shape = "disc"
-center = [0.2, 0.2]
-radius = 0.05
-reference = { length = 0.125 }
-)", "channel.toml");
+  const mpapic::Case c = mpapic::parse_case(mpapic::test_support::channel_2d(3.0, "{ length = 0.125 }"), "channel.toml");
   const fs::path file = fs::temp_directory_path() / "mpapic_test_force_head.csv";
   std::ofstream(file) << mpapic::forces_csv_head(c, mpapic::forces_csv_columns(c));
   const auto head = read_forces_head(file);
