@@ -27,7 +27,7 @@ pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(VTK REQUIRED COMPONENTS
-  CommonCore CommonDataModel IOXML IOLegacy FiltersCore FiltersGeneral
+  CommonCore CommonDataModel IOXML IOLegacy IOGeometry IOParallel ParallelCore FiltersCore FiltersGeneral
   ImagingCore IOImage RenderingCore RenderingFreeType InteractionStyle)
 
 # Version, build flags and git revision for provenance in run.json / metrics.json. The
@@ -51,8 +51,9 @@ if(MPAPIC_FUZZ)
 endif()
 
 # Libraries depend downward only: apps -> batch -> compare, solver, openfoam_cases ->
-# data_formats; batch's mpapic_process (child processes) sits below openfoam_cases and report.
+# process, data_formats (process: child processes, below everything that starts one).
 add_subdirectory(data_formats)
+add_subdirectory(process)
 add_subdirectory(solver)
 add_subdirectory(openfoam_cases)
 add_subdirectory(compare)
