@@ -9,7 +9,7 @@
 # (mpapic forces: white noise gives the band's own value, printed beside it,
 # -0.02..-0.08; a period-2 odd-even mode -1; a differenced measurement noise -0.5; a noise
 # correlated over several steps > 0), and the other force's PSD median and lag-1.
-# Writes OUT/table.md.
+# Writes OUT/table.md (and OUT/VARIANT.forces.json, .other.json: mpapic forces --json of each force).
 # Cost (t = 0..4, 1 thread): ~110 s CPU x ppc / 4 x 1 / cfl; reflection twice Chorin's;
 # fine (880 x 164) ~8 times the base.
 # Usage: bench/lift_noise_study.sh OUT [VARIANT ...]   (default: all, in the order below)
