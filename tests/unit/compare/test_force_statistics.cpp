@@ -46,7 +46,8 @@ ForceStatisticsOptions cylinder() {
 // holds ~1800 bins, neighbours correlated by the Kaiser window; measured over 8 seeds, the
 // band mean / (2 sigma^2 dt) is 1.003 +- 0.019 and the median / (ln 2 of it: a periodogram's
 // bins are exponential) 1.003 +- 0.030, so 10 % and 15 % are 5 standard deviations. Half or
-// twice the normalisation (a one-sided PSD without its factor 2) fails lines 54-56 and 63.
+// twice the normalisation (a one-sided PSD without its factor 2) fails the mean, median,
+// variance and shedding-line checks below (tried).
 TEST(ForceStatistics, TheFloorIsTheWhiteNoisesPsd) {
   const double sigma = 0.01, dt = 0.002, white = 2 * sigma * sigma * dt;
   for (unsigned seed : {1u, 2u, 3u, 4u}) {
