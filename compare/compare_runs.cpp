@@ -400,8 +400,17 @@ json run_document(const Inputs& in, const Timeline& tl, const Measured& ms, std:
   const double from = tl.average_start - tl.eps;
   json bench = benchmark_of(run.dir, in.cs, from, run.label, spectrum_rows);
   rd["benchmark"] = bench;
-  if (bench.is_object())
-    for (auto k : {"cd_mean", "cd_max", "cl_max", "cl_amplitude", "strouhal"}) flat.put(run.label, k, bench[k]);
+  if (bench.is_object()) {
+    for (auto k : {"cd_mean", "cd_max", "cl_max", "cl_amplitude", "strouhal", "cd_max_filtered", "cl_max_filtered",
+                   "crossing_strouhal"})
+      flat.put(run.label, k, bench[k]);
+    // The lift's noise floor above the third harmonic, so `mpapic check` can gate it too.
+    const json& psd = bench.contains("lift_psd") ? bench["lift_psd"] : bench;
+    if (psd.is_object() && psd.contains("floor") && psd["floor"].is_object()) {
+      flat.put(run.label, "lift_psd_floor", psd["floor"]["median"]);
+      flat.put(run.label, "lift_psd_floor_ratio", psd["floor"]["ratio"]);
+    }
+  }
   rd["probes"] = probes_of(run.dir, in.cs, from, run.label, spectrum_rows);
   rd["dissipation"] = dissipation_of(tl.times, rm.series[0].at("kinetic_energy"), rm.series[0].at("enstrophy"),
                                      in.recorded[r] ? in.recorded[r]->c : in.cs);
