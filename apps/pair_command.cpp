@@ -58,12 +58,6 @@ void add_pair_command(CLI::App& app) {
     auto& rq = opt->request;
     if (rq.case_file.empty() || rq.out.empty())
       throw CaseError("pair: expected CASE and --out RUN (or --status RUN)");
-    rq.command = {"mpapic", "pair", rq.case_file, "--out", rq.out};
-    for (const auto& s : rq.overrides) rq.command.insert(rq.command.end(), {"--set", s});
-    std::string nus;
-    for (const auto& v : rq.nu_t) nus += (nus.empty() ? "" : ",") + v;
-    rq.command.insert(rq.command.end(), {"--nu-t", nus});
-    if (opt->local.jobs > 1) rq.command.insert(rq.command.end(), {"--jobs", std::to_string(opt->local.jobs)});
     const batch::PairPlan plan = batch::plan_pair(rq);
     print_case_notes(plan.base);
     if (opt->executor == "slurm") return batch::run_slurm(plan, opt->slurm);

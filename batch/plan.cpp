@@ -71,7 +71,7 @@ PairPlan plan_pair(const PairRequest& rq) {
   p.run = rq.out;
   p.quiet = rq.quiet;
   p.report = !rq.no_report;
-  p.command = rq.command;
+  p.provenance = provenance_block();
   p.batch_sets = rq.overrides;
   if (!rq.model.empty()) {
     if (rq.model != "graphics" && rq.model != "eringen")
@@ -136,7 +136,7 @@ nlohmann::json plan_to_json(const PairPlan& p) {
   j["reuse_foam"] = p.reuse_foam;
   j["quiet"] = p.quiet;
   j["report"] = p.report;
-  j["command"] = p.command;
+  j["provenance"] = p.provenance;
   j["runs"] = nlohmann::json::array();
   for (const auto& r : p.runs)
     j["runs"].push_back({{"label", r.label}, {"nu_t", r.nu_t}, {"theta", r.theta}, {"overrides", r.overrides}});
@@ -158,7 +158,7 @@ PairPlan plan_from_json(const nlohmann::json& j) {
   p.reuse_foam = j.at("reuse_foam").get<bool>();
   p.quiet = j.at("quiet").get<bool>();
   p.report = j.at("report").get<bool>();
-  p.command = j.at("command").get<std::vector<std::string>>();
+  p.provenance = j.at("provenance");
   for (const auto& r : j.at("runs"))
     p.runs.push_back({r.at("label"), r.at("nu_t"), r.at("theta"), r.at("overrides").get<std::vector<std::string>>()});
   for (const auto& s : j.at("steps")) {
@@ -210,7 +210,7 @@ PairRecord::PairRecord(const PairPlan& plan) : file_(plan.run / "pair.json") {
   doc["case"] = fs::absolute(plan.case_file).lexically_normal().string();
   doc["case_name"] = plan.base.name;
   doc["overrides"] = plan.batch_sets;
-  doc["provenance"] = provenance_block();
+  doc["provenance"] = plan.provenance;
   doc["steps"] = nlohmann::json::array();
   doc["runs"] = nlohmann::json::array();
   for (const auto& r : plan.runs)

@@ -21,7 +21,6 @@ struct PairRequest {
   std::vector<std::string> nu_t{"0", "0.01", "0.02"}, theta, overrides;
   int np = 0;
   bool quiet = false, rerun_foam = false, no_report = false;
-  std::vector<std::string> command;  // the command line, for pair.json
 };
 
 enum class StepKind { foam, apic, compare, report };
@@ -45,7 +44,9 @@ struct PairPlan {
   bool reuse_foam = false;           // RUN/openfoam was made from the same key: no foam step
   bool quiet = false, report = true;
   std::vector<PlanStep> steps;       // in an order that respects `after`
-  std::vector<std::string> command;
+  // The planning process's provenance block (the user's `mpapic pair ...`), kept in
+  // plan.json so that the Slurm finish job's pair.json names the user's command, not its own.
+  nlohmann::json provenance;
   const PlanStep* find(const std::string& name) const;
 };
 

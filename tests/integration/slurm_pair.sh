@@ -82,6 +82,10 @@ p = json.load(open(os.path.join(run, "pair.json")))
 st = {s["name"]: s["status"] for s in p["steps"]}
 assert st == {"openfoam": "ok", "apic_nut0": "ok", "apic_nut0.01": "ok", "compare": "ok", "report": "ok"}, st
 assert p["failed"] == [] and p["executor"] == "slurm", p
+# The finish job writes pair.json, but its provenance is the user's submission (plan.json's).
+cmd = p["provenance"]["command"]
+assert " pair " in cmd and "--executor slurm" in cmd and "--finish" not in cmd, cmd
+assert p["provenance"]["started"] <= p["provenance"]["finished"], p["provenance"]
 html = open(os.path.join(run, "report", "index.html")).read()
 assert "apic_nut0.01" in html and "openfoam" in html.lower(), "the report does not name the runs"
 jobs = json.load(open(os.path.join(run, "slurm", "jobs.json")))
